@@ -1,0 +1,172 @@
+"""The ``nhmm`` command line: run scenarios headless, list the bundled ones."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from nhmm import __version__
+from nhmm.errors import NhmmError, ScenarioError
+
+EXAMPLES = """examples:
+  nhmm list
+  nhmm run paper_7_2_platform_astolfi
+  nhmm run scenarios/paper_7_1_arm_ncs.toml --out /tmp/ncs --duration 12
+"""
+
+
+def bundled_scenario_dir() -> Path:
+    """Where the bundled scenarios live: in the wheel, or in the source tree."""
+    here = Path(__file__).resolve().parent
+    for cand in (here / "scenarios", here.parents[1] / "scenarios"):
+        if cand.is_dir():
+            return cand
+    raise NhmmError("bundled scenarios not found (looked in the package and the source tree)")
+
+
+def bundled_scenarios() -> list[Path]:
+    return sorted(bundled_scenario_dir().glob("*.toml"))
+
+
+def resolve_scenario(arg: str) -> Path:
+    """A path to a scenario file, or the name of a bundled one."""
+    p = Path(arg)
+    if p.is_file():
+        return p
+    names = {s.stem: s for s in bundled_scenarios()}
+    if arg in names:
+        return names[arg]
+    if arg.endswith(".toml") and Path(arg).name[:-5] in names and not p.exists():
+        return names[Path(arg).name[:-5]]
+    raise ScenarioError(
+        f"scenario {arg!r}: no such file, and not a bundled scenario; bundled are: "
+        + ", ".join(sorted(names))
+    )
+
+
+def write_json_atomic(path: Path, data: Any) -> None:
+    """Write JSON so that ``path`` is always either the old or the new complete file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, allow_nan=False) + "\n")
+    os.replace(tmp, path)
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "never"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def print_table(summary: dict[str, Any], out_dir: Path) -> None:
+    rows: list[tuple[str, str]] = [
+        ("scenario", summary["name"]),
+        ("plant", summary["plant"]),
+        ("status", summary["status"]),
+        ("simulated [s]", _fmt(summary["duration_s"])),
+        ("steps", _fmt(summary["steps"])),
+        ("wall [s]", _fmt(summary["wall_s"])),
+    ]
+    for k, v in summary["errors"].items():
+        rows.append((f"final error {k}", _fmt(v)))
+    for k, v in summary["settle_time_s"].items():
+        rows.append((f"t({k} < {summary['settle_threshold']:g}) [s]", _fmt(v)))
+    if "turns" in summary:
+        tr = summary["turns"]
+        rows.append(("turns x / y / total", f"{tr['x']} / {tr['y']} / {tr['total']}"))
+    for k, v in summary["max_abs"].items():
+        rows.append((f"max |{k}|", _fmt(v)))
+    rows.append(("outputs", str(out_dir)))
+    width = max(len(r[0]) for r in rows)
+    for k, v in rows:
+        print(f"  {k.ljust(width)}  {v}")
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from nhmm.metrics import summarize
+    from nhmm.plots import plot_run
+    from nhmm.run import simulate
+    from nhmm.scenario import load_scenario
+
+    path = resolve_scenario(args.scenario)
+    sc = load_scenario(path)
+    plant = args.plant or sc.plant
+    out_dir = Path(args.out) if args.out else Path("recordings") / f"{sc.name}_{plant}"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    res = simulate(sc, plant=args.plant, duration=args.duration)
+    summary = summarize(res)
+    summary["scenario_file"] = str(path)
+    summary["nhmm_version"] = __version__
+    write_json_atomic(out_dir / "summary.json", summary)
+    plots = plot_run(res, out_dir)
+    summary["plots"] = [p.name for p in plots]
+    write_json_atomic(out_dir / "summary.json", summary)
+    print_table(summary, out_dir)
+    if res.status != "ok":
+        print(f"nhmm: run stopped early: {res.status}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from nhmm.scenario import load_scenario
+
+    for p in bundled_scenarios():
+        sc = load_scenario(p)
+        print(f"{p.stem:40s} {sc.description}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="nhmm",
+        description="Simulate and control (nh, nh) mobile manipulators.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"nhmm {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser(
+        "run",
+        help="run a scenario headless",
+        description="Run a scenario headless; write summary.json and PNG plots.",
+        epilog="example:\n  nhmm run paper_7_2_platform_astolfi --duration 30\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    run.add_argument("scenario", help="a scenario TOML file, or the name of a bundled scenario")
+    run.add_argument(
+        "--out", metavar="DIR", help="output folder (default recordings/<name>_<plant>)"
+    )
+    run.add_argument("--plant", metavar="NAME", help="plant, overriding the file's")
+    run.add_argument("--duration", metavar="S", type=float, help="simulated time [s]")
+    run.set_defaults(func=cmd_run)
+    lst = sub.add_parser(
+        "list",
+        help="list the bundled scenarios",
+        description="List the bundled scenarios, one line each.",
+        epilog="example:\n  nhmm list\n",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    lst.set_defaults(func=cmd_list)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except ScenarioError as err:
+        print(f"nhmm: {err}", file=sys.stderr)
+        return 2
+    except NhmmError as err:
+        print(f"nhmm: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

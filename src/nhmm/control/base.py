@@ -1,0 +1,71 @@
+"""Kinematic controllers: the interface, a hold law, and the robot-level pair.
+
+A part controller (platform or arm) maps time and the part's configuration
+to the reference auxiliary velocities ζr of that part, and, given the
+actual part velocities ζ, to ζ̇r = ∂ζr/∂t + ∂ζr/∂q · G(q) ζ (the derivative
+along the actual motion, which is what the dynamic controller needs).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from nhmm.kinematics.chart import Vec
+from nhmm.state import ARM_Q, ARM_ZETA, NZETA, PLATFORM_Q, PLATFORM_ZETA
+
+
+class PartController(Protocol):
+    """A kinematic controller of one part (platform or arm)."""
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """Reference velocities ζr of the part at time t [s] and part configuration q."""
+        ...
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r); ζ̇r along the actual part velocities ``zeta`` (ζr itself if None)."""
+        ...
+
+
+@dataclass(frozen=True)
+class Hold:
+    """ζr = 0: the part stays where it is (used for a part a scenario does not drive)."""
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        return 0.0, 0.0
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        return (0.0, 0.0), (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class RobotController:
+    """The platform's and the arm's kinematic controllers side by side (G is block-diagonal)."""
+
+    platform: PartController
+    arm: PartController
+
+    def zeta_ref(self, t: float, q: Vec) -> list[float]:
+        """ζr of the whole robot, shape (4,), as a list."""
+        return [
+            *self.platform.zeta_ref(t, q[PLATFORM_Q]),
+            *self.arm.zeta_ref(t, q[ARM_Q]),
+        ]
+
+    def reference(self, t: float, q: Vec, zeta: Vec | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(ζr, ζ̇r) of the whole robot, each shape (4,)."""
+        zp = None if zeta is None else zeta[PLATFORM_ZETA]
+        za = None if zeta is None else zeta[ARM_ZETA]
+        (rp, dp) = self.platform.reference(t, q[PLATFORM_Q], zp)
+        (ra, da) = self.arm.reference(t, q[ARM_Q], za)
+        zr = np.empty(NZETA)
+        zrd = np.empty(NZETA)
+        zr[PLATFORM_ZETA], zr[ARM_ZETA] = rp, ra
+        zrd[PLATFORM_ZETA], zrd[ARM_ZETA] = dp, da
+        return zr, zrd

@@ -1,0 +1,139 @@
+r"""Nakamura–Chung–Sørdalen polynomial steering, open loop (paper eqs. 18–19).
+
+For an n-state chained system steered from x(0) to x(T) = 0 (the part's
+target, in the chart's shifted coordinates):
+
+.. math:: w_1 = b_0 = \frac{x_1(T) - x_1(0)}{T},\qquad
+          w_2 = c_0 + c_1 t + \dots + c_{n-2} t^{n-2},
+
+and integrating the chained system gives x(T) = N x(0) + M c, linear in
+c. We build M and N by integrating polynomials exactly (numpy.polynomial)
+rather than from a printed table; for n = 4 they equal the paper's eq. 19
+except for one entry: N[3,2] (the coefficient of z3(0) in z4(T)) is
+b0·T, not the printed b0²·T (integrate ż4 = z3 b0 once: z4 gains b0 T z3(0)).
+
+The law is open loop: ζr(t) is computed along the *nominal* trajectory
+x_nom(t) (a polynomial in t), mapped to the configuration by the chart's
+inverse; the measured state is not used. After T the reference is ζr = 0.
+M is singular when x1(0) = x1(T) (b0 = 0): refused with a clear error.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.polynomial import Polynomial
+
+from nhmm.errors import ControllerSetupError
+from nhmm.kinematics.chart import ChainedChart, Vec
+
+
+def chained_polynomials(x0: Vec, b0: float, c: Vec) -> list[Polynomial]:
+    """x_i(t) as polynomials in t under w1 = b0, w2 = Σ c_j t^j, from x(0) = x0."""
+    n = len(x0)
+    polys = [Polynomial([x0[0], b0]), Polynomial([x0[1]]) + Polynomial(list(c)).integ()]
+    for i in range(2, n):
+        polys.append(Polynomial([x0[i]]) + (b0 * polys[i - 1]).integ())
+    return polys
+
+
+def steering_matrices(n: int, b0: float, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """M, N of eq. 19 for n states: (x2..xn)(T) = M c + N (x2..xn)(0), shapes (n-1, n-1)."""
+    m = n - 1
+    M = np.zeros((m, m))
+    N = np.zeros((m, m))
+    zeros = [0.0] * m
+    for j in range(m):
+        c = zeros.copy()
+        c[j] = 1.0
+        M[:, j] = [p(T) for p in chained_polynomials([0.0] * n, b0, c)[1:]]
+        x0 = [0.0] * n
+        x0[j + 1] = 1.0
+        N[:, j] = [p(T) for p in chained_polynomials(x0, b0, zeros)[1:]]
+    return M, N
+
+
+@dataclass(frozen=True)
+class NCSPolynomial:
+    """Open-loop polynomial steering of one part from q0 to the chart's target in time T.
+
+    Args:
+        chart: The part's chained chart.
+        q0: Initial part configuration (the plan starts here).
+        T: Horizon [s], > 0.
+    """
+
+    chart: ChainedChart
+    q0: tuple[float, ...]
+    T: float
+    b0: float = field(init=False)
+    c: tuple[float, ...] = field(init=False)
+    _coef: tuple[tuple[float, ...], ...] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not (self.T > 0):
+            raise ControllerSetupError(f"NCS polynomial horizon T = {self.T!r}: must be > 0")
+        x0 = self.chart.to_chained(self.q0)
+        n = self.chart.n
+        b0 = -x0[0] / self.T
+        if b0 == 0.0:
+            raise ControllerSetupError(
+                "NCS polynomial: z1(0) = z1(T) (the first chained coordinate does not move), "
+                "so M of eq. 19 is singular; choose a target whose first chained coordinate "
+                "differs from the start (for the arm: phi_target != phi_start)"
+            )
+        M, N = steering_matrices(n, b0, self.T)
+        cond = np.linalg.cond(M)
+        if not np.isfinite(cond) or cond > 1e12:
+            raise ControllerSetupError(
+                f"NCS polynomial: M of eq. 19 is ill-conditioned (cond = {cond:.3g}); "
+                "increase |z1(T) - z1(0)| or change T"
+            )
+        c = np.linalg.solve(M, -N @ np.asarray(x0[1:]))
+        object.__setattr__(self, "b0", float(b0))
+        object.__setattr__(self, "c", tuple(float(v) for v in c))
+        polys = chained_polynomials(x0, b0, self.c)
+        object.__setattr__(self, "_coef", tuple(tuple(float(a) for a in p.coef) for p in polys))
+
+    def nominal_chained(self, t: float) -> list[float]:
+        """Planned chained state x_nom(t) (held at the target after T)."""
+        tt = min(max(t, 0.0), self.T)
+        out = []
+        for coef in self._coef:  # Horner
+            acc = 0.0
+            for a in reversed(coef):
+                acc = acc * tt + a
+            out.append(acc)
+        return out
+
+    def inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Planned chained inputs w(t) and ẇ(t)."""
+        if not (0.0 <= t < self.T):
+            return (0.0, 0.0), (0.0, 0.0)
+        w2 = 0.0
+        w2d = 0.0
+        tp = 1.0
+        for j, cj in enumerate(self.c):
+            w2 += cj * tp
+            if j + 1 < len(self.c):
+                w2d += (j + 1) * self.c[j + 1] * tp
+            tp *= t
+        return (self.b0, w2), (0.0, w2d)
+
+    def nominal_q(self, t: float) -> list[float]:
+        """Planned part configuration q_nom(t)."""
+        return self.chart.from_chained(self.nominal_chained(t))
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        (w, _) = self.inputs(t)
+        return self.chart.zeta_from_inputs(self.nominal_q(t), w)
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        w, wdot = self.inputs(t)
+        qn = self.nominal_q(t)
+        zr = self.chart.zeta_from_inputs(qn, w)
+        zrd = self.chart.zeta_from_inputs_dot(qn, self.chart.qdot(qn, zr), w, wdot)
+        return zr, zrd

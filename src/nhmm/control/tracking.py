@@ -1,0 +1,106 @@
+r"""Trajectory tracking of the platform: Kanayama et al.'s law on a circle.
+
+Law: Y. Kanayama, Y. Kimura, F. Miyazaki, T. Noguchi, "A stable tracking
+control method for an autonomous mobile robot", IEEE ICRA 1990, pp. 384–389.
+With the reference pose (x_r, y_r, θ_r) and velocities (v_r, ω_r), and the
+error in the robot's frame
+
+.. math:: e_x = c\,\Delta x + s\,\Delta y,\quad e_y = -s\,\Delta x + c\,\Delta y,
+          \quad e_\theta = \theta_r - \theta,
+
+.. math:: v = v_r \cos e_\theta + K_x e_x,\qquad
+          \omega = \omega_r + v_r (K_y e_y + K_\theta \sin e_\theta).
+
+Error dynamics (used for ζ̇r): ė_x = ω e_y − v + v_r cos e_θ,
+ė_y = −ω e_x + v_r sin e_θ, ė_θ = ω_r − ω, with the actual (v, ω).
+
+The reference here is a circle of radius R about ``center`` run at speed
+v_r counter-clockwise (clockwise for v_r's sign flipped via ``clockwise``),
+starting at the bottom of the circle heading +x (rotated by ``phase``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import cos, sin
+
+from nhmm.control.zhang_hirschorn import wrap_angle
+from nhmm.errors import ControllerSetupError
+from nhmm.kinematics.chart import Vec
+
+
+@dataclass(frozen=True)
+class CircleTracking:
+    """Kanayama tracking of a circle.
+
+    Args:
+        center: Circle centre (x, y) [m].
+        radius: Radius [m], > 0.
+        speed: Reference speed v_r [m/s], > 0.
+        phase: Angle of the reference's start on the circle [rad]; 0 = the point
+            below the centre, heading +x.
+        clockwise: Run the circle clockwise.
+        kx: Gain K_x [1/s], > 0.
+        ky: Gain K_y [1/m²], > 0.
+        ktheta: Gain K_θ [1/m], > 0.
+    """
+
+    center: tuple[float, float]
+    radius: float
+    speed: float
+    phase: float = 0.0
+    clockwise: bool = False
+    kx: float = 2.0
+    ky: float = 4.0
+    ktheta: float = 4.0
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "speed", "kx", "ky", "ktheta"):
+            if not (getattr(self, name) > 0):
+                raise ControllerSetupError(
+                    f"circle tracking {name} = {getattr(self, name)!r}: must be > 0"
+                )
+
+    @property
+    def omega_r(self) -> float:
+        w = self.speed / self.radius
+        return -w if self.clockwise else w
+
+    def reference_pose(self, t: float) -> tuple[float, float, float]:
+        """Reference (x_r, y_r, θ_r) at time t [s]."""
+        a = self.phase + self.omega_r * t
+        cx, cy = self.center
+        r = self.radius
+        if self.clockwise:
+            return cx + r * sin(-a), cy + r * cos(a), a
+        return cx + r * sin(a), cy - r * cos(a), a
+
+    def _errors(self, t: float, q: Vec) -> tuple[float, float, float]:
+        xr, yr, thr = self.reference_pose(t)
+        c, s = cos(q[2]), sin(q[2])
+        dx, dy = xr - q[0], yr - q[1]
+        return c * dx + s * dy, -s * dx + c * dy, wrap_angle(thr - q[2])
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        ex, ey, eth = self._errors(t, q)
+        vr = self.speed
+        return vr * cos(eth) + self.kx * ex, self.omega_r + vr * (
+            self.ky * ey + self.ktheta * sin(eth)
+        )
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        ex, ey, eth = self._errors(t, q)
+        vr = self.speed
+        zr = (
+            vr * cos(eth) + self.kx * ex,
+            self.omega_r + vr * (self.ky * ey + self.ktheta * sin(eth)),
+        )
+        v, w = zr if zeta is None else zeta
+        exd = w * ey - v + vr * cos(eth)
+        eyd = -w * ex + vr * sin(eth)
+        ethd = self.omega_r - w
+        vdot = -vr * sin(eth) * ethd + self.kx * exd
+        wdot = vr * (self.ky * eyd + self.ktheta * cos(eth) * ethd)
+        return zr, (vdot, wdot)

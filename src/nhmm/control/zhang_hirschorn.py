@@ -1,0 +1,131 @@
+r"""Zhang & Hirschorn's discontinuous stabilizer for the (2,0) platform (paper §5.2).
+
+In the target's frame, with :math:`\theta_d = 2\arctan(y/x)` the tangent at
+(x, y) of the circle through (x, y) and the origin centred on the y axis,
+and :math:`e = \theta - \theta_d` wrapped to (−π, π]:
+
+.. math::
+    \omega_r = \begin{cases} -k_1\,\mathrm{sign}(e) & |e| > \epsilon\\
+                             -\frac{k_1}{\epsilon} e & |e| \le \epsilon\end{cases},\qquad
+    v_r = \begin{cases} 0 & |e| > \epsilon\\
+                        -k_2 (x^2 + y^2) & x \ge 0,\ |e| \le \epsilon\\
+                        +k_2 (x^2 + y^2) & x < 0,\ |e| \le \epsilon\end{cases}
+
+On x = 0, y ≠ 0 we use θd = π (the limit of 2 arctan(y/x) mod 2π); at the
+origin θd = 0. e is wrapped so that θ is treated as an orientation (the
+paper leaves this implicit; it does not change the 7.2 run, where
+|e| < π throughout).
+
+Gain condition: 2 k2 (1 + ε) M ≤ k1 with M = max(|x0|, |y0|) (the paper's
+region G) guarantees that once the band |e| ≤ ε is entered it is never
+left. It is sufficient, not necessary; we refuse gains that violate it
+unless ``allow_gain_violation`` is set, in which case we warn.
+
+Step size. Inside the band the heading error obeys ė = −(k1/ε) e + ..., a
+mode of rate k1/ε (1e5 1/s for the paper's gains); outside it θ moves at
+k1 rad/s. A fixed step h resolves both when h·k1/ε ≤ 1: each step moves
+θ by at most ε (half the band's width, so the band cannot be jumped), and
+h times the in-band rate is at most 1 (RK4 is stable and non-oscillating
+there). :meth:`ZhangHirschorn.max_step` returns that bound and the runner
+refuses larger steps.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from math import atan, cos, pi, sin
+
+from nhmm.errors import ControllerSetupError, NhmmWarning
+from nhmm.kinematics.chart import Vec
+
+TWO_PI = 2 * pi
+
+
+def wrap_angle(a: float) -> float:
+    """Angle wrapped to (−π, π]."""
+    a = (a + pi) % TWO_PI - pi
+    return pi if a == -pi else a
+
+
+def tangent_angle(x: float, y: float) -> float:
+    """θd(x, y) = 2 arctan(y / x); π on x = 0, y ≠ 0; 0 at the origin."""
+    if x != 0.0:
+        return 2.0 * atan(y / x)
+    return 0.0 if y == 0.0 else pi
+
+
+@dataclass(frozen=True)
+class ZhangHirschorn:
+    """Zhang–Hirschorn stabilizer of the platform at a target pose.
+
+    Args:
+        k1: Rotation gain [rad/s], > 0.
+        k2: Translation gain [1/(m s)], > 0.
+        epsilon: Half-width of the heading band [rad], > 0.
+        start: Initial pose (x, y, θ) [m, m, rad], for the gain condition.
+        target: Target pose (x, y, θ) [m, m, rad]; the law runs in its frame.
+        allow_gain_violation: Warn instead of refusing when 2 k2 (1+ε) M > k1.
+    """
+
+    k1: float
+    k2: float
+    epsilon: float
+    start: tuple[float, float, float]
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    allow_gain_violation: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("k1", "k2", "epsilon"):
+            if not (getattr(self, name) > 0):
+                raise ControllerSetupError(
+                    f"Zhang-Hirschorn {name} = {getattr(self, name)!r}: must be > 0"
+                )
+        xr, yr, _ = self.relative_pose(self.start)
+        region = max(abs(xr), abs(yr))
+        lhs = 2 * self.k2 * (1 + self.epsilon) * region
+        if lhs > self.k1:
+            msg = (
+                f"Zhang-Hirschorn gain condition 2 k2 (1 + eps) M <= k1 fails: "
+                f"2 * {self.k2} * (1 + {self.epsilon}) * {region:.6g} = {lhs:.6g} > k1 = {self.k1}"
+                " (M = max(|x0|, |y0|) in the target frame); raise k1 or lower k2"
+            )
+            if not self.allow_gain_violation:
+                raise ControllerSetupError(msg + ", or set allow_gain_violation = true")
+            warnings.warn(msg, NhmmWarning, stacklevel=2)
+
+    def max_step(self) -> float:
+        """Largest fixed step [s] that resolves the band: ε / k1 (module doc)."""
+        return self.epsilon / self.k1
+
+    def relative_pose(self, q: Vec) -> tuple[float, float, float]:
+        xt, yt, tht = self.target
+        dx, dy = q[0] - xt, q[1] - yt
+        c, s = cos(tht), sin(tht)
+        return c * dx + s * dy, -s * dx + c * dy, q[2] - tht
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        x, y, th = self.relative_pose(q)
+        e = wrap_angle(th - tangent_angle(x, y))
+        eps = self.epsilon
+        if abs(e) > eps:
+            return 0.0, -self.k1 if e > 0 else self.k1
+        r2 = x * x + y * y
+        return (-self.k2 * r2 if x >= 0 else self.k2 * r2), -self.k1 / eps * e
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        zr = self.zeta_ref(t, q)
+        x, y, th = self.relative_pose(q)
+        e = wrap_angle(th - tangent_angle(x, y))
+        if abs(e) > self.epsilon:
+            return zr, (0.0, 0.0)  # piecewise constant outside the band
+        v, w = zr if zeta is None else zeta
+        xd, yd = v * cos(th), v * sin(th)
+        r2 = x * x + y * y
+        thd_dot = 2.0 * (x * yd - y * xd) / r2 if r2 > 0 else 0.0
+        wdot = -self.k1 / self.epsilon * (w - thd_dot)
+        r2dot = 2.0 * (x * xd + y * yd)
+        vdot = -self.k2 * r2dot if x >= 0 else self.k2 * r2dot
+        return zr, (vdot, wdot)

@@ -1,0 +1,23 @@
+"""Exceptions and warnings of nhmm: one root, specific subclasses."""
+
+from __future__ import annotations
+
+
+class NhmmError(Exception):
+    """Root of every error nhmm raises on purpose."""
+
+
+class ChartError(NhmmError, ValueError):
+    """A state lies outside the domain of a coordinate chart (e.g. |θ1| ≥ π/2)."""
+
+
+class ControllerSetupError(NhmmError, ValueError):
+    """A controller cannot be built with the given parameters (singular, unstable, unsafe)."""
+
+
+class ScenarioError(NhmmError, ValueError):
+    """A scenario file cannot be read or does not validate."""
+
+
+class NhmmWarning(UserWarning):
+    """Warnings nhmm emits (tests turn them into errors)."""

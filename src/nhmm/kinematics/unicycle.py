@@ -1,0 +1,85 @@
+r"""Unicycle platform, class (2,0) (paper eq. 3, section 5.1).
+
+Configuration ``q = (x, y, θ)``: axle midpoint [m] and heading [rad];
+velocities ``u = (v, ω)`` [m/s, rad/s].
+
+Global chained form, taken in the target's frame: with
+:math:`(x_r, y_r, \theta_r)` the pose relative to the target pose,
+
+.. math::
+    z_1 = \theta_r,\quad z_2 = -x_r\cos\theta_r - y_r\sin\theta_r,\quad
+    z_3 = -x_r\sin\theta_r + y_r\cos\theta_r,\qquad
+    u_1 = \omega,\quad u_2 = -v - \omega z_3 .
+
+It is a global diffeomorphism R² × R → R³ (θ is not wrapped), so no chart
+errors arise on the platform.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import cos, sin
+
+import numpy as np
+
+from nhmm.kinematics.chart import Vec
+
+
+def G1(theta: float) -> np.ndarray:
+    """Admissible velocity basis of the platform, shape (3, 2): q̇ = G1(θ) (v, ω)."""
+    return np.array([[cos(theta), 0.0], [sin(theta), 0.0], [0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class PlatformChart:
+    """Chained chart of the platform about a target pose.
+
+    Args:
+        target: Target pose (x [m], y [m], θ [rad]).
+    """
+
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    n: int = 3
+
+    def relative_pose(self, q: Vec) -> tuple[float, float, float]:
+        """Pose of ``q`` in the target's frame."""
+        xt, yt, tht = self.target
+        dx, dy = q[0] - xt, q[1] - yt
+        c, s = cos(tht), sin(tht)
+        return c * dx + s * dy, -s * dx + c * dy, q[2] - tht
+
+    def to_chained(self, q: Vec) -> list[float]:
+        xr, yr, thr = self.relative_pose(q)
+        c, s = cos(thr), sin(thr)
+        return [thr, -xr * c - yr * s, -xr * s + yr * c]
+
+    def from_chained(self, x: Vec) -> list[float]:
+        thr = x[0]
+        c, s = cos(thr), sin(thr)
+        xr = -x[1] * c - x[2] * s
+        yr = -x[1] * s + x[2] * c
+        xt, yt, tht = self.target
+        ct, st = cos(tht), sin(tht)
+        return [xt + ct * xr - st * yr, yt + st * xr + ct * yr, thr + tht]
+
+    def qdot(self, q: Vec, zeta: Vec) -> list[float]:
+        v, w = zeta
+        return [v * cos(q[2]), v * sin(q[2]), w]
+
+    def inputs_from_zeta(self, q: Vec, zeta: Vec) -> tuple[float, float]:
+        v, w = zeta
+        z3 = self.to_chained(q)[2]
+        return w, -v - w * z3
+
+    def zeta_from_inputs(self, q: Vec, w: Vec) -> tuple[float, float]:
+        u1, u2 = w
+        z3 = self.to_chained(q)[2]
+        return -u2 - u1 * z3, u1
+
+    def zeta_from_inputs_dot(self, q: Vec, qdot: Vec, w: Vec, wdot: Vec) -> tuple[float, float]:
+        # v = -u2 - u1 z3  =>  v̇ = -u̇2 - u̇1 z3 - u1 ż3, with ż3 = z2 θ̇ (chained form).
+        u1, _ = w
+        u1d, u2d = wdot
+        z = self.to_chained(q)
+        z3dot = z[1] * qdot[2]
+        return -u2d - u1d * z[2] - u1 * z3dot, u1d

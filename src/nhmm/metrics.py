@@ -1,0 +1,127 @@
+"""Figures of a run: final state, errors, turns, peaks, settling times -> summary.json."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from nhmm.control.tracking import CircleTracking
+from nhmm.run import RunResult, build_controller
+from nhmm.state import Q, Z
+
+SETTLE_THRESHOLD = 1e-3
+"""Errors "settle" when they first stay below this value to the end of the run."""
+
+TURN_SPEED_TOL = 1e-6
+"""Samples with |ẋ| (or |ẏ|) at or below this [m/s] carry no sign; a turn needs motion."""
+
+TURN_MERGE_S = 0.05
+"""Sign changes of ẋ and of ẏ closer in time than this [s] are one turn (one instant)."""
+
+
+def sign_changes(t: np.ndarray, rate: np.ndarray, tol: float = TURN_SPEED_TOL) -> np.ndarray:
+    """Times at which ``rate`` changes sign, ignoring samples with |rate| <= tol."""
+    moving = np.abs(rate) > tol
+    tt, s = t[moving], np.sign(rate[moving])
+    flips = np.nonzero(s[1:] != s[:-1])[0]
+    return tt[flips + 1]
+
+
+def count_turns(
+    t: np.ndarray,
+    xdot: np.ndarray,
+    ydot: np.ndarray,
+    *,
+    tol: float = TURN_SPEED_TOL,
+    merge_s: float = TURN_MERGE_S,
+) -> dict[str, int]:
+    """The paper's smoothness measure: sign changes of ẋ, of ẏ, and distinct turning instants."""
+    tx = sign_changes(t, xdot, tol)
+    ty = sign_changes(t, ydot, tol)
+    allt = np.sort(np.concatenate([tx, ty]))
+    total = 0
+    last = -math.inf
+    for ti in allt:
+        if ti - last > merge_s:
+            total += 1
+        last = ti
+    return {"x": len(tx), "y": len(ty), "total": total}
+
+
+def settle_time(
+    t: np.ndarray, err: np.ndarray, threshold: float = SETTLE_THRESHOLD
+) -> float | None:
+    """First time from which ``err`` stays below ``threshold`` to the end; None if never."""
+    above = np.nonzero(~(err < threshold))[0]
+    if len(above) == 0:
+        return float(t[0])
+    last = above[-1]
+    return None if last == len(t) - 1 else float(t[last + 1])
+
+
+def wrap(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def platform_target_series(res: RunResult) -> np.ndarray:
+    """Platform target pose per logged sample, shape (N, 3): fixed, or the tracked reference."""
+    sc = res.scenario
+    assert sc.platform is not None
+    ctrl = build_controller(sc).platform
+    if isinstance(ctrl, CircleTracking):
+        return np.array([ctrl.reference_pose(float(ti)) for ti in res.t])
+    return np.tile(np.asarray(sc.platform.target, dtype=float), (len(res.t), 1))
+
+
+def summarize(res: RunResult) -> dict[str, Any]:
+    """The run's summary (the keys of summary.json)."""
+    sc = res.scenario
+    q, t, zeta = res.q, res.t, res.zeta
+    out: dict[str, Any] = {
+        "name": sc.name,
+        "plant": res.plant,
+        "status": res.status,
+        "duration_s": res.duration_s,
+        "dt_s": res.dt,
+        "steps": res.steps,
+        "wall_s": res.wall_s,
+    }
+    final: dict[str, float] = {}
+    target: dict[str, float] = {}
+    errors: dict[str, float] = {}
+    settle: dict[str, float | None] = {}
+    if sc.platform is not None:
+        tgt = platform_target_series(res)
+        for key, idx in (("x", Q.X), ("y", Q.Y), ("theta", Q.THETA)):
+            final[key] = float(q[-1, idx])
+        target.update(x=float(tgt[-1, 0]), y=float(tgt[-1, 1]), theta=float(tgt[-1, 2]))
+        pos_err = np.hypot(q[:, Q.X] - tgt[:, 0], q[:, Q.Y] - tgt[:, 1])
+        head_err = np.abs(wrap(q[:, Q.THETA] - tgt[:, 2]))
+        errors["platform_position_m"] = float(pos_err[-1])
+        errors["platform_heading_rad"] = float(head_err[-1])
+        settle["platform_position_m"] = settle_time(t, pos_err)
+        settle["platform_heading_rad"] = settle_time(t, head_err)
+        xdot = zeta[:, Z.V] * np.cos(q[:, Q.THETA])
+        ydot = zeta[:, Z.V] * np.sin(q[:, Q.THETA])
+        out["turns"] = count_turns(t, xdot, ydot)
+    if sc.arm is not None:
+        tgt_arm = np.array([*sc.arm.target_rad])
+        for i, key in enumerate(("theta1", "theta2", "theta3")):
+            final[key] = float(q[-1, Q.THETA1 + i])
+            target[key] = float(tgt_arm[i])
+        final["phi"] = float(q[-1, Q.PHI])
+        target["phi"] = float(sc.arm.phi_target)
+        joint_err = np.max(np.abs(q[:, Q.THETA1 : Q.THETA3 + 1] - tgt_arm), axis=1)
+        errors["arm_max_joint_rad"] = float(joint_err[-1])
+        settle["arm_max_joint_rad"] = settle_time(t, joint_err)
+    out["final"] = final
+    out["target"] = target
+    out["errors"] = errors
+    out["settle_time_s"] = settle
+    out["settle_threshold"] = SETTLE_THRESHOLD
+    names = ("v", "omega", "eta1", "eta2")
+    out["max_abs"] = {n: float(np.max(np.abs(zeta[:, i]))) for i, n in enumerate(names)}
+    out["turn_rules"] = {"speed_tol_mps": TURN_SPEED_TOL, "merge_s": TURN_MERGE_S}
+    return out

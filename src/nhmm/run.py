@@ -1,0 +1,214 @@
+"""Build the controllers of a scenario and run it on a plant, headless."""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from nhmm.control.astolfi import Astolfi, AstolfiLaw
+from nhmm.control.base import Hold, PartController, RobotController
+from nhmm.control.ncs_polynomial import NCSPolynomial
+from nhmm.control.tracking import CircleTracking
+from nhmm.control.zhang_hirschorn import ZhangHirschorn
+from nhmm.errors import NhmmError, ScenarioError
+from nhmm.kinematics.chart import ChainedChart
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
+from nhmm.kinematics.unicycle import PlatformChart
+from nhmm.plants import PLANTS
+from nhmm.scenario import (
+    AstolfiConfig,
+    CircleConfig,
+    NCSPolynomialConfig,
+    Scenario,
+    ZhangHirschornConfig,
+)
+from nhmm.state import NQ, NZETA, Q
+
+
+def initial_q(sc: Scenario) -> np.ndarray:
+    """Configuration at t = 0, shape (8,); parts the scenario lacks sit at zero."""
+    q = np.zeros(NQ)
+    if sc.platform is not None:
+        q[Q.X : Q.THETA + 1] = sc.platform.start
+    if sc.arm is not None:
+        q[Q.THETA1 : Q.THETA3 + 1] = sc.arm.start_rad
+        q[Q.PHI] = sc.arm.phi_start
+    return q
+
+
+def _chained(
+    cfg: AstolfiConfig | NCSPolynomialConfig, chart: ChainedChart, q0: Any
+) -> PartController:
+    if isinstance(cfg, AstolfiConfig):
+        law = AstolfiLaw.from_poles(chart.n, cfg.k, cfg.eigenvalues, x1_deadband=cfg.x1_deadband)
+        return Astolfi(chart, law)
+    return NCSPolynomial(chart, tuple(q0), cfg.T)
+
+
+def build_controller(sc: Scenario) -> RobotController:
+    """The robot's kinematic controller described by the scenario."""
+    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
+    platform: PartController = Hold()
+    arm: PartController = Hold()
+    if sc.platform is not None:
+        p = sc.platform
+        c = p.controller
+        if isinstance(c, ZhangHirschornConfig):
+            platform = ZhangHirschorn(
+                c.k1,
+                c.k2,
+                c.epsilon,
+                p.start,
+                p.target,
+                allow_gain_violation=c.allow_gain_violation,
+            )
+        elif isinstance(c, CircleConfig):
+            platform = CircleTracking(
+                c.center, c.radius, c.speed, c.phase, c.clockwise, c.kx, c.ky, c.ktheta
+            )
+        else:
+            platform = _chained(c, PlatformChart(p.target), p.start)
+    if sc.arm is not None:
+        a = sc.arm
+        chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
+        arm = _chained(a.controller, chart, (*a.start_rad, a.phi_start))
+    return RobotController(platform, arm)
+
+
+def check_step(sc: Scenario, controller: RobotController) -> None:
+    """Refuse an integration step the scenario's laws cannot be resolved with."""
+    dt = sc.integration.dt
+    if isinstance(controller.platform, ZhangHirschorn):
+        hmax = controller.platform.max_step()
+        if dt > hmax * (1 + 1e-9):
+            raise ScenarioError(
+                f"scenario '{sc.name}': key 'integration.dt' = {dt}: Zhang-Hirschorn with "
+                f"k1 = {controller.platform.k1}, epsilon = {controller.platform.epsilon} needs "
+                f"dt <= epsilon / k1 = {hmax:.6g} s to resolve its band"
+            )
+    log_dt = sc.integration.log_dt or dt
+    ratio = log_dt / dt
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise ScenarioError(
+            f"scenario '{sc.name}': key 'integration.log_dt' = {log_dt}: must be a whole "
+            f"multiple of integration.dt = {dt} (ratio {ratio:.6g})"
+        )
+
+
+@dataclass
+class RunResult:
+    """What a run produced: logged arrays (one row per logged instant) and facts."""
+
+    scenario: Scenario
+    plant: str
+    duration_s: float
+    dt: float
+    steps: int
+    wall_s: float
+    t: np.ndarray
+    q: np.ndarray
+    zeta: np.ndarray
+    zeta_ref: np.ndarray
+    zeta_ref_dot: np.ndarray
+    status: str = "ok"
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def simulate(
+    sc: Scenario,
+    *,
+    plant: str | None = None,
+    duration: float | None = None,
+    progress: bool | None = None,
+) -> RunResult:
+    """Run a scenario headless.
+
+    Args:
+        sc: The validated scenario.
+        plant: Plant name overriding the file's (``nhmm.plants.PLANTS``).
+        duration: Simulated time [s] overriding the file's.
+        progress: Show a progress bar on stderr (default: when stderr is a terminal).
+
+    Returns:
+        The run's logged arrays; ``status`` is not "ok" when the run stopped
+        early (an error in the run or Ctrl-C); the arrays then hold what was done.
+    """
+    plant_name = plant or sc.plant
+    if plant_name not in PLANTS:
+        raise ScenarioError(f"plant {plant_name!r}: allowed are {sorted(PLANTS)}")
+    T = sc.duration if duration is None else duration
+    if not (T > 0 and math.isfinite(T)):
+        raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
+    controller = build_controller(sc)
+    check_step(sc, controller)
+    dt = sc.integration.dt
+    log_every = round((sc.integration.log_dt or dt) / dt)
+    steps = math.ceil(T / dt - 1e-9)
+    n_log = steps // log_every + 1
+    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
+    the_plant = PLANTS[plant_name](ratios)  # type: ignore[call-arg]
+    the_plant.reset(initial_q(sc))
+
+    t_log = np.full(n_log, np.nan)
+    q_log = np.full((n_log, NQ), np.nan)
+    z_log = np.full((n_log, NZETA), np.nan)
+    zr_log = np.full((n_log, NZETA), np.nan)
+    zrd_log = np.full((n_log, NZETA), np.nan)
+    status = "ok"
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = None
+    if show:
+        from tqdm import tqdm
+
+        bar = tqdm(total=steps, unit="step", desc=sc.name, file=sys.stderr, mininterval=0.5)
+    i_log = 0
+    k = 0
+
+    def log() -> None:
+        nonlocal i_log
+        q = the_plant.q
+        zr, zrd = controller.reference(the_plant.t, q)
+        t_log[i_log] = the_plant.t
+        q_log[i_log] = q
+        z_log[i_log] = zr if k == 0 else the_plant.zeta
+        zr_log[i_log] = zr
+        zrd_log[i_log] = zrd
+        i_log += 1
+
+    wall0 = time.perf_counter()
+    try:
+        log()
+        for k in range(1, steps + 1):
+            the_plant.step(controller, dt)
+            if k % log_every == 0:
+                log()
+                if bar is not None:
+                    bar.update(log_every)
+    except NhmmError as err:
+        status = f"error at t = {the_plant.t:.6g} s: {err}"
+    except KeyboardInterrupt:
+        status = f"interrupted at t = {the_plant.t:.6g} s"
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - wall0
+    n = i_log
+    return RunResult(
+        scenario=sc,
+        plant=plant_name,
+        duration_s=float(t_log[n - 1]) if n else 0.0,
+        dt=dt,
+        steps=k if status == "ok" else max(k - 1, 0),
+        wall_s=wall,
+        t=t_log[:n],
+        q=q_log[:n],
+        zeta=z_log[:n],
+        zeta_ref=zr_log[:n],
+        zeta_ref_dot=zrd_log[:n],
+        status=status,
+    )

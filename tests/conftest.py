@@ -1,0 +1,40 @@
+"""Shared helpers: finite differences and scenario builders."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+
+
+def central_diff(f: Callable[[float], Sequence[float]], h: float = 1e-6) -> np.ndarray:
+    """d/ds f(s) at s = 0 by central differences (error O(h²) + O(eps/h))."""
+    return (np.asarray(f(h)) - np.asarray(f(-h))) / (2 * h)
+
+
+def base_scenario(**over: Any) -> dict[str, Any]:
+    """A small valid scenario dict (platform Astolfi, 2 s); keys in ``over`` replace it."""
+    data: dict[str, Any] = {
+        "version": 1,
+        "name": "unit",
+        "duration": 2.0,
+        "robot": {"a2": 1.0, "a3": 1.0},
+        "integration": {"dt": 0.001},
+        "platform": {
+            "start": [1.0, 1.0, 1.0],
+            "controller": {"kind": "astolfi", "k": 1.0},
+        },
+    }
+    data.update(over)
+    return data
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20261212)

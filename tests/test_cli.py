@@ -1,0 +1,83 @@
+import json
+
+import pytest
+
+from nhmm.cli import main
+
+SUMMARY_KEYS = {
+    "name", "plant", "duration_s", "steps", "wall_s", "final", "target", "errors",
+    "turns", "max_abs", "settle_time_s",
+}  # fmt: skip
+
+
+def test_list(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "paper_7_2_platform_astolfi" in out
+    assert "paper_7_1_arm_ncs" in out
+
+
+def test_run_writes_summary_and_plots(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["run", "paper_7_1_arm_astolfi", "--out", str(out), "--duration", "0.5"])
+    assert rc == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert SUMMARY_KEYS <= set(s)
+    assert s["duration_s"] == pytest.approx(0.5)
+    assert s["steps"] == 500
+    assert set(s["final"]) == {"x", "y", "theta", "theta1", "theta2", "theta3", "phi"}
+    assert set(s["errors"]) == {"platform_position_m", "platform_heading_rad", "arm_max_joint_rad"}
+    assert set(s["max_abs"]) == {"v", "omega", "eta1", "eta2"}
+    assert set(s["turns"]) == {"x", "y", "total"}
+    for name in ("xy.png", "theta.png", "joints.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    table = capsys.readouterr().out
+    assert "arm_max_joint_rad" in table
+
+
+def test_platform_only_summary_has_no_arm_keys(tmp_path):
+    out = tmp_path / "p"
+    assert main(["run", "paper_7_2_platform_astolfi", "--out", str(out), "--duration", "0.2"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s["final"]) == {"x", "y", "theta"}
+    assert not (out / "joints.png").exists()
+
+
+def test_bad_input_exit_code_and_message(tmp_path, capsys):
+    assert main(["run", "no_such_scenario"]) == 2
+    assert "bundled are" in capsys.readouterr().err
+    assert (
+        main(["run", "paper_7_2_platform_astolfi", "--plant", "warp", "--out", str(tmp_path)]) == 2
+    )
+    assert "allowed are" in capsys.readouterr().err
+
+
+def test_chart_error_mid_run_keeps_outputs(tmp_path, capsys):
+    """An arm driven out of its chart stops the run with a clear message; outputs stay valid."""
+    scen = tmp_path / "wild.toml"
+    scen.write_text(
+        """version = 1
+name = "wild"
+duration = 5.0
+[robot]
+a2 = 1.0
+a3 = 1.0
+[integration]
+dt = 0.001
+[arm]
+start_deg = [-10.0, -10.0, -10.0]
+target_deg = [10.0, 10.0, 10.0]
+phi_target = 0.05
+[arm.controller]
+kind = "astolfi"
+k = 1.0
+"""
+    )
+    out = tmp_path / "wild"
+    rc = main(["run", str(scen), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1
+    assert "outside the arm's chained-form chart" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"].startswith("error at t = ")
+    assert s["steps"] < 5000

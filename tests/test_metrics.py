@@ -1,0 +1,29 @@
+import numpy as np
+
+from nhmm.metrics import count_turns, settle_time
+
+
+def test_turns_of_a_cusp_count_once():
+    t = np.linspace(0, 2, 2001)
+    v = 1.0 - t  # reverses at t = 1: both ẋ and ẏ flip at the same instant
+    xdot, ydot = v * np.cos(0.3), v * np.sin(0.3)
+    assert count_turns(t, xdot, ydot) == {"x": 1, "y": 1, "total": 1}
+
+
+def test_turns_ignore_standstill_and_separate_instants():
+    t = np.linspace(0, 3, 3001)
+    xdot = np.where(t < 1, 1.0, np.where(t < 1.5, 0.0, 1.0))  # a stop is not a turn
+    ydot = np.sin(2 * np.pi * t / 2)  # flips at t = 1, 2
+    got = count_turns(t, xdot, ydot)
+    assert got["x"] == 0
+    assert got["y"] == 2
+    assert got["total"] == 2
+
+
+def test_settle_time():
+    t = np.linspace(0, 10, 101)
+    err = np.exp(-t)
+    ts = settle_time(t, err, 1e-3)
+    assert ts is not None
+    assert abs(ts - np.log(1e3)) <= 0.1
+    assert settle_time(t, np.ones_like(t), 1e-3) is None
