@@ -124,4 +124,5 @@ def summarize(res: RunResult) -> dict[str, Any]:
     names = ("v", "omega", "eta1", "eta2")
     out["max_abs"] = {n: float(np.max(np.abs(zeta[:, i]))) for i, n in enumerate(names)}
     out["turn_rules"] = {"speed_tol_mps": TURN_SPEED_TOL, "merge_s": TURN_MERGE_S}
+    out.update(res.extra)
     return out

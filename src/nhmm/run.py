@@ -19,7 +19,7 @@ from nhmm.errors import NhmmError, ScenarioError
 from nhmm.kinematics.chart import ChainedChart
 from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
 from nhmm.kinematics.unicycle import PlatformChart
-from nhmm.plants import PLANTS
+from nhmm.plants import make_plant
 from nhmm.scenario import (
     AstolfiConfig,
     CircleConfig,
@@ -100,6 +100,16 @@ def check_step(sc: Scenario, controller: RobotController) -> None:
         )
 
 
+def check_plant_step(plant: object, dt: float) -> None:
+    """Refuse a control step the plant cannot take (mujoco: a whole number of physics steps)."""
+    substeps = getattr(plant, "substeps", None)
+    if substeps is not None:
+        try:
+            substeps(dt)
+        except NhmmError as err:
+            raise ScenarioError(f"key 'integration.dt' = {dt}: {err}") from None
+
+
 @dataclass
 class RunResult:
     """What a run produced: logged arrays (one row per logged instant) and facts."""
@@ -139,8 +149,6 @@ def simulate(
         early (an error in the run or Ctrl-C); the arrays then hold what was done.
     """
     plant_name = plant or sc.plant
-    if plant_name not in PLANTS:
-        raise ScenarioError(f"plant {plant_name!r}: allowed are {sorted(PLANTS)}")
     T = sc.duration if duration is None else duration
     if not (T > 0 and math.isfinite(T)):
         raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
@@ -150,8 +158,8 @@ def simulate(
     log_every = round((sc.integration.log_dt or dt) / dt)
     steps = math.ceil(T / dt - 1e-9)
     n_log = steps // log_every + 1
-    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
-    the_plant = PLANTS[plant_name](ratios)  # type: ignore[call-arg]
+    the_plant = make_plant(plant_name, sc)
+    check_plant_step(the_plant, dt)
     the_plant.reset(initial_q(sc))
 
     t_log = np.full(n_log, np.nan)
@@ -175,7 +183,7 @@ def simulate(
         zr, zrd = controller.reference(the_plant.t, q)
         t_log[i_log] = the_plant.t
         q_log[i_log] = q
-        z_log[i_log] = zr if k == 0 else the_plant.zeta
+        z_log[i_log] = zr if the_plant.zeta_is_reference else the_plant.zeta
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
         i_log += 1
@@ -198,6 +206,10 @@ def simulate(
             bar.close()
     wall = time.perf_counter() - wall0
     n = i_log
+    extra: dict[str, Any] = {}
+    slip = getattr(the_plant, "slip", None)
+    if slip is not None:
+        extra["slip"] = slip.summary()
     return RunResult(
         scenario=sc,
         plant=plant_name,
@@ -211,4 +223,5 @@ def simulate(
         zeta_ref=zr_log[:n],
         zeta_ref_dot=zrd_log[:n],
         status=status,
+        extra=extra,
     )

@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from nhmm.errors import ScenarioError
 
 SCENARIO_VERSION = 1
-PLANT_NAMES = ("kinematic",)
+PLANT_NAMES = ("kinematic", "mujoco")
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
@@ -133,16 +133,37 @@ class IntegrationConfig(_Strict):
     )
 
 
+class ServoConfig(_Strict):
+    """PI velocity servo of the mujoco plant: τ = kp e + ki ∫e, e the motor-rate error."""
+
+    wheel_kp: PositiveFloat = Field(default=5.0, description="[N m s/rad]")
+    wheel_ki: PositiveFloat = Field(default=50.0, description="[N m/rad]")
+    joint1_kp: PositiveFloat = Field(default=2.0, description="[N m s/rad]")
+    joint1_ki: PositiveFloat = Field(default=20.0, description="[N m/rad]")
+    input_kp: PositiveFloat = Field(default=0.2, description="[N m s/rad]")
+    input_ki: PositiveFloat = Field(default=2.0, description="[N m/rad]")
+
+
+class MujocoConfig(_Strict):
+    """Settings of the mujoco plant."""
+
+    compensate_rolling: bool = Field(
+        default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
+    )
+    servo: ServoConfig = ServoConfig()
+
+
 class Scenario(_Strict):
     version: Literal[1]
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1)]
     description: str = ""
-    plant: Literal["kinematic"] = "kinematic"
+    plant: Literal["kinematic", "mujoco"] = "kinematic"
     duration: PositiveFloat = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig
     platform: PlatformConfig | None = None
     arm: ArmConfig | None = None
+    mujoco: MujocoConfig = MujocoConfig()
 
     @model_validator(mode="after")
     def _parts(self) -> Scenario:

@@ -17,6 +17,8 @@ class Plant(ABC):
     """
 
     name: str = "plant"
+    zeta_is_reference: bool = False
+    """True for plants that realize ζ = ζr exactly (the kinematic plant)."""
 
     @abstractmethod
     def reset(self, q0: np.ndarray) -> None:

@@ -27,6 +27,7 @@ class KinematicPlant(Plant):
     """ζ = ζr; RK4 of q̇ = G(q) ζr(t, q)."""
 
     name = "kinematic"
+    zeta_is_reference = True
 
     def __init__(self, ratios: GearRatios) -> None:
         self.ratios = ratios

@@ -1,0 +1,527 @@
+r"""The ``mujoco`` plant: full MuJoCo physics, rolling enforced by contacts only.
+
+Wheels roll on the floor and the gear balls roll on their wheels through
+frictional contacts (elliptic cones, impratio 10, NoSlip); the gear trains
+are joint equalities. Nothing assumes rolling: slip and constraint
+violation are measured every physics step (:class:`SlipMeter`).
+
+Coordinates (paper): (x, y, θ) from the chassis free joint (the chassis
+origin is the axle midpoint); θ1..θ3 the arm joints; φ the angle of gear 2's
+cos-wheel; ρ the angle of gear 1's input wheel. ζ = (v, ω, η1, η2) with v the
+axle midpoint's speed along the heading, ω the yaw rate, η1 = θ̇1, η2 = ρ̇.
+
+G(q) maps ζ to all nv velocities (chassis, wheel spins, balls, gear wheels,
+slides, joints): see :meth:`MujocoPlant.G`. The gear factors use the
+contact radii that the current slide positions give (a wheel pressed into
+the ball by its preload touches at R − pen/2), so that every contact and
+equality row J of MuJoCo satisfies J G = 0 to rounding.
+
+Until the dynamic controller exists, motors are driven by a PI velocity
+servo per motor on the joint rates that ζr asks for (:class:`ServoGains`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import atan2, cos, sin
+
+import mujoco
+import numpy as np
+
+from nhmm.control.base import RobotController
+from nhmm.errors import NhmmError
+from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.model import Parts, RobotModel, build_model
+from nhmm.plants.base import Plant
+from nhmm.state import NQ, NZETA, Q, Z
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """PI velocity servo per motor: τ = kp (q̇r − q̇) + ki ∫(q̇r − q̇) dt.
+
+    Defaults keep kp·h/I well below 1 for the model's inertias at h = 0.5 ms
+    (explicit torque control of small inertias is unstable otherwise).
+    """
+
+    wheel_kp: float = 5.0
+    wheel_ki: float = 50.0
+    joint1_kp: float = 2.0
+    joint1_ki: float = 20.0
+    input_kp: float = 0.2
+    input_ki: float = 2.0
+
+
+def yaw_of(quat: np.ndarray) -> float:
+    w, x, y, z = quat
+    return atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+
+
+@dataclass
+class SlipStats:
+    """Running max and RMS of a slip signal."""
+
+    max_abs: float = 0.0
+    sum_sq: float = 0.0
+    n: int = 0
+
+    def add(self, values: np.ndarray) -> None:
+        if values.size:
+            self.max_abs = max(self.max_abs, float(np.max(np.abs(values))))
+            self.sum_sq += float(np.sum(values * values))
+            self.n += values.size
+
+    @property
+    def rms(self) -> float:
+        return (self.sum_sq / self.n) ** 0.5 if self.n else 0.0
+
+
+@dataclass
+class SlipMeter:
+    """Slip metrics accumulated over a run (SI units)."""
+
+    lateral: SlipStats = field(default_factory=SlipStats)
+    longitudinal: SlipStats = field(default_factory=SlipStats)
+    gear: SlipStats = field(default_factory=SlipStats)
+    residual_max: float = 0.0
+
+    def summary(self) -> dict[str, float]:
+        return {
+            "platform_lateral_max_mps": self.lateral.max_abs,
+            "platform_lateral_rms_mps": self.lateral.rms,
+            "platform_longitudinal_max_mps": self.longitudinal.max_abs,
+            "platform_longitudinal_rms_mps": self.longitudinal.rms,
+            "gear_tangential_max_mps": self.gear.max_abs,
+            "gear_tangential_rms_mps": self.gear.rms,
+            "constraint_residual_max": self.residual_max,
+        }
+
+
+class _Names:
+    """Named indices into the model (never magic integers)."""
+
+    def __init__(self, rm: RobotModel) -> None:
+        m = rm.model
+        self.m = m
+        p = rm.arm_prefix
+        self.prefix = p
+        self.has_platform = rm.has_platform
+        self.has_arm = rm.has_arm
+        if rm.has_platform:
+            root = m.joint("chassis_root")
+            self.root_q = int(root.qposadr[0])
+            self.root_v = int(root.dofadr[0])
+            self.chassis = m.body("chassis").id
+            self.wheels = [m.joint(n) for n in ("left_wheel", "right_wheel")]
+            self.wheel_q = [int(j.qposadr[0]) for j in self.wheels]
+            self.wheel_v = [int(j.dofadr[0]) for j in self.wheels]
+            self.wheel_bodies = [m.body(n).id for n in ("left_wheel", "right_wheel")]
+            self.wheel_geoms = [m.geom(n).id for n in ("left_wheel", "right_wheel")]
+            self.wheel_radius = float(m.geom("left_wheel").size[0])
+            self.half_track = float(abs(m.body("left_wheel").pos[1]))
+            self.wheel_act = [m.actuator(n).id for n in ("left_wheel", "right_wheel")]
+        if rm.has_arm:
+
+            def jq(n: str) -> int:
+                return int(m.joint(p + n).qposadr[0])
+
+            def jv(n: str) -> int:
+                return int(m.joint(p + n).dofadr[0])
+
+            self.jq, self.jv = jq, jv
+            self.joint_q = [jq(f"joint{i}") for i in (1, 2, 3)]
+            self.joint_v = [jv(f"joint{i}") for i in (1, 2, 3)]
+            self.ball_radius = float(m.geom(p + "gear1_ball").size[0])
+            self.gear_wheel_radius = float(m.geom(p + "gear1_input_wheel").size[0])
+            # clearance between ball and wheel surfaces at slide q = 0
+            # clearance between ball and wheel surfaces at slide q = 0 (from the model at qpos0)
+            d0 = mujoco.MjData(m)
+            mujoco.mj_kinematics(m, d0)
+            self.gap = {}
+            for i in (1, 2):
+                ball = d0.xpos[m.body(p + f"gear{i}_ball").id]
+                for w in ("input", "cos", "sin"):
+                    slider = d0.xpos[m.body(p + f"gear{i}_{w}_slider").id]
+                    dist = float(np.linalg.norm(slider - ball))
+                    self.gap[(i, w)] = dist - self.ball_radius - self.gear_wheel_radius
+            self.arm_act = [m.actuator(p + n).id for n in ("joint1", "gear1_input")]
+            self.gear_geoms = {m.geom(p + f"gear{i}_ball").id for i in (1, 2)}
+            self.gear_geoms |= {
+                m.geom(p + f"gear{i}_{w}_wheel").id for i in (1, 2) for w in ("input", "cos", "sin")
+            }
+        self.wheel_mask = np.zeros(m.ngeom, dtype=bool)
+        self.gear_mask = np.zeros(m.ngeom, dtype=bool)
+        if rm.has_platform:
+            self.wheel_mask[self.wheel_geoms] = True
+        if rm.has_arm:
+            self.gear_mask[list(self.gear_geoms)] = True
+        self.rolling_bodies = set(getattr(self, "wheel_bodies", []))
+        if rm.has_arm:
+            self.rolling_bodies |= {
+                m.body(p + f"gear{i}_{w}_wheel").id for i in (1, 2) for w in ("input", "cos", "sin")
+            }
+
+
+_ROW3 = np.array([0, 1, 2])
+
+
+class MujocoPlant(Plant):
+    """Full MuJoCo simulation of the robot (or of one part)."""
+
+    name = "mujoco"
+
+    def __init__(
+        self,
+        ratios: GearRatios,
+        parts: Parts = Parts.BOTH,
+        *,
+        servo: ServoGains | None = None,
+        compensate: bool = True,
+    ) -> None:
+        self.ratios = ratios
+        self.robot = build_model(parts, ratios)
+        self.model = self.robot.model
+        self.data = mujoco.MjData(self.model)
+        self.n = _Names(self.robot)
+        self.servo = servo or ServoGains()
+        self.compensate = compensate
+        self.slip = SlipMeter()
+        self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
+        self._integral = np.zeros(4)
+        self._motors = self._motor_table()
+        self._ctrl_range = [tuple(self.model.actuator_ctrlrange[a]) for a, _, _, _ in self._motors]
+        self._settled = self._settle()
+        self._k = 0
+
+    # ----- state ---------------------------------------------------------------------------
+    def _settle(self) -> dict[str, float]:
+        """Static equilibrium of the preloads and of the chassis on the floor, at home."""
+        m, d, n = self.model, self.data, self.n
+        mujoco.mj_resetData(m, d)
+        saved = m.opt.gravity.copy()
+        for _ in range(int(0.3 / m.opt.timestep)):
+            d.qvel[:] = 0.0
+            mujoco.mj_step(m, d)
+        m.opt.gravity[:] = saved
+        out: dict[str, float] = {}
+        if n.has_platform:
+            out["z"] = float(d.qpos[n.root_q + 2])
+        if n.has_arm:
+            for i in (1, 2):
+                for w in ("input", "cos", "sin"):
+                    out[f"slide{i}_{w}"] = float(d.qpos[n.jq(f"gear{i}_{w}_slide")])
+        mujoco.mj_resetData(m, d)
+        return out
+
+    def reset(self, q0: np.ndarray) -> None:
+        self.set_state(q0, np.zeros(NZETA))
+        self.slip = SlipMeter()
+        self._compensator.reset()
+        self._integral[:] = 0.0
+        self._k = 0
+
+    def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
+        """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
+        m, d, n = self.model, self.data, self.n
+        mujoco.mj_resetData(m, d)
+        if n.has_platform:
+            d.qpos[n.root_q : n.root_q + 3] = [q[Q.X], q[Q.Y], self._settled["z"]]
+            th = q[Q.THETA]
+            d.qpos[n.root_q + 3 : n.root_q + 7] = [cos(th / 2), 0.0, 0.0, sin(th / 2)]
+        if n.has_arm:
+            from nhmm.kinematics.ncs_arm import check_in_chart
+
+            check_in_chart(q[Q.THETA1], q[Q.THETA2])
+            for i, qa in enumerate(n.joint_q):
+                d.qpos[qa] = q[Q.THETA1 + i]
+            for i in (1, 2):
+                for w in ("input", "cos", "sin"):
+                    d.qpos[n.jq(f"gear{i}_{w}_slide")] = self._settled[f"slide{i}_{w}"]
+            d.qpos[n.jq("gear1_sin_wheel")] = -q[Q.THETA2] / self.ratios.a2
+            d.qpos[n.jq("gear2_sin_wheel")] = -q[Q.THETA3] / self.ratios.a3
+            d.qpos[n.jq("gear2_cos_wheel")] = q[Q.PHI]
+            d.qpos[n.jq("gear1_input_wheel")] = q[Q.RHO]
+        mujoco.mj_kinematics(m, d)
+        d.qvel[:] = self.G() @ zeta
+        mujoco.mj_forward(m, d)
+
+    def read_q(self) -> np.ndarray:
+        d, n = self.data, self.n
+        q = np.zeros(NQ)
+        if n.has_platform:
+            q[Q.X : Q.Y + 1] = d.qpos[n.root_q : n.root_q + 2]
+            q[Q.THETA] = yaw_of(d.qpos[n.root_q + 3 : n.root_q + 7])
+        if n.has_arm:
+            q[Q.THETA1 : Q.THETA3 + 1] = d.qpos[n.joint_q]
+            q[Q.PHI] = d.qpos[n.jq("gear2_cos_wheel")]
+            q[Q.RHO] = d.qpos[n.jq("gear1_input_wheel")]
+        return q
+
+    def read_zeta(self) -> np.ndarray:
+        d, n = self.data, self.n
+        z = np.zeros(NZETA)
+        if n.has_platform:
+            th = yaw_of(d.qpos[n.root_q + 3 : n.root_q + 7])
+            vx, vy = d.qvel[n.root_v], d.qvel[n.root_v + 1]
+            z[Z.V] = cos(th) * vx + sin(th) * vy
+            R = d.xmat[n.chassis].reshape(3, 3)
+            z[Z.OMEGA] = float(R[2] @ d.qvel[n.root_v + 3 : n.root_v + 6])
+        if n.has_arm:
+            z[Z.ETA1] = d.qvel[n.joint_v[0]]
+            z[Z.ETA2] = d.qvel[n.jv("gear1_input_wheel")]
+        return z
+
+    # ----- admissible velocities ---------------------------------------------------------
+    def rolling_radius(self) -> float:
+        """Platform wheel radius at the contact point: MuJoCo puts the point mid-penetration,
+        so with the axle at height z the wheel rolls on (r + z) / 2."""
+        return 0.5 * (self.n.wheel_radius + float(self.data.qpos[self.n.root_q + 2]))
+
+    def _gear_factors(self, i: int) -> tuple[float, float, float]:
+        """(c_in, f_cos, f_sin) of gear i from the contact radii R − pen/2 of its three contacts."""
+        d, n = self.data, self.n
+        rb, rw = n.ball_radius, n.gear_wheel_radius
+        radii = {}
+        for w in ("input", "cos", "sin"):
+            pen = d.qpos[n.jq(f"gear{i}_{w}_slide")] - n.gap[(i, w)]
+            radii[w] = (rb - pen / 2, rw - pen / 2)
+        c_in = radii["input"][1] / radii["input"][0]
+        return c_in, radii["cos"][0] / radii["cos"][1] * c_in, radii["sin"][0] / radii["sin"][1] * c_in
+
+    def _ball_rot(self, i: int) -> np.ndarray:
+        d = self.data
+        adr = self.n.jq(f"gear{i}_ball")
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, d.qpos[adr : adr + 4])
+        return R.reshape(3, 3)
+
+    def G(self) -> np.ndarray:
+        """Admissible velocity basis at the current state, shape (nv, 4): q̇ = G ζ."""
+        return self._G_and_Gdot(None)[0]
+
+    def Gdot_zeta(self, zeta: np.ndarray) -> np.ndarray:
+        """Ġ ζ at the current state along q̇ = G ζ, shape (nv,)."""
+        return self._G_and_Gdot(zeta)[1]
+
+    def _G_and_Gdot(self, zeta: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        m, d, n = self.model, self.data, self.n
+        G = np.zeros((m.nv, NZETA))
+        gdz = np.zeros(m.nv)
+        v, w, e1, e2 = (0.0, 0.0, 0.0, 0.0) if zeta is None else tuple(zeta)
+        if n.has_platform:
+            th = yaw_of(d.qpos[n.root_q + 3 : n.root_q + 7])
+            c, s = cos(th), sin(th)
+            a = n.root_v
+            G[a, Z.V], G[a + 1, Z.V] = c, s
+            R = d.xmat[n.chassis].reshape(3, 3)
+            G[a + 3 : a + 6, Z.OMEGA] = R.T @ np.array([0.0, 0.0, 1.0])
+            r, b = self.rolling_radius(), n.half_track
+            G[n.wheel_v[0], Z.V], G[n.wheel_v[0], Z.OMEGA] = 1 / r, -b / r
+            G[n.wheel_v[1], Z.V], G[n.wheel_v[1], Z.OMEGA] = 1 / r, b / r
+            gdz[a], gdz[a + 1] = -v * w * s, v * w * c
+        if n.has_arm:
+            jv = n.jv
+            t1, t2 = d.qpos[n.joint_q[0]], d.qpos[n.joint_q[1]]
+            c1, s1, c2, s2 = cos(t1), sin(t1), cos(t2), sin(t2)
+            cin1, fc1, fs1 = self._gear_factors(1)
+            cin2, fc2, fs2 = self._gear_factors(2)
+            a2, a3 = self.ratios.a2, self.ratios.a3
+            # rates per unit η2 (η1 only drives joint 1 and the spin of ball 1)
+            rho2 = fc1 * c1  # gear 2 input = gear 1 cos-wheel
+            rows = {
+                "gear1_input_wheel": 1.0,
+                "gear1_cos_wheel": fc1 * c1,
+                "gear1_sin_wheel": -fs1 * s1,
+                "joint2": a2 * fs1 * s1,
+                "gear2_input_wheel": rho2,
+                "gear2_cos_wheel": fc2 * c2 * rho2,
+                "gear2_sin_wheel": -fs2 * s2 * rho2,
+                "joint3": a3 * fs2 * s2 * rho2,
+            }
+            G[n.joint_v[0], Z.ETA1] = 1.0
+            for name, val in rows.items():
+                G[jv(name), Z.ETA2] = val
+            # balls: ω in the parent frame = (carrier rate, -c_in · input rate, 0), qvel in ball frame
+            R1, R2 = self._ball_rot(1), self._ball_rot(2)
+            b1 = jv("gear1_ball")
+            G[b1 : b1 + 3, Z.ETA1] = R1.T[:, 0]
+            G[b1 : b1 + 3, Z.ETA2] = R1.T @ np.array([0.0, -cin1, 0.0])
+            b2 = jv("gear2_ball")
+            G[b2 : b2 + 3, Z.ETA2] = R2.T @ np.array([a2 * fs1 * s1, -cin2 * rho2, 0.0])
+            if zeta is not None:
+                t1d = e1
+                t2d = a2 * fs1 * s1 * e2
+                rho2d = -fc1 * s1 * t1d * e2  # d/dt(rho2) η2 along the motion
+                d_rows = {
+                    "gear1_cos_wheel": -fc1 * s1 * t1d * e2,
+                    "gear1_sin_wheel": -fs1 * c1 * t1d * e2,
+                    "joint2": a2 * fs1 * c1 * t1d * e2,
+                    "gear2_input_wheel": rho2d,
+                    "gear2_cos_wheel": fc2 * (-s2 * t2d * rho2 * e2 + c2 * rho2d),
+                    "gear2_sin_wheel": -fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
+                    "joint3": a3 * fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
+                }
+                for name, val in d_rows.items():
+                    gdz[jv(name)] = val
+                # d/dt(Rᵀ ω_parent) = Rᵀ ω̇_parent (the Ṙᵀ term is ω_ball × ω_ball = 0)
+                gdz[b1 : b1 + 3] = 0.0
+                gdz[b2 : b2 + 3] = R2.T @ np.array([a2 * fs1 * c1 * t1d * e2, -cin2 * rho2d, 0.0])
+        return G, gdz
+
+    # ----- stepping ------------------------------------------------------------------------
+    def substeps(self, dt: float) -> int:
+        h = self.model.opt.timestep
+        k = round(dt / h)
+        if k < 1 or abs(k * h - dt) > 1e-9 * dt:
+            raise NhmmError(
+                f"the mujoco plant needs integration.dt = {dt} s to be a whole multiple of the "
+                f"model timestep {h} s"
+            )
+        return k
+
+    def _motor_table(self) -> list[tuple[int, int, float, float]]:
+        """(actuator, dof, kp, ki) of each motor, in the order of :meth:`_motor_rates`."""
+        n, g = self.n, self.servo
+        out: list[tuple[int, int, float, float]] = []
+        if n.has_platform:
+            out += [(n.wheel_act[j], n.wheel_v[j], g.wheel_kp, g.wheel_ki) for j in range(2)]
+        if n.has_arm:
+            out.append((n.arm_act[0], n.joint_v[0], g.joint1_kp, g.joint1_ki))
+            out.append((n.arm_act[1], n.jv("gear1_input_wheel"), g.input_kp, g.input_ki))
+        return out
+
+    def _motor_rates(self, zeta: np.ndarray) -> np.ndarray:
+        """Joint rates of the four motors (left, right wheel, joint 1, gear 1 input) for ζ."""
+        n = self.n
+        out: list[float] = []
+        if n.has_platform:
+            r, b = self.rolling_radius(), n.half_track
+            out += [(zeta[Z.V] - b * zeta[Z.OMEGA]) / r, (zeta[Z.V] + b * zeta[Z.OMEGA]) / r]
+        if n.has_arm:
+            out += [zeta[Z.ETA1], zeta[Z.ETA2]]
+        return np.array(out)
+
+    def _servo(self, rate_ref: np.ndarray, h: float) -> None:
+        """PI on the motor rates, with conditional integration (no wind-up while saturated)."""
+        d = self.data
+        for j, (act, dof, kp, ki) in enumerate(self._motors):
+            err = rate_ref[j] - d.qvel[dof]
+            lo, hi = self._ctrl_range[j]
+            tau = kp * err + ki * (self._integral[j] + err * h)
+            if lo < tau < hi or (tau >= hi and err < 0) or (tau <= lo and err > 0):
+                self._integral[j] += err * h
+            d.ctrl[act] = min(max(kp * err + ki * self._integral[j], lo), hi)
+
+    def physics_step(self, rate_ref: np.ndarray) -> None:
+        """One MuJoCo step with compensation, servo and slip metrics."""
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        self.measure_slip()
+        if self.compensate:
+            self._compensator(m, d)
+        self._servo(rate_ref, m.opt.timestep)
+        mujoco.mj_step2(m, d)
+
+    def step(self, controller: RobotController, dt: float) -> None:
+        k = self.substeps(dt)
+        zr = controller.zeta_ref(self.t, self.read_q())
+        rates = self._motor_rates(np.asarray(zr))
+        for _ in range(k):
+            self.physics_step(rates)
+        self._k += 1
+
+    def measure_slip(self) -> None:
+        """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
+        m, d, n = self.model, self.data, self.n
+        ncon = d.ncon
+        vel = d.efc_vel
+        con = d.contact
+        geom = con.geom[:ncon]
+        adr = con.efc_address[:ncon]
+        ok = (con.dim[:ncon] >= 3) & (adr >= 0)
+        parts = [vel[: d.ne]]
+        if n.has_platform:
+            sel = ok & (n.wheel_mask[geom[:, 0]] | n.wheel_mask[geom[:, 1]])
+            a = adr[sel]
+            fr = con.frame[:ncon][sel].reshape(-1, 3, 3)
+            vt = vel[a + 1, None] * fr[:, 1] + vel[a + 2, None] * fr[:, 2]
+            R = d.xmat[n.chassis].reshape(3, 3)
+            self.slip.lateral.add(vt @ R[:, 1])
+            self.slip.longitudinal.add(vt @ R[:, 0])
+            parts.append(vel[(a[:, None] + _ROW3).ravel()])
+        if n.has_arm:
+            sel = ok & n.gear_mask[geom[:, 1]]
+            a = adr[sel]
+            self.slip.gear.add(np.hypot(vel[a + 1], vel[a + 2]))
+            parts.append(vel[(a[:, None] + _ROW3).ravel()])
+        allrows = np.concatenate(parts)
+        if allrows.size:
+            self.slip.residual_max = max(self.slip.residual_max, float(np.linalg.norm(allrows)))
+
+    @property
+    def t(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.read_q()
+
+    @property
+    def zeta(self) -> np.ndarray:
+        return self.read_zeta()
+
+
+class RollingCompensator:
+    r"""Add the J̇q̇ term that MuJoCo omits for contacts to the friction rows' reference.
+
+    A rolling contact's tangential rows impose c = J_t q̇ = 0. MuJoCo solves
+    J_t q̈ = a_ref with a_ref from J_t q̇ alone, i.e. it drops J̇_t q̇ (the
+    centripetal and moving-contact terms): a wheel in a turn then creeps
+    sideways by about a_c · timeconst. We restore it as
+
+    .. math:: \dot J_t \dot q \approx (J_t^{(k)} - J_t^{(k-1)})\, \dot q^{(k)} / h,
+
+    the change of each contact's tangential Jacobian rows since the last
+    physics step, and subtract it from ``efc_aref`` (between ``mj_step1`` and
+    ``mj_step2``). This covers the moving contact point, the rotating contact
+    frame and both bodies' motion in one matrix product, with no per-contact
+    Python loop. A contact set that changed since the last step (a contact
+    made or lost) is skipped for that step.
+    """
+
+    def __init__(self, m: mujoco.MjModel, rolling_bodies: set[int]) -> None:
+        self.mask = np.zeros(m.nbody, dtype=bool)
+        self.mask[list(rolling_bodies)] = True
+        self.sparse = bool(mujoco.mj_isSparse(m))
+        self.reset()
+
+    def reset(self) -> None:
+        self._key: np.ndarray | None = None
+        self._J: np.ndarray | None = None
+
+    def rows(self, m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """(efc rows of the rolling contacts' tangential directions, their contact geoms)."""
+        ncon = d.ncon
+        con = d.contact
+        geom = con.geom[:ncon]
+        body = m.geom_bodyid[geom]
+        adr = con.efc_address[:ncon]
+        sel = (self.mask[body[:, 0]] | self.mask[body[:, 1]]) & (con.dim[:ncon] >= 3) & (adr >= 0)
+        a = adr[sel]
+        return np.column_stack((a + 1, a + 2)).ravel(), geom[sel]
+
+    def jacobian_rows(self, m: mujoco.MjModel, d: mujoco.MjData, rows: np.ndarray) -> np.ndarray:
+        if not self.sparse:
+            return d.efc_J.reshape(d.nefc, m.nv)[rows]
+        dense = np.zeros((d.nefc, m.nv))
+        mujoco.mju_sparse2dense(
+            dense, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind
+        )
+        return dense[rows]
+
+    def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
+        rows, key = self.rows(m, d)
+        J = self.jacobian_rows(m, d, rows)
+        if self._key is not None and self._J is not None and np.array_equal(key, self._key):
+            d.efc_aref[rows] -= (J - self._J) @ d.qvel / m.opt.timestep
+        self._key, self._J = key, J
