@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 from nhmm.cli import main
@@ -81,3 +82,27 @@ k = 1.0
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("error at t = ")
     assert s["steps"] < 5000
+
+
+@pytest.mark.parametrize("name", ["paper_7_2_platform_astolfi", "paper_7_1_arm_ncs"])
+def test_mujoco_plant_run_reports_slip(tmp_path, name):
+    out = tmp_path / name
+    assert main(["run", name, "--plant", "mujoco", "--out", str(out), "--duration", "0.3"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["plant"] == "mujoco"
+    assert set(s["slip"]) >= {
+        "platform_lateral_max_mps", "platform_lateral_rms_mps", "platform_longitudinal_max_mps",
+        "platform_longitudinal_rms_mps", "gear_tangential_max_mps", "gear_tangential_rms_mps",
+        "constraint_residual_max",
+    }  # fmt: skip
+    assert all(np.isfinite(v) for v in s["slip"].values())
+
+
+def test_zhang_hirschorn_step_conflict_on_mujoco_is_explained(tmp_path, capsys):
+    rc = main(
+        ["run", "paper_7_2_platform_zhang_hirschorn", "--plant", "mujoco", "--out", str(tmp_path)]
+    )
+    assert rc == 2
+    err = capsys.readouterr().err
+    assert "integration.dt" in err
+    assert "whole multiple of the model timestep" in err

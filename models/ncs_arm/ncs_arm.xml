@@ -21,7 +21,7 @@
         <joint type="hinge" damping="0" armature="1e-6"/>
       </default>
       <default class="preload">
-        <joint type="slide" stiffness="1000" springref="0.04" damping="5" armature="0"/>
+        <joint type="slide" stiffness="1000" springref="0.1" damping="5" armature="0"/>
       </default>
       <default class="slider_mass">
         <geom type="sphere" size="0.001" mass="0.01" group="4"/>
@@ -136,7 +136,7 @@
   </equality>
 
   <actuator>
-    <motor name="joint1" joint="joint1" ctrlrange="-10 10"/>
-    <motor name="gear1_input" joint="gear1_input_wheel" ctrlrange="-2 2"/>
+    <motor name="joint1" joint="joint1" ctrlrange="-5 5"/>
+    <motor name="gear1_input" joint="gear1_input_wheel" ctrlrange="-1.5 1.5"/>
   </actuator>
 </mujoco>

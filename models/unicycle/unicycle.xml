@@ -26,7 +26,7 @@
   <worldbody>
     <body name="chassis" pos="0 0 0.1" childclass="unicycle">
       <freejoint name="chassis_root"/>
-      <inertial pos="0.05 0 0.05" mass="10" diaginertia="0.116 0.216 0.311"/>
+      <inertial pos="0.05 0 0.05" mass="10" diaginertia="0.116 0.217 0.316"/>
       <geom name="chassis_box" class="visual" type="box" size="0.25 0.18 0.05" pos="0.05 0 0.05"
             rgba="0.35 0.4 0.5 1"/>
       <geom name="front_caster" class="caster_collision" pos="0.22 0 -0.05" mass="0.2"/>

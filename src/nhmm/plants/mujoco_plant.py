@@ -286,7 +286,11 @@ class MujocoPlant(Plant):
             pen = d.qpos[n.jq(f"gear{i}_{w}_slide")] - n.gap[(i, w)]
             radii[w] = (rb - pen / 2, rw - pen / 2)
         c_in = radii["input"][1] / radii["input"][0]
-        return c_in, radii["cos"][0] / radii["cos"][1] * c_in, radii["sin"][0] / radii["sin"][1] * c_in
+        return (
+            c_in,
+            radii["cos"][0] / radii["cos"][1] * c_in,
+            radii["sin"][0] / radii["sin"][1] * c_in,
+        )
 
     def _ball_rot(self, i: int) -> np.ndarray:
         d = self.data
@@ -341,7 +345,7 @@ class MujocoPlant(Plant):
             G[n.joint_v[0], Z.ETA1] = 1.0
             for name, val in rows.items():
                 G[jv(name), Z.ETA2] = val
-            # balls: ω in the parent frame = (carrier rate, -c_in · input rate, 0), qvel in ball frame
+            # balls: ω in the parent frame = (carrier rate, -c_in · input rate, 0); qvel: ball frame
             R1, R2 = self._ball_rot(1), self._ball_rot(2)
             b1 = jv("gear1_ball")
             G[b1 : b1 + 3, Z.ETA1] = R1.T[:, 0]
@@ -432,7 +436,7 @@ class MujocoPlant(Plant):
 
     def measure_slip(self) -> None:
         """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
-        m, d, n = self.model, self.data, self.n
+        d, n = self.data, self.n
         ncon = d.ncon
         vel = d.efc_vel
         con = d.contact
@@ -514,9 +518,7 @@ class RollingCompensator:
         if not self.sparse:
             return d.efc_J.reshape(d.nefc, m.nv)[rows]
         dense = np.zeros((d.nefc, m.nv))
-        mujoco.mju_sparse2dense(
-            dense, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind
-        )
+        mujoco.mju_sparse2dense(dense, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind)
         return dense[rows]
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:

@@ -1,0 +1,176 @@
+"""The mujoco plant: G against MuJoCo's constraint Jacobians, gears, rolling, slip."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.model import Parts
+from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.state import Q
+
+RATIOS = GearRatios(0.8, 1.3)
+
+
+class Const:
+    """ζr constant after a 0.3 s ramp (t in [0, 0.3] s)."""
+
+    def __init__(self, zeta, ramp=0.3):
+        self.zeta, self.ramp = np.asarray(zeta, float), ramp
+
+    def zeta_ref(self, t, q):
+        return self.zeta * min(1.0, t / self.ramp)
+
+
+def random_q(rng):
+    q = np.zeros(8)
+    q[:3] = rng.uniform(-2, 2, 3)
+    q[Q.THETA1 : Q.THETA3 + 1] = rng.uniform(-1.2, 1.2, 3)
+    q[Q.PHI], q[Q.RHO] = rng.uniform(-3, 3, 2)
+    return q
+
+
+@pytest.fixture(scope="module")
+def full():
+    return MujocoPlant(RATIOS, Parts.BOTH)
+
+
+@pytest.mark.parametrize("parts", list(Parts), ids=lambda p: p.value)
+def test_JG_vanishes_on_every_constraint_row(parts, rng):
+    """Every contact and equality row J of the MJCF satisfies |J G| <= 1e-9 |J| |G|."""
+    p = MujocoPlant(RATIOS, parts)
+    m, d = p.model, p.data
+    for _ in range(10):
+        p.set_state(random_q(rng), np.zeros(4))
+        J = d.efc_J.reshape(d.nefc, m.nv)
+        G = p.G()
+        assert d.nefc > 0
+        scale = np.linalg.norm(J, axis=1)[:, None] * np.linalg.norm(G, axis=0)[None, :]
+        assert np.all(np.abs(J @ G) <= 1e-9 * np.maximum(scale, 1e-300))
+
+
+def test_state_round_trip(full, rng):
+    for _ in range(10):
+        q, zeta = random_q(rng), rng.uniform(-1, 1, 4)
+        full.set_state(q, zeta)
+        got = full.read_q()
+        assert np.allclose(got[:2], q[:2], atol=1e-12)
+        assert np.isclose(np.angle(np.exp(1j * (got[2] - q[2]))), 0, atol=1e-12)
+        assert np.allclose(got[3:], q[3:], atol=1e-12)
+        assert np.allclose(full.read_zeta(), zeta, atol=1e-12)
+
+
+def test_Gdot_zeta_by_finite_differences(full, rng):
+    """Ġζ = d/ds G(q(s)) ζ along q̇ = G ζ (positions advanced with mj_integratePos)."""
+    m, d = full.model, full.data
+    for _ in range(5):
+        q, zeta = random_q(rng), rng.uniform(-1, 1, 4)
+        full.set_state(q, zeta)
+        qpos0, qvel0 = d.qpos.copy(), d.qvel.copy()
+        gdz = full.Gdot_zeta(zeta)
+        h = 1e-6
+        Gs = []
+        for s in (h, -h):
+            d.qpos[:] = qpos0
+            mujoco.mj_integratePos(m, d.qpos, qvel0, s)
+            mujoco.mj_kinematics(m, d)
+            Gs.append(full.G() @ zeta)
+        fd = (Gs[0] - Gs[1]) / (2 * h)
+        assert np.allclose(gdz, fd, rtol=1e-5, atol=1e-6)
+
+
+@pytest.mark.parametrize("theta_deg", [0, 20, 40, 60, 80])
+def test_gear_ratios_no_load(theta_deg):
+    """Gear 1 alone (its gear trains released), joint 1 held at θ, no gravity:
+    ω_cos/ω_in = cos θ and ω_sin/ω_in = −sin θ within 1e-4 (wheel and input radii are equal)."""
+    p = MujocoPlant(RATIOS, Parts.ARM)
+    p.model.opt.gravity[:] = 0.0
+    q = np.zeros(8)
+    q[Q.THETA1] = np.radians(theta_deg)
+    p.reset(q)
+    p.data.eq_active[:] = 0  # no load: the output wheels drive nothing
+    ctrl = Const([0, 0, 0, 1.0])
+    n, d = p.n, p.data
+    for _ in range(300):
+        p.step(ctrl, 0.001)
+    acc = []
+    for _ in range(200):
+        p.step(ctrl, 0.001)
+        acc.append(
+            [d.qvel[n.jv(k)] for k in ("gear1_input_wheel", "gear1_cos_wheel", "gear1_sin_wheel")]
+        )
+    w_in, w_cos, w_sin = np.mean(acc, axis=0)
+    th = d.qpos[n.joint_q[0]]
+    assert w_cos / w_in == pytest.approx(np.cos(th), abs=1e-4)
+    assert w_sin / w_in == pytest.approx(-np.sin(th), abs=1e-4)
+
+
+def test_gear_kinematics_under_gravity_and_static_hold():
+    """With the arm's own weight: eq. 4 rates within 1e-3 while moving; drift < 1e-3 rad in 10 s."""
+    p = MujocoPlant(RATIOS, Parts.ARM)
+    q = np.zeros(8)
+    q[Q.THETA1 : Q.THETA3 + 1] = np.radians([10, 10, 10])
+    p.reset(q)
+    d, n = p.data, p.n
+    move = Const([0.0, 0.0, 0.05, 0.5])
+    errs = []
+    for k in range(1500):
+        p.step(move, 0.001)
+        if k >= 500:
+            t1, t2 = d.qpos[n.joint_q[0]], d.qpos[n.joint_q[1]]
+            e2 = d.qvel[n.jv("gear1_input_wheel")]
+            pred = np.array([RATIOS.a2 * np.sin(t1) * e2, RATIOS.a3 * np.sin(t2) * np.cos(t1) * e2])
+            act = d.qvel[[n.joint_v[1], n.joint_v[2]]]
+            errs.append(np.abs(act - pred) / abs(e2))
+    assert np.max(errs) <= 1e-3
+    hold = Const([0.0, 0.0, 0.0, 0.0], ramp=1e-9)
+    for _ in range(500):
+        p.step(hold, 0.001)
+    start = d.qpos[n.joint_q].copy()
+    for _ in range(10000):
+        p.step(hold, 0.001)
+    assert np.max(np.abs(d.qpos[n.joint_q] - start)) < 1e-3
+
+
+def test_platform_circle_lateral_slip():
+    """v = ω = 0.5 on the floor: lateral slip ≤ 1e-3 mm/s RMS (with the J̇v compensation)."""
+    p = MujocoPlant(RATIOS, Parts.PLATFORM)
+    p.reset(np.zeros(8))
+    c = Const([0.5, 0.5, 0, 0], ramp=0.5)
+    for _ in range(1000):
+        p.step(c, 0.001)
+    p.slip = type(p.slip)()
+    for _ in range(4000):
+        p.step(c, 0.001)
+    s = p.slip.summary()
+    assert s["platform_lateral_rms_mps"] <= 1e-6
+    assert np.allclose(p.zeta[:2], [0.5, 0.5], atol=1e-3)
+
+
+def test_full_robot_follows_constant_zeta_with_eq4_rates(full):
+    """5 s of constant ζ: θ̇2, θ̇3, φ̇ agree with eq. 4/8 at the measured η within 1e-3 relative."""
+    q = np.zeros(8)
+    q[Q.THETA1 : Q.THETA3 + 1] = np.radians([-10, -10, -10])
+    full.reset(q)
+    d, n = full.data, full.n
+    c = Const([0.5, 0.2, 0.04, 0.4])
+    a2, a3 = RATIOS.a2, RATIOS.a3
+    worst = 0.0
+    for k in range(5300):
+        full.step(c, 0.001)
+        if k >= 300:
+            t1, t2 = d.qpos[n.joint_q[0]], d.qpos[n.joint_q[1]]
+            e2 = d.qvel[n.jv("gear1_input_wheel")]
+            pred = e2 * np.array(
+                [a2 * np.sin(t1), a3 * np.sin(t2) * np.cos(t1), np.cos(t1) * np.cos(t2)]
+            )
+            act = d.qvel[[n.joint_v[1], n.joint_v[2], n.jv("gear2_cos_wheel")]]
+            worst = max(worst, float(np.max(np.abs(act - pred)) / abs(e2)))
+    assert worst <= 1e-3
+    # the PI servo tracks ζ; under joint 1's gravity torque, changing at about
+    # M g l η1 ≈ 0.3 kg · 9.81 m/s² · 0.25 m · 0.04 rad/s ≈ 0.03 N m/s, its steady rate
+    # error is that rate over ki = 20 N m/rad: ≈ 1.5e-3 rad/s; we allow three times that.
+    z = full.zeta
+    assert np.allclose(z[:2], c.zeta[:2], atol=1e-3)
+    assert abs(z[2] - c.zeta[2]) <= 4.5e-3
+    assert z[3] == pytest.approx(c.zeta[3], rel=1e-2)
