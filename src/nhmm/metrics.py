@@ -83,7 +83,7 @@ def summarize(res: RunResult) -> dict[str, Any]:
         "name": sc.name,
         "plant": res.plant,
         "status": res.status,
-        "duration_s": res.duration_s,
+        "duration_s": round(res.duration_s, 9),
         "dt_s": res.dt,
         "steps": res.steps,
         "wall_s": res.wall_s,
