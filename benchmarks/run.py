@@ -53,6 +53,35 @@ def mujoco_rates(steps: int = 4000) -> dict[str, float]:
     return {"raw_mj_step_per_s": r, "plant_step_per_s": f, "plant_time_ratio_to_raw": r / f}
 
 
+def recording_overhead(tmp: Path) -> dict[str, float]:
+    """Wall time with MCAP + Rerun recording (default 100 Hz) over the same run without."""
+    from nhmm.recording.session import RecordOptions
+
+    out = {}
+    for plant, name, seconds in (
+        ("kinematic", "paper_7_1_arm_ncs", 10.0),
+        ("mujoco", "paper_7_1_arm_ncs", 5.0),
+    ):
+        sc = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+        ratios = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            simulate(sc, plant=plant, duration=seconds, progress=False)
+            bare = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            simulate(
+                sc,
+                plant=plant,
+                duration=seconds,
+                progress=False,
+                record_dir=tmp / plant,
+                record=RecordOptions(),
+            )
+            ratios.append((time.perf_counter() - t0) / bare)
+        out[f"recording_overhead_ratio_{plant}"] = statistics.median(ratios)
+    return out
+
+
 def main() -> None:
     rows = {}
     for path in sorted((ROOT / "scenarios").glob("*.toml")):
@@ -73,7 +102,14 @@ def main() -> None:
         f"{mj['plant_step_per_s']:.0f} steps/s: plant/raw time ratio "
         f"{mj['plant_time_ratio_to_raw']:.2f}"
     )
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        rec = recording_overhead(Path(tmp))
+    for k, v in rec.items():
+        print(f"{k}: {v:.3f} (with / without recording, wall time, median of 3)")
     out = {
+        "recording": rec,
         "machine": platform.machine(),
         "python": platform.python_version(),
         "scenarios": rows,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -38,3 +39,7 @@ def base_scenario(**over: Any) -> dict[str, Any]:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)
+
+
+# Rerun's usage analytics stay off in tests and CI.
+os.environ["RERUN_TELEMETRY_ENABLED"] = "false"

@@ -6,9 +6,18 @@ import pytest
 from nhmm.cli import main
 
 SUMMARY_KEYS = {
-    "name", "plant", "duration_s", "steps", "wall_s", "final", "target", "errors",
-    "turns", "max_abs", "settle_time_s",
-}  # fmt: skip
+    "name",
+    "plant",
+    "duration_s",
+    "steps",
+    "wall_s",
+    "final",
+    "target",
+    "errors",
+    "turns",
+    "max_abs",
+    "settle_time_s",
+}
 
 
 def test_list(capsys):
@@ -91,10 +100,14 @@ def test_mujoco_plant_run_reports_slip(tmp_path, name):
     s = json.loads((out / "summary.json").read_text())
     assert s["plant"] == "mujoco"
     assert set(s["slip"]) >= {
-        "platform_lateral_max_mps", "platform_lateral_rms_mps", "platform_longitudinal_max_mps",
-        "platform_longitudinal_rms_mps", "gear_tangential_max_mps", "gear_tangential_rms_mps",
+        "platform_lateral_max_mps",
+        "platform_lateral_rms_mps",
+        "platform_longitudinal_max_mps",
+        "platform_longitudinal_rms_mps",
+        "gear_tangential_max_mps",
+        "gear_tangential_rms_mps",
         "constraint_residual_max",
-    }  # fmt: skip
+    }
     assert all(np.isfinite(v) for v in s["slip"].values())
 
 

@@ -16,6 +16,7 @@ EXAMPLES = """examples:
   nhmm list
   nhmm run paper_7_2_platform_astolfi
   nhmm run scenarios/paper_7_1_arm_ncs.toml --out /tmp/ncs --duration 12
+  nhmm inspect recordings/paper_7_1_arm_ncs_kinematic/run.rrd
 """
 
 
@@ -98,7 +99,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     plant = args.plant or sc.plant
     out_dir = Path(args.out) if args.out else Path("recordings") / f"{sc.name}_{plant}"
     out_dir.mkdir(parents=True, exist_ok=True)
-    res = simulate(sc, plant=args.plant, duration=args.duration)
+    from nhmm.recording.session import RecordOptions
+
+    opts = RecordOptions(
+        mcap=False if args.no_mcap or args.no_record else None,
+        rrd=False if args.no_rrd or args.no_record else None,
+        rate_hz=args.record_rate,
+    )
+    res = simulate(sc, plant=args.plant, duration=args.duration, record_dir=out_dir, record=opts)
     summary = summarize(res)
     summary["scenario_file"] = str(path)
     summary["nhmm_version"] = __version__
@@ -122,6 +130,15 @@ def cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from nhmm.recording.inspect import format_report, inspect_file
+
+    for f in args.files:
+        info = inspect_file(Path(f))
+        print(json.dumps(info, indent=2) if args.json else format_report(info))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="nhmm",
@@ -131,12 +148,24 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"nhmm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser(
+
+    def command(name: str, func: Any, help: str, description: str, example: str) -> Any:
+        p = sub.add_parser(
+            name,
+            help=help,
+            description=description,
+            epilog=f"example:\n  {example}\n",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        p.set_defaults(func=func)
+        return p
+
+    run = command(
         "run",
-        help="run a scenario headless",
-        description="Run a scenario headless; write summary.json and PNG plots.",
-        epilog="example:\n  nhmm run paper_7_2_platform_astolfi --duration 30\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        cmd_run,
+        "run a scenario headless",
+        "Run a scenario headless; write summary.json, PNG plots, run.mcap and run.rrd.",
+        "nhmm run paper_7_2_platform_astolfi --duration 30",
     )
     run.add_argument("scenario", help="a scenario TOML file, or the name of a bundled scenario")
     run.add_argument(
@@ -144,15 +173,26 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--plant", metavar="NAME", help="plant, overriding the file's")
     run.add_argument("--duration", metavar="S", type=float, help="simulated time [s]")
-    run.set_defaults(func=cmd_run)
-    lst = sub.add_parser(
+    run.add_argument("--no-mcap", action="store_true", help="do not write run.mcap")
+    run.add_argument("--no-rrd", action="store_true", help="do not write run.rrd")
+    run.add_argument("--no-record", action="store_true", help="write neither recording")
+    run.add_argument("--record-rate", metavar="HZ", type=float, help="record rate [Hz]")
+    command(
         "list",
-        help="list the bundled scenarios",
-        description="List the bundled scenarios, one line each.",
-        epilog="example:\n  nhmm list\n",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        cmd_list,
+        "list the bundled scenarios",
+        "List the bundled scenarios, one line each.",
+        "nhmm list",
     )
-    lst.set_defaults(func=cmd_list)
+    ins = command(
+        "inspect",
+        cmd_inspect,
+        "show what a recording holds",
+        "Topics / entities, message or row counts, time span, scenario of a recording.",
+        "nhmm inspect recordings/paper_7_1_arm_ncs_kinematic/run.mcap",
+    )
+    ins.add_argument("files", nargs="+", metavar="FILE", help="a .mcap or .rrd file")
+    ins.add_argument("--json", action="store_true", help="print JSON")
     return parser
 
 

@@ -6,7 +6,8 @@ import math
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -28,6 +29,9 @@ from nhmm.scenario import (
     ZhangHirschornConfig,
 )
 from nhmm.state import NQ, NZETA, Q
+
+if TYPE_CHECKING:
+    from nhmm.recording.session import RecordOptions
 
 
 def initial_q(sc: Scenario) -> np.ndarray:
@@ -135,6 +139,8 @@ def simulate(
     plant: str | None = None,
     duration: float | None = None,
     progress: bool | None = None,
+    record_dir: Path | None = None,
+    record: RecordOptions | None = None,
 ) -> RunResult:
     """Run a scenario headless.
 
@@ -143,6 +149,8 @@ def simulate(
         plant: Plant name overriding the file's (``nhmm.plants.PLANTS``).
         duration: Simulated time [s] overriding the file's.
         progress: Show a progress bar on stderr (default: when stderr is a terminal).
+        record_dir: Write the scenario's recordings (MCAP, Rerun) here; None records nothing.
+        record: Overrides of the scenario's ``[record]`` section.
 
     Returns:
         The run's logged arrays; ``status`` is not "ok" when the run stopped
@@ -161,6 +169,11 @@ def simulate(
     the_plant = make_plant(plant_name, sc)
     check_plant_step(the_plant, dt)
     the_plant.reset(initial_q(sc))
+    session = None
+    if record_dir is not None:
+        from nhmm.recording.session import RecordingSession
+
+        session = RecordingSession(sc, the_plant, controller, record_dir, record)
 
     t_log = np.full(n_log, np.nan)
     q_log = np.full((n_log, NQ), np.nan)
@@ -186,6 +199,8 @@ def simulate(
         z_log[i_log] = zr if the_plant.zeta_is_reference else the_plant.zeta
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
+        if session is not None:
+            session.write(i_log, the_plant.t, q, z_log[i_log], zr, zrd)
         i_log += 1
 
     wall0 = time.perf_counter()
@@ -204,12 +219,16 @@ def simulate(
     finally:
         if bar is not None:
             bar.close()
+        if session is not None:
+            session.close()
     wall = time.perf_counter() - wall0
     n = i_log
     extra: dict[str, Any] = {}
     slip = getattr(the_plant, "slip", None)
     if slip is not None:
         extra["slip"] = slip.summary()
+    if session is not None:
+        extra["recordings"] = [p.name for p in session.paths]
     return RunResult(
         scenario=sc,
         plant=plant_name,

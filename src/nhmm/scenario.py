@@ -153,6 +153,16 @@ class MujocoConfig(_Strict):
     servo: ServoConfig = ServoConfig()
 
 
+class RecordConfig(_Strict):
+    """What a run records under its output folder."""
+
+    mcap: bool = Field(default=True, description="write run.mcap (Foxglove)")
+    rrd: bool = Field(default=True, description="write run.rrd (Rerun)")
+    rate_hz: PositiveFloat = Field(
+        default=100.0, description="record rate [Hz]; 1/rate must be a whole multiple of log_dt"
+    )
+
+
 class Scenario(_Strict):
     version: Literal[1]
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1)]
@@ -164,6 +174,7 @@ class Scenario(_Strict):
     platform: PlatformConfig | None = None
     arm: ArmConfig | None = None
     mujoco: MujocoConfig = MujocoConfig()
+    record: RecordConfig = RecordConfig()
 
     @model_validator(mode="after")
     def _parts(self) -> Scenario:

@@ -30,7 +30,7 @@ import numpy as np
 
 from nhmm.control.base import RobotController
 from nhmm.errors import NhmmError
-from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.kinematics.ncs_arm import GearRatios, check_in_chart
 from nhmm.model import Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.state import NQ, NZETA, Q, Z
@@ -84,6 +84,8 @@ class SlipMeter:
     longitudinal: SlipStats = field(default_factory=SlipStats)
     gear: SlipStats = field(default_factory=SlipStats)
     residual_max: float = 0.0
+    last: dict[str, float] = field(default_factory=dict)
+    """The latest step's values (max over wheels / contacts), for recordings."""
 
     def summary(self) -> dict[str, float]:
         return {
@@ -222,15 +224,35 @@ class MujocoPlant(Plant):
 
     def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
         """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
-        m, d, n = self.model, self.data, self.n
+        m, d = self.model, self.data
         mujoco.mj_resetData(m, d)
+        self._set_qpos(q)
+        mujoco.mj_kinematics(m, d)
+        d.qvel[:] = self.G() @ zeta
+        mujoco.mj_forward(m, d)
+
+    def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (xpos, xquat without the world body) of configuration q (for viewers)."""
+        self._set_qpos(q)
+        return self.body_poses()
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (xpos, xquat without the world body) of the current qpos."""
+        mujoco.mj_kinematics(self.model, self.data)
+        return self.data.xpos[1:].copy(), self.data.xquat[1:].copy()
+
+    def torques(self) -> dict[str, float]:
+        """Motor torques [N m] applied over the last step, by actuator name."""
+        m, d = self.model, self.data
+        return {m.actuator(i).name: float(d.actuator_force[i]) for i in range(m.nu)}
+
+    def _set_qpos(self, q: np.ndarray) -> None:
+        d, n = self.data, self.n
         if n.has_platform:
             d.qpos[n.root_q : n.root_q + 3] = [q[Q.X], q[Q.Y], self._settled["z"]]
             th = q[Q.THETA]
             d.qpos[n.root_q + 3 : n.root_q + 7] = [cos(th / 2), 0.0, 0.0, sin(th / 2)]
         if n.has_arm:
-            from nhmm.kinematics.ncs_arm import check_in_chart
-
             check_in_chart(q[Q.THETA1], q[Q.THETA2])
             for i, qa in enumerate(n.joint_q):
                 d.qpos[qa] = q[Q.THETA1 + i]
@@ -241,9 +263,6 @@ class MujocoPlant(Plant):
             d.qpos[n.jq("gear2_sin_wheel")] = -q[Q.THETA3] / self.ratios.a3
             d.qpos[n.jq("gear2_cos_wheel")] = q[Q.PHI]
             d.qpos[n.jq("gear1_input_wheel")] = q[Q.RHO]
-        mujoco.mj_kinematics(m, d)
-        d.qvel[:] = self.G() @ zeta
-        mujoco.mj_forward(m, d)
 
     def read_q(self) -> np.ndarray:
         d, n = self.data, self.n
@@ -444,23 +463,31 @@ class MujocoPlant(Plant):
         adr = con.efc_address[:ncon]
         ok = (con.dim[:ncon] >= 3) & (adr >= 0)
         parts = [vel[: d.ne]]
+        last = self.slip.last
         if n.has_platform:
             sel = ok & (n.wheel_mask[geom[:, 0]] | n.wheel_mask[geom[:, 1]])
             a = adr[sel]
             fr = con.frame[:ncon][sel].reshape(-1, 3, 3)
             vt = vel[a + 1, None] * fr[:, 1] + vel[a + 2, None] * fr[:, 2]
             R = d.xmat[n.chassis].reshape(3, 3)
-            self.slip.lateral.add(vt @ R[:, 1])
-            self.slip.longitudinal.add(vt @ R[:, 0])
+            lat, lon = vt @ R[:, 1], vt @ R[:, 0]
+            self.slip.lateral.add(lat)
+            self.slip.longitudinal.add(lon)
+            last["platform_lateral_mps"] = float(np.max(np.abs(lat))) if lat.size else 0.0
+            last["platform_longitudinal_mps"] = float(np.max(np.abs(lon))) if lon.size else 0.0
             parts.append(vel[(a[:, None] + _ROW3).ravel()])
         if n.has_arm:
             sel = ok & n.gear_mask[geom[:, 1]]
             a = adr[sel]
-            self.slip.gear.add(np.hypot(vel[a + 1], vel[a + 2]))
+            tang = np.hypot(vel[a + 1], vel[a + 2])
+            self.slip.gear.add(tang)
+            last["gear_tangential_mps"] = float(np.max(tang)) if tang.size else 0.0
             parts.append(vel[(a[:, None] + _ROW3).ravel()])
         allrows = np.concatenate(parts)
         if allrows.size:
-            self.slip.residual_max = max(self.slip.residual_max, float(np.linalg.norm(allrows)))
+            res = float(np.linalg.norm(allrows))
+            self.slip.residual_max = max(self.slip.residual_max, res)
+            last["constraint_residual"] = res
 
     @property
     def t(self) -> float:

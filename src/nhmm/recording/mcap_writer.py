@@ -1,0 +1,308 @@
+"""MCAP recording for Foxglove (and any MCAP reader).
+
+Encoding: JSON messages with JSON Schema (``jsonschema``), including
+Foxglove's well-known ``foxglove.FrameTransforms`` and ``foxglove.SceneUpdate``
+schema names, which Foxglove renders in its 3D panel. We chose JSON over
+protobuf because every channel is then self-describing and readable with
+the plain ``mcap`` reader and ``json.loads`` (no generated classes), floats
+round-trip exactly, and the data rates here (~100 Hz, tens of bodies) keep
+the files small enough (chunks are zstd-compressed).
+
+Chunked: each chunk (``chunk_size`` bytes) is complete on disk once written,
+so a killed run leaves every completed chunk decodable.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from mcap.writer import Writer
+
+from nhmm.recording.frames import Frame, SceneGeometry
+
+_VEC3 = {
+    "type": "object",
+    "properties": {k: {"type": "number"} for k in "xyz"},
+}
+_QUAT = {
+    "type": "object",
+    "properties": {k: {"type": "number"} for k in "xyzw"},
+}
+_TIME = {
+    "type": "object",
+    "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
+}
+_COLOR = {"type": "object", "properties": {k: {"type": "number"} for k in "rgba"}}
+_POSE = {"type": "object", "properties": {"position": _VEC3, "orientation": _QUAT}}
+_PRIM: dict[str, Any] = {
+    "type": "object",
+    "properties": {"pose": _POSE, "size": _VEC3, "color": _COLOR},
+}
+
+FRAME_TRANSFORMS_SCHEMA = {
+    "title": "foxglove.FrameTransforms",
+    "type": "object",
+    "properties": {
+        "transforms": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "timestamp": _TIME,
+                    "parent_frame_id": {"type": "string"},
+                    "child_frame_id": {"type": "string"},
+                    "translation": _VEC3,
+                    "rotation": _QUAT,
+                },
+            },
+        }
+    },
+}
+
+SCENE_UPDATE_SCHEMA = {
+    "title": "foxglove.SceneUpdate",
+    "type": "object",
+    "properties": {
+        "deletions": {"type": "array", "items": {"type": "object"}},
+        "entities": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "timestamp": _TIME,
+                    "frame_id": {"type": "string"},
+                    "id": {"type": "string"},
+                    "lifetime": _TIME,
+                    "frame_locked": {"type": "boolean"},
+                    "cubes": {"type": "array", "items": _PRIM},
+                    "spheres": {"type": "array", "items": _PRIM},
+                    "cylinders": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "properties": {
+                                **_PRIM["properties"],
+                                "bottom_scale": {"type": "number"},
+                                "top_scale": {"type": "number"},
+                            },
+                        },
+                    },
+                },
+            },
+        },
+    },
+}
+
+
+def _numbers_schema(title: str, keys: list[str], units: dict[str, str]) -> dict[str, Any]:
+    return {
+        "title": title,
+        "type": "object",
+        "properties": {
+            "t": {"type": "number", "description": "simulation time [s]"},
+            **{k: {"type": "number", "description": units.get(k, "")} for k in keys},
+        },
+    }
+
+
+ZETA_KEYS = ["v", "omega", "eta1", "eta2"]
+ZETA_UNITS = {"v": "[m/s]", "omega": "[rad/s]", "eta1": "[rad/s]", "eta2": "[rad/s]"}
+ZETA_DOT_UNITS = {"v": "[m/s^2]", "omega": "[rad/s^2]", "eta1": "[rad/s^2]", "eta2": "[rad/s^2]"}
+
+
+def _ns(t: float) -> int:
+    return round(t * 1e9)
+
+
+def _stamp(t: float) -> dict[str, int]:
+    ns = _ns(t)
+    return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+
+
+def _quat(wxyz: Any) -> dict[str, float]:
+    w, x, y, z = (float(v) for v in wxyz)
+    return {"x": x, "y": y, "z": z, "w": w}
+
+
+def _vec(v: Any) -> dict[str, float]:
+    return {"x": float(v[0]), "y": float(v[1]), "z": float(v[2])}
+
+
+def scene_update(scene: SceneGeometry) -> dict[str, Any]:
+    """foxglove.SceneUpdate with one entity per body, its geoms as primitives in its frame."""
+    entities = []
+    for body, shapes in scene.geoms.items():
+        cubes, spheres, cylinders = [], [], []
+        for g in shapes:
+            color = dict(zip("rgba", g.rgba, strict=True))
+            pose = {"position": _vec(g.pos), "orientation": _quat(g.quat_wxyz)}
+            sx, sy, sz = g.size
+            if g.kind == "box":
+                cubes.append({"pose": pose, "size": _vec((2 * sx, 2 * sy, 2 * sz)), "color": color})
+            elif g.kind == "plane":
+                cubes.append({"pose": pose, "size": _vec((20.0, 20.0, 0.001)), "color": color})
+            elif g.kind == "sphere":
+                spheres.append({"pose": pose, "size": _vec((2 * sx,) * 3), "color": color})
+            elif g.kind == "ellipsoid":
+                spheres.append(
+                    {"pose": pose, "size": _vec((2 * sx, 2 * sy, 2 * sz)), "color": color}
+                )
+            elif g.kind == "cylinder":
+                cylinders.append(
+                    {
+                        "pose": pose,
+                        "size": _vec((2 * sx, 2 * sx, 2 * sy)),
+                        "bottom_scale": 1.0,
+                        "top_scale": 1.0,
+                        "color": color,
+                    }
+                )
+            elif g.kind == "capsule":  # a cylinder; the end caps are left out
+                cylinders.append(
+                    {
+                        "pose": pose,
+                        "size": _vec((2 * sx, 2 * sx, 2 * sy + 2 * sx)),
+                        "bottom_scale": 1.0,
+                        "top_scale": 1.0,
+                        "color": color,
+                    }
+                )
+        if cubes or spheres or cylinders:
+            entities.append(
+                {
+                    "timestamp": _stamp(0.0),
+                    "frame_id": body,
+                    "id": body,
+                    "lifetime": {"sec": 0, "nsec": 0},
+                    "frame_locked": True,
+                    "cubes": cubes,
+                    "spheres": spheres,
+                    "cylinders": cylinders,
+                }
+            )
+    return {"deletions": [], "entities": entities}
+
+
+class McapRecorder:
+    """Writes one MCAP file per run (see module doc for the encoding)."""
+
+    TOPICS = (
+        "/platform/pose",
+        "/arm/joints",
+        "/state/zeta",
+        "/control/zeta_ref",
+        "/control/zeta_ref_dot",
+        "/control/torque",
+        "/errors",
+        "/slip",
+        "/tf",
+    )
+
+    def __init__(
+        self,
+        path: Path,
+        scene: SceneGeometry,
+        metadata: dict[str, dict[str, str]],
+        *,
+        has_platform: bool,
+        has_arm: bool,
+        chunk_size: int = 256 * 1024,
+    ) -> None:
+        self.path = path
+        self._fh = path.open("wb")
+        self._w = Writer(self._fh, chunk_size=chunk_size)
+        self._w.start(profile="", library="nhmm")
+        self._scene = scene
+        self._channels: dict[str, int] = {}
+        self._seq = 0
+        self.has_platform, self.has_arm = has_platform, has_arm
+        for name, data in metadata.items():
+            self._w.add_metadata(name, data)
+
+        def channel(topic: str, schema: dict[str, Any]) -> None:
+            sid = self._w.register_schema(
+                name=schema["title"], encoding="jsonschema", data=json.dumps(schema).encode()
+            )
+            self._channels[topic] = self._w.register_channel(
+                topic=topic, message_encoding="json", schema_id=sid
+            )
+
+        if has_platform:
+            channel(
+                "/platform/pose",
+                _numbers_schema("nhmm.PlatformPose", ["x", "y", "theta"], {"theta": "[rad]"}),
+            )
+        if has_arm:
+            channel(
+                "/arm/joints",
+                _numbers_schema("nhmm.ArmJoints", ["theta1", "theta2", "theta3", "phi", "rho"], {}),
+            )
+        channel("/state/zeta", _numbers_schema("nhmm.Zeta", ZETA_KEYS, ZETA_UNITS))
+        channel("/control/zeta_ref", _numbers_schema("nhmm.ZetaRef", ZETA_KEYS, ZETA_UNITS))
+        channel(
+            "/control/zeta_ref_dot", _numbers_schema("nhmm.ZetaRefDot", ZETA_KEYS, ZETA_DOT_UNITS)
+        )
+        channel("/control/torque", {"title": "nhmm.Torque", "type": "object"})
+        channel("/errors", {"title": "nhmm.Errors", "type": "object"})
+        channel("/slip", {"title": "nhmm.Slip", "type": "object"})
+        channel("/tf", FRAME_TRANSFORMS_SCHEMA)
+        channel("/scene", SCENE_UPDATE_SCHEMA)
+        self._put("/scene", 0.0, scene_update(scene))
+
+    def _put(self, topic: str, t: float, msg: dict[str, Any]) -> None:
+        ns = _ns(t)
+        self._w.add_message(
+            self._channels[topic],
+            log_time=ns,
+            publish_time=ns,
+            data=json.dumps(msg).encode(),
+            sequence=self._seq,
+        )
+        self._seq += 1
+
+    def write(self, f: Frame) -> None:
+        t = f.t
+        q = f.q
+        if self.has_platform:
+            self._put("/platform/pose", t, {"t": t, "x": q[0], "y": q[1], "theta": q[2]})
+        if self.has_arm:
+            keys = ("theta1", "theta2", "theta3", "phi", "rho")
+            self._put(
+                "/arm/joints", t, {"t": t, **{k: float(q[3 + i]) for i, k in enumerate(keys)}}
+            )
+        for topic, vec in (
+            ("/state/zeta", f.zeta),
+            ("/control/zeta_ref", f.zeta_ref),
+            ("/control/zeta_ref_dot", f.zeta_ref_dot),
+        ):
+            self._put(
+                topic, t, {"t": t, **{k: float(v) for k, v in zip(ZETA_KEYS, vec, strict=True)}}
+            )
+        self._put("/control/torque", t, {"t": t, **f.torque})
+        self._put("/errors", t, {"t": t, **f.errors})
+        self._put("/slip", t, {"t": t, **f.slip})
+        stamp = _stamp(t)
+        self._put(
+            "/tf",
+            t,
+            {
+                "transforms": [
+                    {
+                        "timestamp": stamp,
+                        "parent_frame_id": "world",
+                        "child_frame_id": name,
+                        "translation": _vec(f.xpos[i]),
+                        "rotation": _quat(f.xquat[i]),
+                    }
+                    for i, name in enumerate(self._scene.bodies)
+                ]
+            },
+        )
+
+    def close(self) -> None:
+        try:
+            self._w.finish()
+        finally:
+            self._fh.close()

@@ -1,0 +1,173 @@
+"""Open the recorders of a run, feed them frames, close them whatever happens."""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+
+from nhmm import __version__
+from nhmm.control.base import RobotController
+from nhmm.control.tracking import CircleTracking
+from nhmm.errors import ScenarioError
+from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.model import Parts
+from nhmm.plants.base import Plant
+from nhmm.recording.frames import Frame, scene_geometry
+from nhmm.scenario import Scenario
+from nhmm.state import Q
+
+
+class Recorder(Protocol):
+    def write(self, frame: Frame) -> None: ...
+
+    def close(self) -> None: ...
+
+
+@dataclass(frozen=True)
+class RecordOptions:
+    """What to record; None keeps the scenario's ``[record]`` value."""
+
+    mcap: bool | None = None
+    rrd: bool | None = None
+    rate_hz: float | None = None
+
+
+def record_every(sc: Scenario, rate_hz: float) -> int:
+    """Record every k-th logged sample for the rate; refuse rates that are no whole divisor."""
+    log_dt = sc.integration.log_dt or sc.integration.dt
+    ratio = 1.0 / (rate_hz * log_dt)
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > 1e-6 * ratio:
+        raise ScenarioError(
+            f"scenario '{sc.name}': key 'record.rate_hz' = {rate_hz}: 1/rate_hz must be a whole "
+            f"multiple of the logging interval {log_dt} s (rates allowed: {1 / log_dt:g} Hz / k)"
+        )
+    return k
+
+
+class RecordingSession:
+    """The recorders of one run and what they need (geometry, body poses, targets)."""
+
+    def __init__(
+        self,
+        sc: Scenario,
+        plant: Plant,
+        controller: RobotController,
+        out_dir: Path,
+        options: RecordOptions | None = None,
+    ) -> None:
+        opts = options or RecordOptions()
+        cfg = sc.record
+        self.sc = sc
+        self.plant = plant
+        self.controller = controller
+        self.every = record_every(sc, opts.rate_hz or cfg.rate_hz)
+        want_mcap = cfg.mcap if opts.mcap is None else opts.mcap
+        want_rrd = cfg.rrd if opts.rrd is None else opts.rrd
+        self.recorders: list[Recorder] = []
+        self.paths: list[Path] = []
+        if not (want_mcap or want_rrd):
+            return
+        from nhmm.plants.mujoco_plant import MujocoPlant
+
+        parts = Parts.of(sc.platform is not None, sc.arm is not None)
+        if isinstance(plant, MujocoPlant):
+            self.poser = plant
+        else:  # a model only to pose the bodies of a kinematic run
+            self.poser = MujocoPlant(GearRatios(sc.robot.a2, sc.robot.a3), parts)
+        scene = scene_geometry(self.poser.model)
+        xml = self.poser.robot.xml
+        meta = {
+            "scenario": {"name": sc.name, "json": sc.model_dump_json()},
+            "versions": {
+                "nhmm": __version__,
+                "mujoco": mujoco.__version__,
+                "python": platform.python_version(),
+                "platform": sys.platform,
+            },
+            "model": {"sha256": hashlib.sha256(xml.encode()).hexdigest(), "parts": parts.value},
+            "run": {"plant": plant.name, "record_rate_hz": str(opts.rate_hz or cfg.rate_hz)},
+        }
+        out_dir.mkdir(parents=True, exist_ok=True)
+        hp, ha = sc.platform is not None, sc.arm is not None
+        try:
+            if want_mcap:
+                from nhmm.recording.mcap_writer import McapRecorder
+
+                p = out_dir / "run.mcap"
+                self.recorders.append(McapRecorder(p, scene, meta, has_platform=hp, has_arm=ha))
+                self.paths.append(p)
+            if want_rrd:
+                from nhmm.recording.rerun_writer import RerunRecorder
+
+                p = out_dir / "run.rrd"
+                props = {f"{k}.{kk}": vv for k, v in meta.items() for kk, vv in v.items()}
+                self.recorders.append(
+                    RerunRecorder(
+                        p,
+                        scene,
+                        name=f"{sc.name}_{plant.name}",
+                        properties=props,
+                        has_platform=hp,
+                        has_arm=ha,
+                    )
+                )
+                self.paths.append(p)
+        except BaseException:
+            self.close()
+            raise
+
+    def frame(
+        self, t: float, q: np.ndarray, zeta: np.ndarray, zr: np.ndarray, zrd: np.ndarray
+    ) -> Frame:
+        from nhmm.plants.mujoco_plant import MujocoPlant
+
+        if self.poser is self.plant:
+            xpos, xquat = self.poser.body_poses()
+        else:
+            xpos, xquat = self.poser.pose(q)
+        plant = self.plant
+        torque = plant.torques() if isinstance(plant, MujocoPlant) else {}
+        slip = dict(plant.slip.last) if isinstance(plant, MujocoPlant) else {}
+        return Frame(t, q, zeta, zr, zrd, xpos, xquat, torque, self.errors(t, q), slip)
+
+    def errors(self, t: float, q: np.ndarray) -> dict[str, float]:
+        sc = self.sc
+        out: dict[str, float] = {}
+        if sc.platform is not None:
+            ctrl = self.controller.platform
+            tgt = ctrl.reference_pose(t) if isinstance(ctrl, CircleTracking) else sc.platform.target
+            out["platform_position_m"] = float(np.hypot(q[Q.X] - tgt[0], q[Q.Y] - tgt[1]))
+            d = (q[Q.THETA] - tgt[2] + np.pi) % (2 * np.pi) - np.pi
+            out["platform_heading_rad"] = float(abs(d))
+        if sc.arm is not None:
+            err = q[Q.THETA1 : Q.THETA3 + 1] - np.asarray(sc.arm.target_rad)
+            for i in range(3):
+                out[f"theta{i + 1}_rad"] = float(err[i])
+            out["arm_max_joint_rad"] = float(np.max(np.abs(err)))
+        return out
+
+    def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:
+        if not self.recorders or i_log % self.every:
+            return
+        f = self.frame(t, np.asarray(q), np.asarray(zeta), np.asarray(zr), np.asarray(zrd))
+        for r in self.recorders:
+            r.write(f)
+
+    def close(self) -> None:
+        errors: list[BaseException] = []
+        for r in self.recorders:
+            try:
+                r.close()
+            except BaseException as err:  # close every file, report the first failure
+                errors.append(err)
+        self.recorders = []
+        if errors:
+            raise errors[0]

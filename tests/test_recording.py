@@ -1,0 +1,216 @@
+"""Recordings read back: MCAP with the mcap reader, .rrd with rerun's own tools."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import SCENARIOS
+from nhmm.errors import ScenarioError
+from nhmm.recording.inspect import inspect_mcap, inspect_rrd
+from nhmm.recording.session import RecordOptions
+from nhmm.run import simulate
+from nhmm.scenario import load_scenario
+from nhmm.state import Q
+
+RERUN = Path(sys.executable).with_name("rerun")
+
+
+def read_mcap(path):
+    from mcap.reader import make_reader
+
+    with path.open("rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        msgs = {}
+        for schema, channel, msg in reader.iter_messages():
+            msgs.setdefault(channel.topic, []).append((schema.name, json.loads(msg.data)))
+    return summary, msgs
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rec")
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    res = simulate(
+        sc, duration=2.0, progress=False, record_dir=out, record=RecordOptions(rate_hz=50)
+    )
+    return res, out
+
+
+def test_mcap_reads_back(recorded):
+    res, out = recorded
+    summary, msgs = read_mcap(out / "run.mcap")
+    k = 20  # 50 Hz from 1 kHz logging
+    n = res.steps // k + 1
+    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert topics == {
+        "/platform/pose": "nhmm.PlatformPose",
+        "/arm/joints": "nhmm.ArmJoints",
+        "/state/zeta": "nhmm.Zeta",
+        "/control/zeta_ref": "nhmm.ZetaRef",
+        "/control/zeta_ref_dot": "nhmm.ZetaRefDot",
+        "/control/torque": "nhmm.Torque",
+        "/errors": "nhmm.Errors",
+        "/slip": "nhmm.Slip",
+        "/tf": "foxglove.FrameTransforms",
+        "/scene": "foxglove.SceneUpdate",
+    }
+    for topic in topics:
+        assert len(msgs[topic]) == (1 if topic == "/scene" else n), topic
+    joints = np.array(
+        [[m["theta1"], m["theta2"], m["theta3"], m["phi"]] for _, m in msgs["/arm/joints"]]
+    )
+    assert np.array_equal(joints, res.q[::k, Q.THETA1 : Q.PHI + 1])
+    zr = np.array(
+        [[m[key] for key in ("v", "omega", "eta1", "eta2")] for _, m in msgs["/control/zeta_ref"]]
+    )
+    assert np.array_equal(zr, res.zeta_ref[::k])
+    times = [m["t"] for _, m in msgs["/state/zeta"]]
+    assert np.array_equal(times, res.t[::k])
+    tf = msgs["/tf"][-1][1]["transforms"]
+    assert {t["child_frame_id"] for t in tf} >= {"chassis", "ncs_arm/link1", "ncs_arm/gear1_ball"}
+    scene = msgs["/scene"][0][1]["entities"]
+    assert any(e["frame_id"] == "chassis" and e["cubes"] for e in scene)
+    meta = {m.name: m for m in _metadata(out / "run.mcap")}
+    assert json.loads(meta["scenario"].metadata["json"])["name"] == "paper_7_1_arm_ncs"
+    assert set(meta["versions"].metadata) >= {"nhmm", "mujoco"}
+    assert len(meta["model"].metadata["sha256"]) == 64
+
+
+def _metadata(path):
+    from mcap.reader import make_reader
+
+    with path.open("rb") as fh:
+        return list(make_reader(fh).iter_metadata())
+
+
+def test_rrd_verifies_and_reads_back(recorded):
+    res, out = recorded
+    rrd = out / "run.rrd"
+    proc = subprocess.run([str(RERUN), "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    info = inspect_rrd(rrd)
+    n = res.steps // 20 + 1
+    assert info["scenario"] == "paper_7_1_arm_ncs"
+    assert info["entities"]["/world/chassis"] == n
+    assert info["entities"]["/signals/joints/theta2"] == n
+    assert info["entities"]["/world/chassis/chassis_box"] == 1  # static geometry
+    assert info["time_span_s"] == pytest.approx([0.0, res.t[-1]])
+    from rerun.chunk import RrdReader
+
+    values = []
+    for ch in RrdReader(rrd).store().stream():
+        if ch.entity_path == "/signals/joints/theta2":
+            rb = ch.to_record_batch()
+            t = rb.column("sim_time").cast("int64").to_numpy()
+            v = [x[0] for x in rb.column("Scalars:scalars").to_pylist()]
+            values.extend(zip(t, v, strict=True))
+    values.sort()
+    assert np.array_equal([v for _, v in values], res.q[::20, Q.THETA2])
+
+
+def test_record_rate_must_divide(tmp_path):
+    sc = load_scenario(SCENARIOS / "paper_7_2_platform_astolfi.toml")
+    with pytest.raises(ScenarioError, match=r"record\.rate_hz"):
+        simulate(
+            sc, duration=0.1, progress=False, record_dir=tmp_path, record=RecordOptions(rate_hz=300)
+        )
+
+
+def test_error_mid_run_leaves_complete_recordings(tmp_path):
+    """A chart error stops the run; both files are finalized and read back."""
+    path = tmp_path / "wild.toml"
+    path.write_text(
+        (SCENARIOS / "paper_7_1_arm_astolfi.toml")
+        .read_text()
+        .replace("phi_target = 2.0", "phi_target = 0.05")
+    )
+    res = simulate(load_scenario(path), progress=False, record_dir=tmp_path)
+    assert res.status.startswith("error at t = ")
+    info = inspect_mcap(tmp_path / "run.mcap")
+    assert info["complete"]
+    assert info["topics"]["/arm/joints"]["messages"] >= 1
+    proc = subprocess.run(
+        [str(RERUN), "rrd", "verify", str(tmp_path / "run.rrd")], capture_output=True
+    )
+    assert proc.returncode == 0
+
+
+def _child(out: Path) -> subprocess.Popen:
+    code = (
+        "import sys; from nhmm.cli import main; "
+        f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--out', {str(out)!r}, '--duration', '600']))"
+    )
+    env = dict(os.environ, RERUN_TELEMETRY_ENABLED="false")
+    return subprocess.Popen([sys.executable, "-c", code], env=env, stderr=subprocess.PIPE)
+
+
+def _wait_for_bytes(path: Path, nbytes: int, proc: subprocess.Popen, timeout: float = 120) -> None:
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        if path.exists() and path.stat().st_size >= nbytes:
+            return
+        if proc.poll() is not None:
+            raise AssertionError(f"child ended early: {proc.stderr.read().decode()}")
+        time.sleep(0.1)
+    raise AssertionError(f"{path} did not grow to {nbytes} bytes")
+
+
+def test_killed_run_leaves_decodable_chunks(tmp_path):
+    """kill -9 after a few chunks: every message of every completed chunk decodes."""
+    from mcap.exceptions import McapError
+    from mcap.records import Chunk, Message
+    from mcap.stream_reader import StreamReader
+
+    out = tmp_path / "killed"
+    proc = _child(out)
+    try:
+        _wait_for_bytes(out / "run.mcap", 300_000, proc)
+    finally:
+        proc.kill()
+        proc.wait()
+    decoded = 0
+    chunks = 0
+    with (out / "run.mcap").open("rb") as fh:
+        try:
+            for rec in StreamReader(fh, emit_chunks=True).records:
+                if isinstance(rec, Chunk):
+                    chunks += 1
+            # not reached: the file is truncated
+        except (McapError, EOFError, ValueError):
+            pass
+    with (out / "run.mcap").open("rb") as fh:
+        try:
+            for rec in StreamReader(fh).records:
+                if isinstance(rec, Message):
+                    json.loads(rec.data)
+                    decoded += 1
+        except (McapError, EOFError, ValueError):
+            pass
+    assert chunks >= 2
+    assert decoded > 0
+    assert not inspect_mcap(out / "run.mcap")["complete"]
+
+
+def test_ctrl_c_finalizes_both_files(tmp_path):
+    out = tmp_path / "interrupted"
+    proc = _child(out)
+    try:
+        _wait_for_bytes(out / "run.mcap", 100_000, proc)
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(timeout=120)
+    finally:
+        proc.kill()
+    assert rc == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"].startswith("interrupted at t = ")
+    assert inspect_mcap(out / "run.mcap")["complete"]
+    proc = subprocess.run([str(RERUN), "rrd", "verify", str(out / "run.rrd")], capture_output=True)
+    assert proc.returncode == 0
