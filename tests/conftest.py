@@ -36,6 +36,15 @@ def base_scenario(**over: Any) -> dict[str, Any]:
     return data
 
 
+def random_config(rng: np.random.Generator, *, xy: float, joints: float) -> np.ndarray:
+    """A random admissible configuration q (8,): |x|, |y|, |θ| < xy, |θ1..3| < joints."""
+    q = np.zeros(8)
+    q[:3] = rng.uniform(-xy, xy, 3)
+    q[3:6] = rng.uniform(-joints, joints, 3)
+    q[6], q[7] = rng.uniform(-3, 3, 2)
+    return q
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20261212)

@@ -119,3 +119,22 @@ def test_zhang_hirschorn_step_conflict_on_mujoco_is_explained(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "integration.dt" in err
     assert "whole multiple of the model timestep" in err
+
+
+def test_compare_runs_table_and_plots(tmp_path, capsys):
+    dirs = []
+    for plant in ("kinematic", "ideal", "mujoco"):
+        d = tmp_path / plant
+        args = ["run", "paper_7_1_arm_ncs", "--plant", plant, "--out", str(d), "--duration", "0.2"]
+        assert main([*args, "--no-record"]) == 0
+        dirs.append(str(d))
+    s = json.loads((tmp_path / "mujoco" / "summary.json").read_text())
+    assert {"theta1", "theta2", "theta3", "arm_max_joint_rad", "position_m"} <= set(s["drift"])
+    assert set(s["torque"]) == {"max_abs", "rms"}
+    out = tmp_path / "cmp"
+    assert main(["compare", *dirs, "--out", str(out)]) == 0
+    table = capsys.readouterr().out
+    assert "paper_7_1_arm_ncs (ideal)" in table
+    rows = json.loads((out / "compare.json").read_text())["table"]
+    assert [r["run"].split("(")[1] for r in rows] == ["kinematic)", "ideal)", "mujoco)"]
+    assert (out / "paper_7_1_arm_ncs_joints.png").read_bytes()[:4] == b"\x89PNG"

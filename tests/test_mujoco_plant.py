@@ -4,6 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import random_config
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.mujoco_plant import MujocoPlant
@@ -23,11 +24,7 @@ class Const:
 
 
 def random_q(rng):
-    q = np.zeros(8)
-    q[:3] = rng.uniform(-2, 2, 3)
-    q[Q.THETA1 : Q.THETA3 + 1] = rng.uniform(-1.2, 1.2, 3)
-    q[Q.PHI], q[Q.RHO] = rng.uniform(-3, 3, 2)
-    return q
+    return random_config(rng, xy=2, joints=1.2)
 
 
 @pytest.fixture(scope="module")

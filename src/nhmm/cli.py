@@ -56,6 +56,24 @@ def write_json_atomic(path: Path, data: Any) -> None:
     os.replace(tmp, path)
 
 
+def save_arrays(path: Path, res: Any) -> None:
+    """The run's logged arrays (for ``nhmm compare`` and your own analysis), written atomically."""
+    import numpy as np
+
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez_compressed(
+        tmp,
+        t=res.t,
+        q=res.q,
+        zeta=res.zeta,
+        zeta_ref=res.zeta_ref,
+        zeta_ref_dot=res.zeta_ref_dot,
+        torque=res.torque,
+        torque_names=np.array(res.torque_names, dtype=str),
+    )
+    os.replace(tmp, path)
+
+
 def _fmt(v: Any) -> str:
     if v is None:
         return "never"
@@ -77,6 +95,8 @@ def print_table(summary: dict[str, Any], out_dir: Path) -> None:
         rows.append((f"final error {k}", _fmt(v)))
     for k, v in summary["settle_time_s"].items():
         rows.append((f"t({k} < {summary['settle_threshold']:g}) [s]", _fmt(v)))
+    for k, v in summary.get("drift", {}).items():
+        rows.append((f"drift vs kinematic {k}", _fmt(v)))
     if "turns" in summary:
         tr = summary["turns"]
         rows.append(("turns x / y / total", f"{tr['x']} / {tr['y']} / {tr['total']}"))
@@ -108,6 +128,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     res = simulate(sc, plant=args.plant, duration=args.duration, record_dir=out_dir, record=opts)
     summary = summarize(res)
+    if res.plant != "kinematic":
+        from nhmm.metrics import drift
+
+        kin = simulate(sc, plant="kinematic", duration=args.duration, progress=False)
+        summary["drift"] = drift(res, kin)
+    save_arrays(out_dir / "arrays.npz", res)
     summary["scenario_file"] = str(path)
     summary["nhmm_version"] = __version__
     write_json_atomic(out_dir / "summary.json", summary)
@@ -127,6 +153,43 @@ def cmd_list(args: argparse.Namespace) -> int:
     for p in bundled_scenarios():
         sc = load_scenario(p)
         print(f"{p.stem:40s} {sc.description}")
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from nhmm.compare import PLANT_ORDER, format_table, load_run, plot, table
+
+    run_dirs: list[Path] = []
+    names = []
+    for item in args.items:
+        p = Path(item)
+        if p.is_dir():
+            run_dirs.append(p)
+            continue
+        scen = resolve_scenario(item)
+        names.append(scen.stem)
+        for plant in args.plants or PLANT_ORDER:
+            out = Path("recordings") / f"{scen.stem}_{plant}"
+            print(f"nhmm compare: running {scen.stem} on {plant} -> {out}", file=sys.stderr)
+            rc = main(
+                ["run", str(scen), "--plant", plant, "--out", str(out), "--no-record"]
+                + (["--duration", str(args.duration)] if args.duration else [])
+            )
+            if rc == 2:
+                return 2
+            run_dirs.append(out)
+    runs = [load_run(d) for d in run_dirs]
+    rows = table(runs)
+    out_dir = (
+        Path(args.out)
+        if args.out
+        else Path("recordings") / ("compare_" + ("_".join(names) if names else "runs"))
+    )
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plots = plot(runs, out_dir)
+    write_json_atomic(out_dir / "compare.json", {"runs": [str(d) for d in run_dirs], "table": rows})
+    print(format_table(rows))
+    print(f"  plots: {', '.join(str(p) for p in plots)}")
     return 0
 
 
@@ -183,6 +246,27 @@ def build_parser() -> argparse.ArgumentParser:
         "list the bundled scenarios",
         "List the bundled scenarios, one line each.",
         "nhmm list",
+    )
+    cmp = command(
+        "compare",
+        cmd_compare,
+        "compare runs or a scenario on several plants",
+        "Table (final error, drift against the kinematic run, turns, max torque, max slip) and "
+        "Fig 4/5-style plots. A scenario is run on the kinematic, ideal and mujoco plants first.",
+        "nhmm compare paper_7_1_arm_ncs",
+    )
+    cmp.add_argument(
+        "items", nargs="+", metavar="RUN_OR_SCENARIO", help="a run folder or a scenario"
+    )
+    cmp.add_argument(
+        "--plants",
+        nargs="+",
+        choices=["kinematic", "ideal", "mujoco"],
+        help="plants to run a scenario on (default all three)",
+    )
+    cmp.add_argument("--duration", metavar="S", type=float, help="simulated time [s]")
+    cmp.add_argument(
+        "--out", metavar="DIR", help="output folder (default recordings/compare_<name>)"
     )
     ins = command(
         "inspect",

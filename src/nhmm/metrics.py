@@ -124,5 +124,35 @@ def summarize(res: RunResult) -> dict[str, Any]:
     names = ("v", "omega", "eta1", "eta2")
     out["max_abs"] = {n: float(np.max(np.abs(zeta[:, i]))) for i, n in enumerate(names)}
     out["turn_rules"] = {"speed_tol_mps": TURN_SPEED_TOL, "merge_s": TURN_MERGE_S}
+    if res.torque_names:
+        tau = res.torque
+        out["torque"] = {
+            "max_abs": {
+                n: float(np.max(np.abs(tau[:, i]))) for i, n in enumerate(res.torque_names)
+            },
+            "rms": {
+                n: float(np.sqrt(np.mean(tau[:, i] ** 2))) for i, n in enumerate(res.torque_names)
+            },
+        }
     out.update(res.extra)
+    return out
+
+
+def drift(res: RunResult, kin: RunResult) -> dict[str, float]:
+    """Final configuration minus the kinematic plant's, per coordinate of the parts present."""
+    sc = res.scenario
+    out: dict[str, float] = {}
+    a, b = res.q[-1], kin.q[-1]
+    if sc.platform is not None:
+        out["x"] = float(a[Q.X] - b[Q.X])
+        out["y"] = float(a[Q.Y] - b[Q.Y])
+        out["theta"] = float(wrap(np.array(a[Q.THETA] - b[Q.THETA])))
+        out["position_m"] = float(np.hypot(out["x"], out["y"]))
+    if sc.arm is not None:
+        for i, k in enumerate(("theta1", "theta2", "theta3")):
+            out[k] = float(a[Q.THETA1 + i] - b[Q.THETA1 + i])
+        out["phi"] = float(a[Q.PHI] - b[Q.PHI])
+        out["arm_max_joint_rad"] = float(
+            np.max(np.abs(a[Q.THETA1 : Q.THETA3 + 1] - b[Q.THETA1 : Q.THETA3 + 1]))
+        )
     return out

@@ -129,6 +129,9 @@ class RunResult:
     zeta: np.ndarray
     zeta_ref: np.ndarray
     zeta_ref_dot: np.ndarray
+    torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    """Motor torques [N m] per logged sample, shape (N, len(torque_names))."""
+    torque_names: list[str] = field(default_factory=list)
     status: str = "ok"
     extra: dict[str, Any] = field(default_factory=dict)
 
@@ -168,7 +171,11 @@ def simulate(
     n_log = steps // log_every + 1
     the_plant = make_plant(plant_name, sc)
     check_plant_step(the_plant, dt)
-    the_plant.reset(initial_q(sc))
+    q0 = initial_q(sc)
+    zeta0 = None
+    if plant_name != "kinematic" and sc.dynamics.start_at_reference:
+        zeta0 = controller.reference(0.0, q0)[0]
+    the_plant.reset(q0, zeta0)
     session = None
     if record_dir is not None:
         from nhmm.recording.session import RecordingSession
@@ -180,6 +187,9 @@ def simulate(
     z_log = np.full((n_log, NZETA), np.nan)
     zr_log = np.full((n_log, NZETA), np.nan)
     zrd_log = np.full((n_log, NZETA), np.nan)
+    torques = getattr(the_plant, "torques", None)
+    tau_names = list(torques()) if torques is not None else []
+    tau_log = np.full((n_log, len(tau_names)), np.nan)
     status = "ok"
     show = sys.stderr.isatty() if progress is None else progress
     bar = None
@@ -199,6 +209,8 @@ def simulate(
         z_log[i_log] = zr if the_plant.zeta_is_reference else the_plant.zeta
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
+        if torques is not None:
+            tau_log[i_log] = list(torques().values())
         if session is not None:
             session.write(i_log, the_plant.t, q, z_log[i_log], zr, zrd)
         i_log += 1
@@ -241,6 +253,8 @@ def simulate(
         zeta=z_log[:n],
         zeta_ref=zr_log[:n],
         zeta_ref_dot=zrd_log[:n],
+        torque=tau_log[:n],
+        torque_names=tau_names,
         status=status,
         extra=extra,
     )

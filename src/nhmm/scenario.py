@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from nhmm.errors import ScenarioError
 
 SCENARIO_VERSION = 1
-PLANT_NAMES = ("kinematic", "mujoco")
+PLANT_NAMES = ("kinematic", "ideal", "mujoco")
 
 PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
@@ -153,6 +153,19 @@ class MujocoConfig(_Strict):
     servo: ServoConfig = ServoConfig()
 
 
+class DynamicsConfig(_Strict):
+    """The torque-level controller of the dynamic plants (ideal, mujoco)."""
+
+    controller: Literal["exact_linearization", "servo"] = Field(
+        default="exact_linearization",
+        description="exact linearization (paper §6), or the mujoco plant's PI velocity servo",
+    )
+    Km: PositiveFloat = Field(default=200.0, description="exact-linearization gain [1/s]")
+    start_at_reference: bool = Field(
+        default=True, description="start with ζ(0) = ζr(0) rather than at rest"
+    )
+
+
 class RecordConfig(_Strict):
     """What a run records under its output folder."""
 
@@ -167,12 +180,13 @@ class Scenario(_Strict):
     version: Literal[1]
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1)]
     description: str = ""
-    plant: Literal["kinematic", "mujoco"] = "kinematic"
+    plant: Literal["kinematic", "ideal", "mujoco"] = "kinematic"
     duration: PositiveFloat = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig
     platform: PlatformConfig | None = None
     arm: ArmConfig | None = None
+    dynamics: DynamicsConfig = DynamicsConfig()
     mujoco: MujocoConfig = MujocoConfig()
     record: RecordConfig = RecordConfig()
 

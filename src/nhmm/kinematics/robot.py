@@ -2,16 +2,16 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from math import cos, sin
 
 import numpy as np
 
+from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.state import NQ, NZETA, Q, Z
 
 
-def G(q: Sequence[float], ratios: GearRatios) -> np.ndarray:
+def G(q: Vec, ratios: GearRatios) -> np.ndarray:
     """Admissible velocity basis of the robot, shape (8, 4): q̇ = G(q) ζ (block-diagonal)."""
     g = np.zeros((NQ, NZETA))
     th, t1, t2 = q[Q.THETA], q[Q.THETA1], q[Q.THETA2]
@@ -26,7 +26,7 @@ def G(q: Sequence[float], ratios: GearRatios) -> np.ndarray:
     return g
 
 
-def qdot(q: Sequence[float], zeta: Sequence[float], ratios: GearRatios) -> list[float]:
+def qdot(q: Vec, zeta: Vec, ratios: GearRatios) -> list[float]:
     """q̇ = G(q) ζ without building G (the hot path of the kinematic plant)."""
     th, t1, t2 = q[2], q[3], q[4]
     v, w, e1, e2 = zeta

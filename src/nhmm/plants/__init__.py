@@ -1,10 +1,12 @@
 """Plants: what turns the controllers' commands into motion.
 
 - ``kinematic``: ζ = ζr exactly (the paper's "hypothetical" curves);
-- ``mujoco``: full MuJoCo physics, rolling enforced by contacts, motors
-  driven by a PI velocity servo until the dynamic controller lands.
+- ``ideal``: the reduced dynamics (7) with exact constraints, M and bias
+  from the same MJCF, driven by exact linearization;
+- ``mujoco``: full MuJoCo physics, rolling enforced by contacts, driven by
+  exact linearization (or a PI velocity servo, ``[dynamics] controller``).
 
-``ideal`` comes with the dynamic-controller issue. All share
+All share
 :class:`nhmm.plants.base.Plant`; :func:`make_plant` builds one for a scenario.
 """
 
@@ -27,19 +29,43 @@ def _kinematic(sc: Scenario) -> Plant:
 
 
 def _mujoco(sc: Scenario) -> Plant:
+    from nhmm.control.dynamic import ExactLinearization
     from nhmm.model import Parts
     from nhmm.plants.mujoco_plant import MujocoPlant, ServoGains
 
     cfg = sc.mujoco
+    dyn = sc.dynamics
     return MujocoPlant(
         GearRatios(sc.robot.a2, sc.robot.a3),
         Parts.of(sc.platform is not None, sc.arm is not None),
         servo=ServoGains(**cfg.servo.model_dump()),
         compensate=cfg.compensate_rolling,
+        dynamic=ExactLinearization(dyn.Km) if dyn.controller == "exact_linearization" else None,
     )
 
 
-PLANTS: dict[str, Callable[[Scenario], Plant]] = {"kinematic": _kinematic, "mujoco": _mujoco}
+def _ideal(sc: Scenario) -> Plant:
+    from nhmm.control.dynamic import ExactLinearization
+    from nhmm.model import Parts
+    from nhmm.plants.ideal import IdealPlant
+
+    if sc.dynamics.controller != "exact_linearization":
+        raise ScenarioError(
+            f"scenario '{sc.name}': key 'dynamics.controller' = {sc.dynamics.controller!r}: "
+            "the ideal plant is driven by 'exact_linearization' only"
+        )
+    return IdealPlant(
+        GearRatios(sc.robot.a2, sc.robot.a3),
+        Parts.of(sc.platform is not None, sc.arm is not None),
+        ExactLinearization(sc.dynamics.Km),
+    )
+
+
+PLANTS: dict[str, Callable[[Scenario], Plant]] = {
+    "kinematic": _kinematic,
+    "ideal": _ideal,
+    "mujoco": _mujoco,
+}
 
 
 def make_plant(name: str, sc: Scenario) -> Plant:

@@ -21,8 +21,8 @@ class Plant(ABC):
     """True for plants that realize ζ = ζr exactly (the kinematic plant)."""
 
     @abstractmethod
-    def reset(self, q0: np.ndarray) -> None:
-        """Start at configuration q0 (shape (8,)) with ζ = 0 at t = 0."""
+    def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        """Start at configuration q0 (shape (8,)) with ζ = zeta0 (default 0) at t = 0."""
 
     @abstractmethod
     def step(self, controller: RobotController, dt: float) -> None:

@@ -36,7 +36,8 @@ class KinematicPlant(Plant):
         self._q = [0.0] * NQ
         self._controller: RobotController | None = None
 
-    def reset(self, q0: np.ndarray) -> None:
+    def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        """Start at q0; ζ is ζr by definition, so ``zeta0`` is ignored."""
         self._t = 0.0
         self._k = 0
         self._q = [float(v) for v in q0]

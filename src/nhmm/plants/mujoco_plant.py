@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from nhmm.control.base import RobotController
+from nhmm.control.dynamic import ExactLinearization, Starred, starred_terms
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios, check_in_chart
 from nhmm.model import Parts, RobotModel, build_model
@@ -179,6 +180,7 @@ class MujocoPlant(Plant):
         *,
         servo: ServoGains | None = None,
         compensate: bool = True,
+        dynamic: ExactLinearization | None = None,
     ) -> None:
         self.ratios = ratios
         self.robot = build_model(parts, ratios)
@@ -187,6 +189,11 @@ class MujocoPlant(Plant):
         self.n = _Names(self.robot)
         self.servo = servo or ServoGains()
         self.compensate = compensate
+        self.dynamic = dynamic
+        self.active = ([Z.V, Z.OMEGA] if self.n.has_platform else []) + (
+            [Z.ETA1, Z.ETA2] if self.n.has_arm else []
+        )
+        """The auxiliary velocities this model has, in the order of its motors."""
         self.slip = SlipMeter()
         self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
         self._integral = np.zeros(4)
@@ -215,8 +222,8 @@ class MujocoPlant(Plant):
         mujoco.mj_resetData(m, d)
         return out
 
-    def reset(self, q0: np.ndarray) -> None:
-        self.set_state(q0, np.zeros(NZETA))
+    def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        self.set_state(q0, np.zeros(NZETA) if zeta0 is None else np.asarray(zeta0, dtype=float))
         self.slip = SlipMeter()
         self._compensator.reset()
         self._integral[:] = 0.0
@@ -445,12 +452,35 @@ class MujocoPlant(Plant):
         self._servo(rate_ref, m.opt.timestep)
         mujoco.mj_step2(m, d)
 
+    def starred(self, zeta: np.ndarray) -> Starred:
+        """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
+        G = self.G()[:, self.active]
+        acts = [a for a, _, _, _ in self._motors]
+        return starred_terms(self.model, self.data, G, self.Gdot_zeta(zeta), acts)
+
     def step(self, controller: RobotController, dt: float) -> None:
         k = self.substeps(dt)
-        zr = controller.zeta_ref(self.t, self.read_q())
-        rates = self._motor_rates(np.asarray(zr))
-        for _ in range(k):
-            self.physics_step(rates)
+        if self.dynamic is None:
+            zr = controller.zeta_ref(self.t, self.read_q())
+            rates = self._motor_rates(np.asarray(zr))
+            for _ in range(k):
+                self.physics_step(rates)
+            self._k += 1
+            return
+        m, d = self.model, self.data
+        for i in range(k):
+            mujoco.mj_step1(m, d)
+            self.measure_slip()
+            if i == 0:  # the control step: torque held over the k physics steps
+                z = self.read_zeta()
+                ref, ref_dot = controller.reference(self.t, self.read_q(), z)
+                a = self.active
+                tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
+                for (act, _, _, _), u in zip(self._motors, tau, strict=True):
+                    d.ctrl[act] = u
+            if self.compensate:
+                self._compensator(m, d)
+            mujoco.mj_step2(m, d)
         self._k += 1
 
     def measure_slip(self) -> None:

@@ -1,0 +1,153 @@
+"""``nhmm compare``: the same work on several plants, side by side (table, Fig 4/5 plots)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nhmm.errors import NhmmError
+from nhmm.state import Q
+
+PLANT_ORDER = ("kinematic", "ideal", "mujoco")
+
+
+@dataclass
+class Run:
+    """A finished run on disk: its summary and logged arrays."""
+
+    path: Path
+    summary: dict[str, Any]
+    arrays: dict[str, np.ndarray]
+
+    @property
+    def label(self) -> str:
+        return f"{self.summary['name']} ({self.summary['plant']})"
+
+
+def load_run(path: Path) -> Run:
+    s, a = path / "summary.json", path / "arrays.npz"
+    if not (s.is_file() and a.is_file()):
+        raise NhmmError(f"{path}: not a run folder (needs summary.json and arrays.npz)")
+    with np.load(a) as z:
+        arrays = {k: z[k] for k in z.files}
+    return Run(path, json.loads(s.read_text()), arrays)
+
+
+def _first(d: dict[str, Any], keys: tuple[str, ...]) -> Any:
+    for k in keys:
+        if k in d:
+            return d[k]
+    return None
+
+
+def table(runs: list[Run]) -> list[dict[str, Any]]:
+    rows = []
+    for r in runs:
+        s = r.summary
+        err = s["errors"]
+        tau = s.get("torque", {}).get("max_abs", {})
+        slip = s.get("slip", {})
+        rows.append(
+            {
+                "run": r.label,
+                "status": s["status"] if len(s["status"]) < 40 else s["status"][:37] + "...",
+                "final_arm_max_joint_rad": err.get("arm_max_joint_rad"),
+                "final_platform_position_m": err.get("platform_position_m"),
+                "drift_arm_max_joint_rad": s.get("drift", {}).get("arm_max_joint_rad"),
+                "drift_platform_position_m": s.get("drift", {}).get("position_m"),
+                "turns": s.get("turns", {}).get("total"),
+                "max_abs_torque_Nm": max(tau.values()) if tau else None,
+                "max_gear_slip_mps": slip.get("gear_tangential_max_mps"),
+                "max_wheel_lateral_slip_mps": slip.get("platform_lateral_max_mps"),
+            }
+        )
+    return rows
+
+
+def format_table(rows: list[dict[str, Any]]) -> str:
+    if not rows:
+        return ""
+    cols = [c for c in rows[0] if any(r[c] is not None for r in rows)]
+
+    def fmt(v: Any) -> str:
+        if v is None:
+            return "-"
+        return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+    widths = {c: max(len(c), *(len(fmt(r[c])) for r in rows)) for c in cols}
+    lines = ["  ".join(c.ljust(widths[c]) for c in cols)]
+    lines += ["  ".join(fmt(r[c]).ljust(widths[c]) for c in cols) for r in rows]
+    return "\n".join(lines)
+
+
+def plot(runs: list[Run], out_dir: Path) -> list[Path]:
+    """Fig 4/5 style: per joint, the kinematic run dotted, every other plant solid; x-y paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    by_name: dict[str, list[Run]] = {}
+    for r in runs:
+        by_name.setdefault(r.summary["name"], []).append(r)
+    for name, group in by_name.items():
+        group.sort(key=lambda r: PLANT_ORDER.index(r.summary["plant"]))
+        has_arm = "theta1" in group[0].summary["final"]
+        has_platform = "x" in group[0].summary["final"]
+        if has_arm:
+            fig, axes = plt.subplots(3, 1, figsize=(6.5, 7), sharex=True)
+            for i, ax in enumerate(axes):
+                for r in group:
+                    t, q = r.arrays["t"], r.arrays["q"]
+                    kin = r.summary["plant"] == "kinematic"
+                    ax.plot(
+                        t,
+                        np.degrees(q[:, Q.THETA1 + i]),
+                        ":" if kin else "-",
+                        color="k" if kin else None,
+                        lw=1.2 if kin else 1.5,
+                        label=r.summary["plant"],
+                    )
+                ax.axhline(
+                    np.degrees(group[0].summary["target"][f"theta{i + 1}"]), color="tab:red", lw=0.7
+                )
+                ax.set_ylabel(f"θ{i + 1} [deg]")
+                ax.grid(alpha=0.3)
+            axes[0].legend(fontsize=8)
+            axes[0].set_title(f"{name}: kinematic (dotted) vs real (solid)", fontsize=9)
+            axes[-1].set_xlabel("t [s]")
+            fig.tight_layout()
+            p = out_dir / f"{name}_joints.png"
+            fig.savefig(p, dpi=110)
+            plt.close(fig)
+            written.append(p)
+        if has_platform:
+            fig, ax = plt.subplots(figsize=(5.5, 5))
+            for r in group:
+                q = r.arrays["q"]
+                kin = r.summary["plant"] == "kinematic"
+                ax.plot(
+                    q[:, Q.X],
+                    q[:, Q.Y],
+                    ":" if kin else "-",
+                    color="k" if kin else None,
+                    label=r.summary["plant"],
+                )
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+            ax.set_title(f"{name}: platform paths", fontsize=9)
+            fig.tight_layout()
+            p = out_dir / f"{name}_xy.png"
+            fig.savefig(p, dpi=110)
+            plt.close(fig)
+            written.append(p)
+    return written
