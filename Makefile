@@ -27,12 +27,19 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check src tests benchmarks
 	$(BIN)/mypy
 
-bench: $(STAMP)
-	$(BIN)/python benchmarks/run.py
+PEER := .venv-peer
+$(PEER)/.installed:
+	$(PYTHON) -m venv $(PEER)
+	$(PEER)/bin/python -m pip install -q 'roboticstoolbox-python>=1.1'
+	touch $(PEER)/.installed
+
+# the peer (Robotics Toolbox) lives in its own venv: it is not a dependency of nhmm
+bench: $(STAMP) $(PEER)/.installed
+	NHMM_PEER_PYTHON=$(PEER)/bin/python $(BIN)/python benchmarks/run.py
 
 format: $(STAMP)
 	$(BIN)/ruff format src tests benchmarks
 	$(BIN)/ruff check --fix src tests benchmarks
 
 clean:
-	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) $(PEER) .pytest_cache .mypy_cache .ruff_cache

@@ -1,121 +1,194 @@
-"""Benchmarks (``make bench``): steps per second of the plants.
+"""Benchmarks (``make bench``): how close the closed loop gets to raw MuJoCo.
 
-- kinematic plant on each bundled scenario (2 s simulated);
-- the full mobile manipulator in MuJoCo: raw ``mj_step`` against the mujoco
-  plant's physics step (J̇q̇ compensation + slip metrics + servo), as a ratio.
+Prints a table and writes ``benchmarks/results.json``. Every ratio is measured
+in one run (medians of REPEATS), so machine load cancels; absolute figures
+are given beside them for reference only.
 
-Prints a table and writes ``benchmarks/results.json``. Figures are medians of
-several repeats measured in one run; compare ratios, not absolute numbers
-(the machines are shared).
+(a) raw ``mj_step`` of the full mobile manipulator (the limit);
+(b) the mujoco plant's physics step (J̇q̇ compensation + slip metrics + PI servo);
+(c) the closed loop: 7.1 NCS with exact linearization, control every 2 physics steps;
+(d) (c) with MCAP + Rerun recording at the default 100 Hz;
+(e) the kinematic plant: one run, and batched over many initial conditions,
+    against Peter Corke's Robotics Toolbox (``roboticstoolbox-python``) on the
+    same Astolfi platform run, in its own environment (``.venv-peer``);
+plus the peak memory (max RSS) of a 10 s 7.1 run on the mujoco plant.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
+import resource
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from nhmm.batch import simulate_platform_astolfi
+from nhmm.control.astolfi import AstolfiLaw
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.recording.session import RecordOptions
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 REPEATS = 5
-SIM_S = 2.0
+CLOSED_LOOP_S = 2.0
+BATCH_N = 10_000
+BATCH_STEPS = 200
 
 
-def mujoco_rates(steps: int = 4000) -> dict[str, float]:
-    """Median steps/s of raw mj_step and of the plant's physics step on the full robot."""
+def median_rate(fn, count: int) -> float:
+    rates = []
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        fn()
+        rates.append(count / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
+def mujoco_rates() -> dict[str, float]:
+    sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
     plant = MujocoPlant(GearRatios(1.0, 1.0), Parts.BOTH)
     m, d = plant.model, plant.data
-    q0 = np.zeros(8)
-    rates = np.array([0.5, 0.5, 0.0, 0.2])  # motor rates [rad/s]
-    raw, full = [], []
-    for _ in range(REPEATS):
-        plant.reset(q0)
-        t0 = time.perf_counter()
-        for _ in range(steps):
+    n_phys = round(CLOSED_LOOP_S / m.opt.timestep)
+    rates = np.array([0.5, 0.5, 0.0, 0.2])
+
+    def raw():
+        plant.reset(np.zeros(8))
+        for _ in range(n_phys):
             mujoco.mj_step(m, d)
-        raw.append(steps / (time.perf_counter() - t0))
-        plant.reset(q0)
-        t0 = time.perf_counter()
-        for _ in range(steps):
+
+    def plant_step():
+        plant.reset(np.zeros(8))
+        for _ in range(n_phys):
             plant.physics_step(rates)
-        full.append(steps / (time.perf_counter() - t0))
-    r, f = statistics.median(raw), statistics.median(full)
-    return {"raw_mj_step_per_s": r, "plant_step_per_s": f, "plant_time_ratio_to_raw": r / f}
 
+    def closed_rate(record: bool) -> float:
+        """Physics steps/s of the closed loop: runs of D and 2D seconds, difference taken,
+        so that building the model and the recorders cancels out."""
 
-def recording_overhead(tmp: Path) -> dict[str, float]:
-    """Wall time with MCAP + Rerun recording (default 100 Hz) over the same run without."""
-    from nhmm.recording.session import RecordOptions
+        def run(seconds: float) -> float:
+            with tempfile.TemporaryDirectory() as tmp:
+                t0 = time.perf_counter()
+                simulate(
+                    sc,
+                    plant="mujoco",
+                    duration=seconds,
+                    progress=False,
+                    record_dir=Path(tmp) if record else None,
+                    record=RecordOptions(),
+                )
+                return time.perf_counter() - t0
 
-    out = {}
-    for plant, name, seconds in (
-        ("kinematic", "paper_7_1_arm_ncs", 10.0),
-        ("mujoco", "paper_7_1_arm_ncs", 5.0),
-    ):
-        sc = load_scenario(ROOT / "scenarios" / f"{name}.toml")
-        ratios = []
+        rates = []
         for _ in range(3):
-            t0 = time.perf_counter()
-            simulate(sc, plant=plant, duration=seconds, progress=False)
-            bare = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            simulate(
-                sc,
-                plant=plant,
-                duration=seconds,
-                progress=False,
-                record_dir=tmp / plant,
-                record=RecordOptions(),
-            )
-            ratios.append((time.perf_counter() - t0) / bare)
-        out[f"recording_overhead_ratio_{plant}"] = statistics.median(ratios)
+            short, long = run(CLOSED_LOOP_S), run(2 * CLOSED_LOOP_S)
+            rates.append(n_phys / (long - short))
+        return statistics.median(rates)
+
+    out = {
+        "raw_mj_step_per_s": median_rate(raw, n_phys),
+        "plant_step_per_s": median_rate(plant_step, n_phys),
+        "closed_loop_step_per_s": closed_rate(False),
+        "closed_loop_recording_step_per_s": closed_rate(True),
+    }
+    t0 = time.perf_counter()
+    simulate(sc, plant="mujoco", duration=10.0, progress=False)
+    out["realtime_factor_7_1_mujoco"] = 10.0 / (time.perf_counter() - t0)
     return out
 
 
-def main() -> None:
-    rows = {}
-    for path in sorted((ROOT / "scenarios").glob("*.toml")):
-        sc = load_scenario(path)
-        rates = []
-        for _ in range(REPEATS):
-            t0 = time.perf_counter()
-            res = simulate(sc, duration=SIM_S, progress=False)
-            rates.append(res.steps / (time.perf_counter() - t0))
-        rows[sc.name] = {"kinematic_steps_per_s": statistics.median(rates), "dt_s": res.dt}
-    width = max(len(n) for n in rows)
-    print(f"{'scenario'.ljust(width)}  kinematic steps/s (median of {REPEATS})")
-    for name, r in rows.items():
-        print(f"{name.ljust(width)}  {r['kinematic_steps_per_s']:12.0f}")
-    mj = mujoco_rates()
-    print(
-        f"full robot: raw mj_step {mj['raw_mj_step_per_s']:.0f} steps/s, mujoco plant step "
-        f"{mj['plant_step_per_s']:.0f} steps/s: plant/raw time ratio "
-        f"{mj['plant_time_ratio_to_raw']:.2f}"
+def kinematic_rates() -> dict[str, float]:
+    sc = load_scenario(ROOT / "scenarios" / "paper_7_2_platform_astolfi.toml")
+    steps = 2000
+    single = median_rate(lambda: simulate(sc, duration=steps * 1e-3, progress=False), steps)
+    rng = np.random.default_rng(0)
+    starts = np.column_stack((rng.uniform(-2, 2, (BATCH_N, 2)), rng.uniform(-2.5, 2.5, BATCH_N)))
+    law = AstolfiLaw.from_poles(3, 1.0)
+    batched = median_rate(
+        lambda: simulate_platform_astolfi(starts, law, dt=1e-3, steps=BATCH_STEPS),
+        BATCH_N * BATCH_STEPS,
     )
-    import tempfile
+    return {"kinematic_single_steps_per_s": single, "kinematic_batch_steps_per_s": batched}
 
+
+def peer_rate() -> dict[str, float | str | None]:
+    py = os.environ.get("NHMM_PEER_PYTHON")
+    if not py or not Path(py).exists():
+        return {"peer_steps_per_s": None, "peer": "not installed (make bench installs .venv-peer)"}
+    rates = []
+    for _ in range(3):
+        out = subprocess.run(
+            [py, str(ROOT / "benchmarks" / "peer_rtb.py"), "20"],
+            capture_output=True,
+            text=True,
+            check=True,
+        )
+        rates.append(json.loads(out.stdout.strip().splitlines()[-1])["steps_per_s"])
+    return {"peer_steps_per_s": statistics.median(rates), "peer": "roboticstoolbox-python Unicycle"}
+
+
+def peak_memory_mib() -> float:
+    """Max RSS of a child running 10 s of 7.1 NCS on the mujoco plant with recording."""
     with tempfile.TemporaryDirectory() as tmp:
-        rec = recording_overhead(Path(tmp))
-    for k, v in rec.items():
-        print(f"{k}: {v:.3f} (with / without recording, wall time, median of 3)")
-    out = {
-        "recording": rec,
+        code = (
+            "from nhmm.cli import main; import sys; "
+            f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--plant', 'mujoco', "
+            f"'--duration', '10', '--out', {tmp!r}]))"
+        )
+        subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+def main() -> None:
+    mj = mujoco_rates()
+    kin = kinematic_rates()
+    peer = peer_rate()
+    raw = mj["raw_mj_step_per_s"]
+    ratios = {
+        "closed_loop_ratio_to_raw": raw / mj["closed_loop_step_per_s"],
+        "recording_overhead_ratio": mj["closed_loop_step_per_s"]
+        / mj["closed_loop_recording_step_per_s"],
+        "realtime_factor_7_1_mujoco": mj["realtime_factor_7_1_mujoco"],
+        "kinematic_batch_ratio_to_peer": (
+            kin["kinematic_batch_steps_per_s"] / peer["peer_steps_per_s"]
+            if peer["peer_steps_per_s"]
+            else None
+        ),
+        "plant_step_ratio_to_raw": raw / mj["plant_step_per_s"],
+    }
+    results = {
+        **ratios,
+        **mj,
+        **kin,
+        **peer,
+        "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
+        "goals": {
+            "closed_loop_ratio_to_raw": "<= 1.5",
+            "recording_overhead_ratio": "<= 1.2",
+            "realtime_factor_7_1_mujoco": ">= 20",
+            "kinematic_batch_ratio_to_peer": ">= 100",
+        },
         "machine": platform.machine(),
         "python": platform.python_version(),
-        "scenarios": rows,
-        "mujoco_full_robot": mj,
+        "mujoco": mujoco.__version__,
     }
-    (ROOT / "benchmarks" / "results.json").write_text(json.dumps(out, indent=2) + "\n")
+    width = max(len(k) for k in results)
+    for k, v in results.items():
+        if isinstance(v, float):
+            print(f"{k.ljust(width)}  {v:12.4g}")
+        elif not isinstance(v, dict):
+            print(f"{k.ljust(width)}  {v}")
+    (ROOT / "benchmarks" / "results.json").write_text(json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":

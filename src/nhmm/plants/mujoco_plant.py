@@ -66,11 +66,16 @@ class SlipStats:
     sum_sq: float = 0.0
     n: int = 0
 
-    def add(self, values: np.ndarray) -> None:
-        if values.size:
-            self.max_abs = max(self.max_abs, float(np.max(np.abs(values))))
-            self.sum_sq += float(np.sum(values * values))
-            self.n += values.size
+    def add(self, values: np.ndarray) -> float:
+        """Add a step's values; returns their largest magnitude (0 for none)."""
+        vals = values.tolist()  # a handful of numbers: plain floats beat numpy reductions
+        if not vals:
+            return 0.0
+        peak = max(abs(v) for v in vals)
+        self.max_abs = max(self.max_abs, peak)
+        self.sum_sq += sum(v * v for v in vals)
+        self.n += len(vals)
+        return peak
 
     @property
     def rms(self) -> float:
@@ -124,16 +129,12 @@ class _Names:
             self.half_track = float(abs(m.body("left_wheel").pos[1]))
             self.wheel_act = [m.actuator(n).id for n in ("left_wheel", "right_wheel")]
         if rm.has_arm:
-
-            def jq(n: str) -> int:
-                return int(m.joint(p + n).qposadr[0])
-
-            def jv(n: str) -> int:
-                return int(m.joint(p + n).dofadr[0])
-
-            self.jq, self.jv = jq, jv
-            self.joint_q = [jq(f"joint{i}") for i in (1, 2, 3)]
-            self.joint_v = [jv(f"joint{i}") for i in (1, 2, 3)]
+            qadr = {m.joint(j).name.removeprefix(p): int(m.jnt_qposadr[j]) for j in range(m.njnt)}
+            vadr = {m.joint(j).name.removeprefix(p): int(m.jnt_dofadr[j]) for j in range(m.njnt)}
+            self.jq = qadr.__getitem__  # arm joint name -> qpos address (looked up once)
+            self.jv = vadr.__getitem__  # arm joint name -> dof address
+            self.joint_q = [self.jq(f"joint{i}") for i in (1, 2, 3)]
+            self.joint_v = [self.jv(f"joint{i}") for i in (1, 2, 3)]
             self.ball_radius = float(m.geom(p + "gear1_ball").size[0])
             self.gear_wheel_radius = float(m.geom(p + "gear1_input_wheel").size[0])
             # clearance between ball and wheel surfaces at slide q = 0
@@ -198,6 +199,7 @@ class MujocoPlant(Plant):
         self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
         self._integral = np.zeros(4)
         self._motors = self._motor_table()
+        self._acts = [a for a, _, _, _ in self._motors]
         self._ctrl_range = [tuple(self.model.actuator_ctrlrange[a]) for a, _, _, _ in self._motors]
         self._settled = self._settle()
         self._k = 0
@@ -454,9 +456,8 @@ class MujocoPlant(Plant):
 
     def starred(self, zeta: np.ndarray) -> Starred:
         """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
-        G = self.G()[:, self.active]
-        acts = [a for a, _, _, _ in self._motors]
-        return starred_terms(self.model, self.data, G, self.Gdot_zeta(zeta), acts)
+        G, gdz = self._G_and_Gdot(zeta)
+        return starred_terms(self.model, self.data, G[:, self.active], gdz, self._acts)
 
     def step(self, controller: RobotController, dt: float) -> None:
         k = self.substeps(dt)
@@ -501,21 +502,17 @@ class MujocoPlant(Plant):
             vt = vel[a + 1, None] * fr[:, 1] + vel[a + 2, None] * fr[:, 2]
             R = d.xmat[n.chassis].reshape(3, 3)
             lat, lon = vt @ R[:, 1], vt @ R[:, 0]
-            self.slip.lateral.add(lat)
-            self.slip.longitudinal.add(lon)
-            last["platform_lateral_mps"] = float(np.max(np.abs(lat))) if lat.size else 0.0
-            last["platform_longitudinal_mps"] = float(np.max(np.abs(lon))) if lon.size else 0.0
+            last["platform_lateral_mps"] = self.slip.lateral.add(lat)
+            last["platform_longitudinal_mps"] = self.slip.longitudinal.add(lon)
             parts.append(vel[(a[:, None] + _ROW3).ravel()])
         if n.has_arm:
             sel = ok & n.gear_mask[geom[:, 1]]
             a = adr[sel]
-            tang = np.hypot(vel[a + 1], vel[a + 2])
-            self.slip.gear.add(tang)
-            last["gear_tangential_mps"] = float(np.max(tang)) if tang.size else 0.0
+            last["gear_tangential_mps"] = self.slip.gear.add(np.hypot(vel[a + 1], vel[a + 2]))
             parts.append(vel[(a[:, None] + _ROW3).ravel()])
         allrows = np.concatenate(parts)
         if allrows.size:
-            res = float(np.linalg.norm(allrows))
+            res = float(np.sqrt(allrows @ allrows))
             self.slip.residual_max = max(self.slip.residual_max, res)
             last["constraint_residual"] = res
 
