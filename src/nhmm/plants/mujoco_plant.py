@@ -169,6 +169,23 @@ class _Names:
 _ROW3 = np.array([0, 1, 2])
 
 
+@dataclass(frozen=True)
+class Contacts:
+    """The current contacts' geoms, efc addresses, usable mask and frames (read once a step)."""
+
+    geom: np.ndarray
+    adr: np.ndarray
+    ok: np.ndarray
+    frame: np.ndarray
+
+    @classmethod
+    def of(cls, d: mujoco.MjData) -> Contacts:
+        ncon = d.ncon
+        con = d.contact
+        adr = con.efc_address[:ncon]
+        return cls(con.geom[:ncon], adr, (con.dim[:ncon] >= 3) & (adr >= 0), con.frame[:ncon])
+
+
 class MujocoPlant(Plant):
     """Full MuJoCo simulation of the robot (or of one part)."""
 
@@ -448,9 +465,10 @@ class MujocoPlant(Plant):
         """One MuJoCo step with compensation, servo and slip metrics."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
-        self.measure_slip()
+        c = Contacts.of(d)
+        self.measure_slip(c)
         if self.compensate:
-            self._compensator(m, d)
+            self._compensator(m, d, c)
         self._servo(rate_ref, m.opt.timestep)
         mujoco.mj_step2(m, d)
 
@@ -471,7 +489,8 @@ class MujocoPlant(Plant):
         m, d = self.model, self.data
         for i in range(k):
             mujoco.mj_step1(m, d)
-            self.measure_slip()
+            c = Contacts.of(d)
+            self.measure_slip(c)
             if i == 0:  # the control step: torque held over the k physics steps
                 z = self.read_zeta()
                 ref, ref_dot = controller.reference(self.t, self.read_q(), z)
@@ -480,25 +499,22 @@ class MujocoPlant(Plant):
                 for (act, _, _, _), u in zip(self._motors, tau, strict=True):
                     d.ctrl[act] = u
             if self.compensate:
-                self._compensator(m, d)
+                self._compensator(m, d, c)
             mujoco.mj_step2(m, d)
         self._k += 1
 
-    def measure_slip(self) -> None:
+    def measure_slip(self, c: Contacts | None = None) -> None:
         """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
         d, n = self.data, self.n
-        ncon = d.ncon
+        c = Contacts.of(d) if c is None else c
         vel = d.efc_vel
-        con = d.contact
-        geom = con.geom[:ncon]
-        adr = con.efc_address[:ncon]
-        ok = (con.dim[:ncon] >= 3) & (adr >= 0)
+        geom, adr, ok = c.geom, c.adr, c.ok
         parts = [vel[: d.ne]]
         last = self.slip.last
         if n.has_platform:
             sel = ok & (n.wheel_mask[geom[:, 0]] | n.wheel_mask[geom[:, 1]])
             a = adr[sel]
-            fr = con.frame[:ncon][sel].reshape(-1, 3, 3)
+            fr = c.frame[sel].reshape(-1, 3, 3)
             vt = vel[a + 1, None] * fr[:, 1] + vel[a + 2, None] * fr[:, 2]
             R = d.xmat[n.chassis].reshape(3, 3)
             lat, lon = vt @ R[:, 1], vt @ R[:, 0]
@@ -548,8 +564,9 @@ class RollingCompensator:
     """
 
     def __init__(self, m: mujoco.MjModel, rolling_bodies: set[int]) -> None:
-        self.mask = np.zeros(m.nbody, dtype=bool)
-        self.mask[list(rolling_bodies)] = True
+        body_mask = np.zeros(m.nbody, dtype=bool)
+        body_mask[list(rolling_bodies)] = True
+        self.mask = body_mask[m.geom_bodyid]  # per geom: on a rolling body
         self.sparse = bool(mujoco.mj_isSparse(m))
         self.reset()
 
@@ -557,16 +574,11 @@ class RollingCompensator:
         self._key: np.ndarray | None = None
         self._J: np.ndarray | None = None
 
-    def rows(self, m: mujoco.MjModel, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    def rows(self, c: Contacts) -> tuple[np.ndarray, np.ndarray]:
         """(efc rows of the rolling contacts' tangential directions, their contact geoms)."""
-        ncon = d.ncon
-        con = d.contact
-        geom = con.geom[:ncon]
-        body = m.geom_bodyid[geom]
-        adr = con.efc_address[:ncon]
-        sel = (self.mask[body[:, 0]] | self.mask[body[:, 1]]) & (con.dim[:ncon] >= 3) & (adr >= 0)
-        a = adr[sel]
-        return np.column_stack((a + 1, a + 2)).ravel(), geom[sel]
+        sel = (self.mask[c.geom[:, 0]] | self.mask[c.geom[:, 1]]) & c.ok
+        a = c.adr[sel]
+        return np.column_stack((a + 1, a + 2)).ravel(), c.geom[sel]
 
     def jacobian_rows(self, m: mujoco.MjModel, d: mujoco.MjData, rows: np.ndarray) -> np.ndarray:
         if not self.sparse:
@@ -575,8 +587,8 @@ class RollingCompensator:
         mujoco.mju_sparse2dense(dense, d.efc_J, d.efc_J_rownnz, d.efc_J_rowadr, d.efc_J_colind)
         return dense[rows]
 
-    def __call__(self, m: mujoco.MjModel, d: mujoco.MjData) -> None:
-        rows, key = self.rows(m, d)
+    def __call__(self, m: mujoco.MjModel, d: mujoco.MjData, c: Contacts | None = None) -> None:
+        rows, key = self.rows(Contacts.of(d) if c is None else c)
         J = self.jacobian_rows(m, d, rows)
         if self._key is not None and self._J is not None and np.array_equal(key, self._key):
             d.efc_aref[rows] -= (J - self._J) @ d.qvel / m.opt.timestep
