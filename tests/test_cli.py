@@ -3,6 +3,7 @@ import json
 import numpy as np
 import pytest
 
+from conftest import SCENARIOS
 from nhmm.cli import main
 
 SUMMARY_KEYS = {
@@ -111,14 +112,21 @@ def test_mujoco_plant_run_reports_slip(tmp_path, name):
     assert all(np.isfinite(v) for v in s["slip"].values())
 
 
-def test_zhang_hirschorn_step_conflict_on_mujoco_is_explained(tmp_path, capsys):
-    rc = main(
-        ["run", "paper_7_2_platform_zhang_hirschorn", "--plant", "mujoco", "--out", str(tmp_path)]
-    )
-    assert rc == 2
+def test_zhang_hirschorn_band_bound_and_control_dt(tmp_path, capsys):
+    """The kinematic plant needs dt <= eps/k1; the dynamic plants sample at control_dt."""
+    text = (SCENARIOS / "paper_7_2_platform_zhang_hirschorn.toml").read_text()
+    coarse = tmp_path / "coarse.toml"
+    coarse.write_text(text.replace("dt = 1e-5 ", "dt = 1e-4 "))
+    assert main(["run", str(coarse), "--out", str(tmp_path / "k")]) == 2
     err = capsys.readouterr().err
     assert "integration.dt" in err
-    assert "whole multiple of the model timestep" in err
+    assert "epsilon / k1" in err
+    out = tmp_path / "m"
+    args = ["run", "paper_7_2_platform_zhang_hirschorn", "--plant", "mujoco", "--out", str(out)]
+    assert main([*args, "--duration", "0.05", "--no-record"]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["dt_s"] == 0.0005
+    assert s["steps"] == 100
 
 
 def test_compare_runs_table_and_plots(tmp_path, capsys):

@@ -84,10 +84,21 @@ def build_controller(sc: Scenario) -> RobotController:
     return RobotController(platform, arm)
 
 
-def check_step(sc: Scenario, controller: RobotController) -> None:
-    """Refuse an integration step the scenario's laws cannot be resolved with."""
-    dt = sc.integration.dt
-    if isinstance(controller.platform, ZhangHirschorn):
+def step_of(sc: Scenario, plant_name: str) -> float:
+    """The step a plant advances by: dt for the kinematic plant, else control_dt (default dt)."""
+    if plant_name == "kinematic":
+        return sc.integration.dt
+    return sc.integration.control_dt or sc.integration.dt
+
+
+def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kinematic") -> None:
+    """Refuse a step the scenario's laws cannot be resolved with, or that logging cannot use.
+
+    The Zhang-Hirschorn bound applies where ``dt`` integrates the continuous law (the
+    kinematic plant); on the dynamic plants the law is sampled every ``control_dt``.
+    """
+    dt = step_of(sc, plant_name)
+    if plant_name == "kinematic" and isinstance(controller.platform, ZhangHirschorn):
         hmax = controller.platform.max_step()
         if dt > hmax * (1 + 1e-9):
             raise ScenarioError(
@@ -98,9 +109,10 @@ def check_step(sc: Scenario, controller: RobotController) -> None:
     log_dt = sc.integration.log_dt or dt
     ratio = log_dt / dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        key = "integration.dt" if plant_name == "kinematic" else "integration.control_dt (or dt)"
         raise ScenarioError(
             f"scenario '{sc.name}': key 'integration.log_dt' = {log_dt}: must be a whole "
-            f"multiple of integration.dt = {dt} (ratio {ratio:.6g})"
+            f"multiple of {key} = {dt} (ratio {ratio:.6g})"
         )
 
 
@@ -164,8 +176,8 @@ def simulate(
     if not (T > 0 and math.isfinite(T)):
         raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
     controller = build_controller(sc)
-    check_step(sc, controller)
-    dt = sc.integration.dt
+    check_step(sc, controller, plant_name)
+    dt = step_of(sc, plant_name)
     log_every = round((sc.integration.log_dt or dt) / dt)
     steps = math.ceil(T / dt - 1e-9)
     n_log = steps // log_every + 1
@@ -180,7 +192,9 @@ def simulate(
     if record_dir is not None:
         from nhmm.recording.session import RecordingSession
 
-        session = RecordingSession(sc, the_plant, controller, record_dir, record)
+        session = RecordingSession(
+            sc, the_plant, controller, record_dir, record, log_dt=log_every * dt
+        )
 
     t_log = np.full(n_log, np.nan)
     q_log = np.full((n_log, NQ), np.nan)

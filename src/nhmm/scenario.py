@@ -131,6 +131,11 @@ class IntegrationConfig(_Strict):
     log_dt: PositiveFloat | None = Field(
         default=None, description="logging interval [s], a whole multiple of dt; default dt"
     )
+    control_dt: PositiveFloat | None = Field(
+        default=None,
+        description="control step of the dynamic plants [s] (a whole multiple of their physics "
+        "step); default dt. The kinematic plant always integrates with dt.",
+    )
 
 
 class ServoConfig(_Strict):

@@ -39,9 +39,8 @@ class RecordOptions:
     rate_hz: float | None = None
 
 
-def record_every(sc: Scenario, rate_hz: float) -> int:
+def record_every(sc: Scenario, rate_hz: float, log_dt: float) -> int:
     """Record every k-th logged sample for the rate; refuse rates that are no whole divisor."""
-    log_dt = sc.integration.log_dt or sc.integration.dt
     ratio = 1.0 / (rate_hz * log_dt)
     k = round(ratio)
     if k < 1 or abs(ratio - k) > 1e-6 * ratio:
@@ -62,13 +61,16 @@ class RecordingSession:
         controller: RobotController,
         out_dir: Path,
         options: RecordOptions | None = None,
+        *,
+        log_dt: float | None = None,
     ) -> None:
         opts = options or RecordOptions()
         cfg = sc.record
         self.sc = sc
         self.plant = plant
         self.controller = controller
-        self.every = record_every(sc, opts.rate_hz or cfg.rate_hz)
+        log = log_dt or sc.integration.log_dt or sc.integration.dt
+        self.every = record_every(sc, opts.rate_hz or cfg.rate_hz, log)
         want_mcap = cfg.mcap if opts.mcap is None else opts.mcap
         want_rrd = cfg.rrd if opts.rrd is None else opts.rrd
         self.recorders: list[Recorder] = []
