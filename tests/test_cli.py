@@ -146,3 +146,13 @@ def test_compare_runs_table_and_plots(tmp_path, capsys):
     rows = json.loads((out / "compare.json").read_text())["table"]
     assert [r["run"].split("(")[1] for r in rows] == ["kinematic)", "ideal)", "mujoco)"]
     assert (out / "paper_7_1_arm_ncs_joints.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_control_dt_not_a_multiple_of_the_physics_step(tmp_path, capsys):
+    text = (SCENARIOS / "paper_7_2_platform_astolfi.toml").read_text()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("log_dt = 0.001", "log_dt = 0.0014\ncontrol_dt = 0.0007"))
+    assert main(["run", str(bad), "--plant", "mujoco", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "integration.control_dt" in err
+    assert "whole multiple of the model timestep 0.0005" in err

@@ -123,7 +123,8 @@ def check_plant_step(plant: object, dt: float) -> None:
         try:
             substeps(dt)
         except NhmmError as err:
-            raise ScenarioError(f"key 'integration.dt' = {dt}: {err}") from None
+            key = "integration.control_dt (default integration.dt)"
+            raise ScenarioError(f"key '{key}' = {dt}: {err}") from None
 
 
 @dataclass
@@ -217,10 +218,12 @@ def simulate(
     def log() -> None:
         nonlocal i_log
         q = the_plant.q
-        zr, zrd = controller.reference(the_plant.t, q)
+        # ζ̇r along the actual motion, as the dynamic controller sees it (ζ = ζr if kinematic)
+        actual = None if the_plant.zeta_is_reference else the_plant.zeta
+        zr, zrd = controller.reference(the_plant.t, q, actual)
         t_log[i_log] = the_plant.t
         q_log[i_log] = q
-        z_log[i_log] = zr if the_plant.zeta_is_reference else the_plant.zeta
+        z_log[i_log] = zr if actual is None else actual
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
         if torques is not None:

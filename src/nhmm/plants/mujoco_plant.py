@@ -423,7 +423,7 @@ class MujocoPlant(Plant):
         k = round(dt / h)
         if k < 1 or abs(k * h - dt) > 1e-9 * dt:
             raise NhmmError(
-                f"the mujoco plant needs integration.dt = {dt} s to be a whole multiple of the "
+                f"the mujoco plant needs its control step {dt} s to be a whole multiple of the "
                 f"model timestep {h} s"
             )
         return k
