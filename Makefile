@@ -9,7 +9,7 @@ export MPLBACKEND := Agg
 export RERUN_TELEMETRY_ENABLED := false
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: demo test lint bench format clean
+.PHONY: demo test lint bench profile format clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +36,9 @@ $(PEER)/.installed:
 # the peer (Robotics Toolbox) lives in its own venv: it is not a dependency of nhmm
 bench: $(STAMP) $(PEER)/.installed
 	NHMM_PEER_PYTHON=$(PEER)/bin/python $(BIN)/python benchmarks/run.py
+
+profile: $(STAMP)
+	$(BIN)/python benchmarks/profile_closed_loop.py
 
 format: $(STAMP)
 	$(BIN)/ruff format src tests benchmarks
