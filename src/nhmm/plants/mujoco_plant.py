@@ -22,6 +22,7 @@ servo per motor on the joint rates that ζr asks for (:class:`ServoGains`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from math import atan2, cos, sin
 
@@ -219,18 +220,18 @@ class MujocoPlant(Plant):
         self._acts = [a for a, _, _, _ in self._motors]
         self._ctrl_range = [tuple(self.model.actuator_ctrlrange[a]) for a, _, _, _ in self._motors]
         self._settled = self._settle()
-        self._k = 0
 
     # ----- state ---------------------------------------------------------------------------
     def _settle(self) -> dict[str, float]:
-        """Static equilibrium of the preloads and of the chassis on the floor, at home."""
+        """Static equilibrium of the preloads and of the chassis on the floor, at home.
+
+        0.3 s of steps with q̇ reset to zero each step: the slides and the chassis height
+        settle under their forces while nothing is allowed to move off home."""
         m, d, n = self.model, self.data, self.n
         mujoco.mj_resetData(m, d)
-        saved = m.opt.gravity.copy()
         for _ in range(int(0.3 / m.opt.timestep)):
             d.qvel[:] = 0.0
             mujoco.mj_step(m, d)
-        m.opt.gravity[:] = saved
         out: dict[str, float] = {}
         if n.has_platform:
             out["z"] = float(d.qpos[n.root_q + 2])
@@ -246,7 +247,6 @@ class MujocoPlant(Plant):
         self.slip = SlipMeter()
         self._compensator.reset()
         self._integral[:] = 0.0
-        self._k = 0
 
     def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
         """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
@@ -462,14 +462,20 @@ class MujocoPlant(Plant):
             d.ctrl[act] = min(max(kp * err + ki * self._integral[j], lo), hi)
 
     def physics_step(self, rate_ref: np.ndarray) -> None:
-        """One MuJoCo step with compensation, servo and slip metrics."""
+        """One MuJoCo step under the PI servo on motor rates ``rate_ref``."""
+        self._physics_step(lambda: self._servo(rate_ref, self.model.opt.timestep))
+
+    def _physics_step(self, control: Callable[[], None] | None) -> None:
+        """One MuJoCo step: slip metrics and J̇q̇ compensation between mj_step1 and mj_step2,
+        and ``control`` (which sets ``ctrl``) there too."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
         c = Contacts.of(d)
         self.measure_slip(c)
         if self.compensate:
             self._compensator(m, d, c)
-        self._servo(rate_ref, m.opt.timestep)
+        if control is not None:
+            control()
         mujoco.mj_step2(m, d)
 
     def starred(self, zeta: np.ndarray) -> Starred:
@@ -484,24 +490,19 @@ class MujocoPlant(Plant):
             rates = self._motor_rates(np.asarray(zr))
             for _ in range(k):
                 self.physics_step(rates)
-            self._k += 1
             return
-        m, d = self.model, self.data
+
+        def torque() -> None:  # the control step: torque held over the k physics steps
+            assert self.dynamic is not None
+            z = self.read_zeta()
+            ref, ref_dot = controller.reference(self.t, self.read_q(), z)
+            a = self.active
+            tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
+            for act, u in zip(self._acts, tau, strict=True):
+                self.data.ctrl[act] = u
+
         for i in range(k):
-            mujoco.mj_step1(m, d)
-            c = Contacts.of(d)
-            self.measure_slip(c)
-            if i == 0:  # the control step: torque held over the k physics steps
-                z = self.read_zeta()
-                ref, ref_dot = controller.reference(self.t, self.read_q(), z)
-                a = self.active
-                tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
-                for (act, _, _, _), u in zip(self._motors, tau, strict=True):
-                    d.ctrl[act] = u
-            if self.compensate:
-                self._compensator(m, d, c)
-            mujoco.mj_step2(m, d)
-        self._k += 1
+            self._physics_step(torque if i == 0 else None)
 
     def measure_slip(self, c: Contacts | None = None) -> None:
         """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
