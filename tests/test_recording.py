@@ -214,3 +214,12 @@ def test_ctrl_c_finalizes_both_files(tmp_path):
     assert inspect_mcap(out / "run.mcap")["complete"]
     proc = subprocess.run([str(RERUN), "rrd", "verify", str(out / "run.rrd")], capture_output=True)
     assert proc.returncode == 0
+
+
+def test_ideal_plant_records_torques(tmp_path):
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    res = simulate(sc, plant="ideal", duration=0.1, progress=False, record_dir=tmp_path)
+    _, msgs = read_mcap(tmp_path / "run.mcap")
+    last = msgs["/control/torque"][-1][1]
+    assert set(last) == {"t", *res.torque_names}
+    assert last["ncs_arm/joint1"] == res.torque[-1, res.torque_names.index("ncs_arm/joint1")]

@@ -82,6 +82,8 @@ class RecordingSession:
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
         if isinstance(plant, MujocoPlant):
             self.poser = plant
+        elif isinstance(getattr(plant, "mp", None), MujocoPlant):  # the ideal plant's model
+            self.poser = plant.mp  # type: ignore[attr-defined]
         else:  # a model only to pose the bodies of a kinematic run
             self.poser = MujocoPlant(GearRatios(sc.robot.a2, sc.robot.a3), parts)
         scene = scene_geometry(self.poser.model)
@@ -136,7 +138,8 @@ class RecordingSession:
         else:
             xpos, xquat = self.poser.pose(q)
         plant = self.plant
-        torque = plant.torques() if isinstance(plant, MujocoPlant) else {}
+        torques = getattr(plant, "torques", None)
+        torque = torques() if torques is not None else {}
         slip = dict(plant.slip.last) if isinstance(plant, MujocoPlant) else {}
         return Frame(t, q, zeta, zr, zrd, xpos, xquat, torque, self.errors(t, q), slip)
 
