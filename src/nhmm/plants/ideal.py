@@ -20,7 +20,7 @@ import mujoco
 import numpy as np
 
 from nhmm.control.base import RobotController
-from nhmm.control.dynamic import ExactLinearization
+from nhmm.control.dynamic import ExactLinearization, starred_terms
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
 from nhmm.model import Parts
@@ -53,22 +53,34 @@ class IdealPlant(Plant):
         if zeta0 is not None:
             self._zeta[self.active] = np.asarray(zeta0)[self.active]
 
-    def _load(self, q: np.ndarray, zeta: np.ndarray) -> None:
-        """Put (q, q̇ = G ζ) into the MuJoCo data and run the position and velocity stages."""
+    def _load(self, q: np.ndarray, zeta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Put (q, q̇ = G ζ) into the MuJoCo data and compute what the starred terms need:
+        kinematics, the mass matrix, actuator moments, body velocities, passive forces.
+        No collision or constraint stage (the constraints hold by construction).
+
+        Returns:
+            G (nv, 4) and Ġζ (nv,) at q.
+        """
         m, d = self.model, self.mp.data
         self.mp._set_qpos(q)
         mujoco.mj_kinematics(m, d)
-        d.qvel[:] = self.mp.G() @ zeta
-        mujoco.mj_fwdPosition(m, d)
-        mujoco.mj_fwdVelocity(m, d)
+        G, gdz = self.mp._G_and_Gdot(zeta)
+        d.qvel[:] = G @ zeta
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_tendon(m, d)
+        mujoco.mj_crb(m, d)
+        mujoco.mj_transmission(m, d)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_passive(m, d)
+        return G, gdz
 
     def rhs(
         self, controller: RobotController, t: float, q: np.ndarray, zeta: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q̇, ζ̇, τ) of the closed loop at (t, q, ζ)."""
-        self._load(q, zeta)
+        G, gdz = self._load(q, zeta)
         a = self.active
-        s = self.mp.starred(zeta)
+        s = starred_terms(self.model, self.mp.data, G[:, a], gdz, self.mp._acts)
         zr, zrd = controller.reference(t, q, zeta)
         tau = self.dynamic.torque(s, zeta[a], zr[a], zrd[a])
         zdot = np.zeros(NZETA)
