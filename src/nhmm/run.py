@@ -84,9 +84,13 @@ def build_controller(sc: Scenario) -> RobotController:
     return RobotController(platform, arm)
 
 
+CONTINUOUS_PLANTS = ("kinematic", "ideal")
+"""Plants that integrate the continuous closed loop (controller at the RK4 stages) with dt."""
+
+
 def step_of(sc: Scenario, plant_name: str) -> float:
-    """The step a plant advances by: dt for the kinematic plant, else control_dt (default dt)."""
-    if plant_name == "kinematic":
+    """The step a plant advances by: dt for the continuous plants, else control_dt (default dt)."""
+    if plant_name in CONTINUOUS_PLANTS:
         return sc.integration.dt
     return sc.integration.control_dt or sc.integration.dt
 
@@ -95,10 +99,10 @@ def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kin
     """Refuse a step the scenario's laws cannot be resolved with, or that logging cannot use.
 
     The Zhang-Hirschorn bound applies where ``dt`` integrates the continuous law (the
-    kinematic plant); on the dynamic plants the law is sampled every ``control_dt``.
+    kinematic and ideal plants); the mujoco plant samples the law every ``control_dt``.
     """
     dt = step_of(sc, plant_name)
-    if plant_name == "kinematic" and isinstance(controller.platform, ZhangHirschorn):
+    if plant_name in CONTINUOUS_PLANTS and isinstance(controller.platform, ZhangHirschorn):
         hmax = controller.platform.max_step()
         if dt > hmax * (1 + 1e-9):
             raise ScenarioError(
@@ -109,7 +113,11 @@ def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kin
     log_dt = sc.integration.log_dt or dt
     ratio = log_dt / dt
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-        key = "integration.dt" if plant_name == "kinematic" else "integration.control_dt (or dt)"
+        key = (
+            "integration.dt"
+            if plant_name in CONTINUOUS_PLANTS
+            else "integration.control_dt (or dt)"
+        )
         raise ScenarioError(
             f"scenario '{sc.name}': key 'integration.log_dt' = {log_dt}: must be a whole "
             f"multiple of {key} = {dt} (ratio {ratio:.6g})"
