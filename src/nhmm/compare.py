@@ -37,13 +37,6 @@ def load_run(path: Path) -> Run:
     return Run(path, json.loads(s.read_text()), arrays)
 
 
-def _first(d: dict[str, Any], keys: tuple[str, ...]) -> Any:
-    for k in keys:
-        if k in d:
-            return d[k]
-    return None
-
-
 def table(runs: list[Run]) -> list[dict[str, Any]]:
     rows = []
     for r in runs:
