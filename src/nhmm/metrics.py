@@ -7,8 +7,10 @@ from typing import Any
 
 import numpy as np
 
+from nhmm.control.base import PartController
 from nhmm.control.tracking import CircleTracking
 from nhmm.run import RunResult, build_controller
+from nhmm.scenario import Scenario
 from nhmm.state import Q, Z
 
 SETTLE_THRESHOLD = 1e-3
@@ -65,14 +67,18 @@ def wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
 
-def platform_target_series(res: RunResult) -> np.ndarray:
-    """Platform target pose per logged sample, shape (N, 3): fixed, or the tracked reference."""
-    sc = res.scenario
+def platform_target(sc: Scenario, controller: PartController, t: float) -> tuple[float, ...]:
+    """The platform's target pose at time t: fixed, or the tracked reference's pose."""
     assert sc.platform is not None
-    ctrl = build_controller(sc).platform
-    if isinstance(ctrl, CircleTracking):
-        return np.array([ctrl.reference_pose(float(ti)) for ti in res.t])
-    return np.tile(np.asarray(sc.platform.target, dtype=float), (len(res.t), 1))
+    if isinstance(controller, CircleTracking):
+        return controller.reference_pose(t)
+    return tuple(sc.platform.target)
+
+
+def platform_target_series(res: RunResult) -> np.ndarray:
+    """Platform target pose per logged sample, shape (N, 3)."""
+    ctrl = build_controller(res.scenario).platform
+    return np.array([platform_target(res.scenario, ctrl, float(ti)) for ti in res.t])
 
 
 def summarize(res: RunResult) -> dict[str, Any]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from nhmm import __version__
 from nhmm.control.base import RobotController
-from nhmm.control.tracking import CircleTracking
+from nhmm.control.zhang_hirschorn import wrap_angle
 from nhmm.errors import ScenarioError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
@@ -147,11 +147,11 @@ class RecordingSession:
         sc = self.sc
         out: dict[str, float] = {}
         if sc.platform is not None:
-            ctrl = self.controller.platform
-            tgt = ctrl.reference_pose(t) if isinstance(ctrl, CircleTracking) else sc.platform.target
+            from nhmm.metrics import platform_target
+
+            tgt = platform_target(sc, self.controller.platform, t)
             out["platform_position_m"] = float(np.hypot(q[Q.X] - tgt[0], q[Q.Y] - tgt[1]))
-            d = (q[Q.THETA] - tgt[2] + np.pi) % (2 * np.pi) - np.pi
-            out["platform_heading_rad"] = float(abs(d))
+            out["platform_heading_rad"] = abs(wrap_angle(q[Q.THETA] - tgt[2]))
         if sc.arm is not None:
             err = q[Q.THETA1 : Q.THETA3 + 1] - np.asarray(sc.arm.target_rad)
             for i in range(3):
