@@ -19,6 +19,16 @@ class GeomShape:
     quat_wxyz: tuple[float, float, float, float]
     rgba: tuple[float, float, float, float]
 
+    @property
+    def half_sizes(self) -> tuple[float, float, float]:
+        """Half extents along the geom's axes (box, sphere, ellipsoid; plane: 10 m × 10 m × 0)."""
+        sx, sy, sz = self.size
+        if self.kind == "sphere":
+            return sx, sx, sx
+        if self.kind == "plane":
+            return 10.0, 10.0, 0.0005
+        return sx, sy, sz
+
 
 @dataclass(frozen=True)
 class SceneGeometry:

@@ -138,32 +138,18 @@ def scene_update(scene: SceneGeometry) -> dict[str, Any]:
         for g in shapes:
             color = dict(zip("rgba", g.rgba, strict=True))
             pose = {"position": _vec(g.pos), "orientation": _quat(g.quat_wxyz)}
-            sx, sy, sz = g.size
-            if g.kind == "box":
-                cubes.append({"pose": pose, "size": _vec((2 * sx, 2 * sy, 2 * sz)), "color": color})
-            elif g.kind == "plane":
-                cubes.append({"pose": pose, "size": _vec((20.0, 20.0, 0.001)), "color": color})
-            elif g.kind == "sphere":
-                spheres.append({"pose": pose, "size": _vec((2 * sx,) * 3), "color": color})
-            elif g.kind == "ellipsoid":
-                spheres.append(
-                    {"pose": pose, "size": _vec((2 * sx, 2 * sy, 2 * sz)), "color": color}
-                )
-            elif g.kind == "cylinder":
+            hx, hy, hz = g.half_sizes
+            full = _vec((2 * hx, 2 * hy, 2 * hz))
+            if g.kind in ("box", "plane"):
+                cubes.append({"pose": pose, "size": full, "color": color})
+            elif g.kind in ("sphere", "ellipsoid"):
+                spheres.append({"pose": pose, "size": full, "color": color})
+            else:  # cylinder, or capsule drawn as a cylinder (end caps left out)
+                r, half_len = g.size[0], g.size[1] + (g.size[0] if g.kind == "capsule" else 0.0)
                 cylinders.append(
                     {
                         "pose": pose,
-                        "size": _vec((2 * sx, 2 * sx, 2 * sy)),
-                        "bottom_scale": 1.0,
-                        "top_scale": 1.0,
-                        "color": color,
-                    }
-                )
-            elif g.kind == "capsule":  # a cylinder; the end caps are left out
-                cylinders.append(
-                    {
-                        "pose": pose,
-                        "size": _vec((2 * sx, 2 * sx, 2 * sy + 2 * sx)),
+                        "size": _vec((2 * r, 2 * r, 2 * half_len)),
                         "bottom_scale": 1.0,
                         "top_scale": 1.0,
                         "color": color,

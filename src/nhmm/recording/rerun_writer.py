@@ -98,19 +98,13 @@ class RerunRecorder:
                 path = f"{base}/{g.name.replace('/', '.')}"
                 q = [_xyzw(g.quat_wxyz)]
                 c = [_rgba(g.rgba)]
-                sx, sy, sz = g.size
-                if g.kind == "box":
-                    arch: Any = rr.Boxes3D(
-                        half_sizes=[[sx, sy, sz]], centers=[g.pos], quaternions=q, colors=c
-                    )
-                elif g.kind == "plane":
-                    arch = rr.Boxes3D(
-                        half_sizes=[[5.0, 5.0, 0.0005]], centers=[g.pos], quaternions=q, colors=c
-                    )
+                sx, sy = g.size[0], g.size[1]
+                hs = [list(g.half_sizes)]
+                if g.kind in ("box", "plane"):
+                    arch: Any = rr.Boxes3D(half_sizes=hs, centers=[g.pos], quaternions=q, colors=c)
                 elif g.kind in ("sphere", "ellipsoid"):
-                    hs = [sx, sx, sx] if g.kind == "sphere" else [sx, sy, sz]
                     arch = rr.Ellipsoids3D(
-                        half_sizes=[hs], centers=[g.pos], quaternions=q, colors=c, fill_mode="solid"
+                        half_sizes=hs, centers=[g.pos], quaternions=q, colors=c, fill_mode="solid"
                     )
                 elif g.kind == "cylinder":
                     arch = rr.Cylinders3D(
