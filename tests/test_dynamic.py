@@ -87,3 +87,59 @@ def test_torque_finite_at_discontinuities():
     before, after = res.zeta_ref[res.t < 10.0][-1], res.zeta_ref[res.t >= 10.0][0]
     assert np.max(np.abs(after - before)) > 1e-3  # ζr does jump at T
     assert np.max(np.abs(res.torque)) < 1e3
+
+
+def _traction_limit_mps2() -> float:
+    """μ Σ N_wheel / mass of the platform at rest on the floor (the most the floor can push)."""
+    p = MujocoPlant(RATIOS, Parts.PLATFORM)
+    p.reset(np.zeros(8))
+    m, d = p.model, p.data
+    for _ in range(400):
+        mujoco.mj_step(m, d)
+    f = np.zeros(6)
+    push = 0.0
+    for i in range(d.ncon):
+        if p.n.wheel_mask[d.contact.geom[i]].any():
+            mujoco.mj_contactForce(m, d, i, f)
+            push += d.contact.friction[i, 0] * f[0]
+    return push / float(m.body_subtreemass[p.n.chassis])
+
+
+def _peak_wheel_accel(res) -> float:
+    """Largest |v̇ ± b ω̇| of a kinematic run: the tangential acceleration at a wheel."""
+    v, w = res.zeta[:, 0], res.zeta[:, 1]
+    vd, wd = np.gradient(v, res.t), np.gradient(w, res.t)
+    return float(np.max(np.abs(vd) + 0.2 * np.abs(wd)))
+
+
+def test_7_2_astolfi_exceeds_traction_and_the_slowed_scenario_fits():
+    """The paper's gains ask more acceleration than the wheels' friction gives; the bundled
+    traction_7_2 scenario (gains x0.4, so accelerations x0.16) asks less (file header)."""
+    limit = _traction_limit_mps2()
+    paper = simulate(load_scenario(SCENARIOS / "paper_7_2_platform_astolfi.toml"), duration=2.0)
+    slow = simulate(
+        load_scenario(SCENARIOS / "traction_7_2_platform_astolfi.toml"),
+        plant="kinematic",
+        duration=2.0,
+    )
+    assert 2.5 < limit < 3.5  # 2 x 17.9 N / 12 kg = 3.0 m/s^2
+    assert _peak_wheel_accel(paper) > 3 * limit
+    assert _peak_wheel_accel(slow) == pytest.approx(0.16 * _peak_wheel_accel(paper), rel=1e-3)
+    assert _peak_wheel_accel(slow) < 0.8 * limit
+
+
+def test_traction_7_2_astolfi_on_mujoco_one_turn_no_sliding():
+    """Within traction, Astolfi with dynamics on the mujoco plant keeps the paper's one turn
+    and reaches the origin; the wheels never reach the friction cone (use < 1)."""
+    from nhmm.metrics import summarize
+
+    res = simulate(
+        load_scenario(SCENARIOS / "traction_7_2_platform_astolfi.toml"),
+        duration=20.0,
+        progress=False,
+    )
+    s = summarize(res)
+    assert res.status == "ok"
+    assert s["turns"]["total"] == 1
+    assert s["errors"]["platform_position_m"] < 1e-3
+    assert s["slip"]["wheel_friction_use_max"] < 1.0

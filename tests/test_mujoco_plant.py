@@ -171,3 +171,62 @@ def test_full_robot_follows_constant_zeta_with_eq4_rates(full):
     assert np.allclose(z[:2], c.zeta[:2], atol=1e-3)
     assert abs(z[2] - c.zeta[2]) <= 4.5e-3
     assert z[3] == pytest.approx(c.zeta[3], rel=1e-2)
+
+
+def _hold_torques(p, torques):
+    """A control callable for ``_physics_step`` that sets every motor's ctrl."""
+
+    def control():
+        for act, u in zip(p._acts, torques, strict=True):
+            p.data.ctrl[act] = u
+
+    return control
+
+
+def test_wheel_friction_use_is_zero_at_rest_and_one_when_sliding():
+    """At rest on a flat floor the wheels need no tangential force (use ≈ 0). A wheel torque
+    well above μ N r cannot be transmitted: the wheel slides and its force sits on the
+    friction cone, |f_t| = μ f_n (use = 1)."""
+    p = MujocoPlant(RATIOS, Parts.PLATFORM)
+    p.reset(np.zeros(8))
+    for _ in range(200):
+        p._physics_step(_hold_torques(p, [0.0, 0.0]))
+    assert p.slip.last["wheel_friction_use"] < 1e-3
+    p.slip = type(p.slip)()
+    for _ in range(200):  # 30 N m against about μ N r = 1 * 18 N * 0.1 m = 1.8 N m
+        p._physics_step(_hold_torques(p, [30.0, 30.0]))
+    assert abs(p.slip.last["wheel_friction_use"] - 1.0) < 1e-6
+    assert p.slip.summary()["wheel_friction_use_max"] <= 1.0 + 1e-6
+
+
+def test_train_deflection_follows_the_load():
+    """The gear trains are soft equalities, so they deflect in proportion to the torque they
+    carry: holding the tilted arm against gravity deflects them (> 1e-5 rad; measured
+    2.2e-4 at 20 deg); with gravity off they carry nothing and deflect 1000x less."""
+    q = np.zeros(8)
+    q[Q.THETA1 : Q.THETA3 + 1] = np.radians([20.0, 20.0, 20.0])
+    dev = {}
+    for gravity in (0.0, 9.81):
+        p = MujocoPlant(RATIOS, Parts.ARM)
+        p.model.opt.gravity[2] = -gravity
+        p.reset(q)
+        for _ in range(400):
+            p._physics_step(_hold_torques(p, [0.0, 0.0]))
+            p.data.qvel[:] = 0.0  # hold the configuration; the trains carry the load
+        dev[gravity] = p.slip.last["train_deflection_rad"]
+    assert dev[9.81] > 1e-5
+    assert dev[0.0] < 1e-3 * dev[9.81]
+
+
+def test_diverged_step_stops_with_simulation_error():
+    """MuJoCo resets a state whose acceleration is non-finite or huge and goes on; the plant
+    stops with SimulationError instead, naming the time of the failed step."""
+    from nhmm.errors import SimulationError
+
+    p = MujocoPlant(RATIOS, Parts.PLATFORM)
+    p.reset(np.zeros(8))
+    p.model.actuator_ctrllimited[:] = 0
+    p._physics_step(None)
+    with pytest.raises(SimulationError, match=r"from t = 0.0005 s"):
+        p._physics_step(_hold_torques(p, [1e9, -1e9]))
+    assert p.t == pytest.approx(0.0005)

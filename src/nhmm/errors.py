@@ -19,5 +19,9 @@ class ScenarioError(NhmmError, ValueError):
     """A scenario file cannot be read or does not validate."""
 
 
+class SimulationError(NhmmError, RuntimeError):
+    """The physics engine reports a diverged state (MuJoCo's bad-acceleration warning)."""
+
+
 class NhmmWarning(UserWarning):
     """Warnings nhmm emits (tests turn them into errors)."""

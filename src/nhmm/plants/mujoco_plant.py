@@ -31,7 +31,7 @@ import numpy as np
 
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import ExactLinearization, Starred, starred_terms
-from nhmm.errors import NhmmError
+from nhmm.errors import NhmmError, SimulationError
 from nhmm.kinematics.ncs_arm import GearRatios, check_in_chart
 from nhmm.model import Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
@@ -91,6 +91,12 @@ class SlipMeter:
     longitudinal: SlipStats = field(default_factory=SlipStats)
     gear: SlipStats = field(default_factory=SlipStats)
     residual_max: float = 0.0
+    wheel_friction_use_max: float = 0.0
+    """max over steps and wheel contacts of |f_t| / (μ f_n): 1 means the wheel slides."""
+    gear_friction_use_max: float = 0.0
+    """The same over the ball-on-wheel gear contacts."""
+    train_deflection_max: float = 0.0
+    """max |violation| of the gear-train joint equalities [rad] (their compliance)."""
     last: dict[str, float] = field(default_factory=dict)
     """The latest step's values (max over wheels / contacts), for recordings."""
 
@@ -103,6 +109,9 @@ class SlipMeter:
             "gear_tangential_max_mps": self.gear.max_abs,
             "gear_tangential_rms_mps": self.gear.rms,
             "constraint_residual_max": self.residual_max,
+            "wheel_friction_use_max": self.wheel_friction_use_max,
+            "gear_friction_use_max": self.gear_friction_use_max,
+            "train_deflection_max_rad": self.train_deflection_max,
         }
 
 
@@ -168,6 +177,20 @@ class _Names:
 
 
 _ROW3 = np.array([0, 1, 2])
+_UNSTABLE = [
+    int(w)
+    for w in (
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADCTRL,
+    )
+]
+"""MuJoCo's warnings for a diverged state or control (it resets or zeroes and goes on)."""
+
+
+def _unstable_count(d: mujoco.MjData) -> int:
+    return sum(d.warning[w].number for w in _UNSTABLE)
 
 
 @dataclass(frozen=True)
@@ -220,6 +243,8 @@ class MujocoPlant(Plant):
         self._acts = [a for a, _, _, _ in self._motors]
         self._ctrl_range = [tuple(self.model.actuator_ctrlrange[a]) for a, _, _, _ in self._motors]
         self._settled = self._settle()
+        self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._unstable = _unstable_count(self.data)
 
     # ----- state ---------------------------------------------------------------------------
     def _settle(self) -> dict[str, float]:
@@ -256,6 +281,7 @@ class MujocoPlant(Plant):
         mujoco.mj_kinematics(m, d)
         d.qvel[:] = self.G() @ zeta
         mujoco.mj_forward(m, d)
+        self._unstable = _unstable_count(d)
 
     def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Body poses (xpos, xquat without the world body) of configuration q (for viewers)."""
@@ -469,6 +495,7 @@ class MujocoPlant(Plant):
         """One MuJoCo step: slip metrics and J̇q̇ compensation between mj_step1 and mj_step2,
         and ``control`` (which sets ``ctrl``) there too."""
         m, d = self.model, self.data
+        t0 = d.time
         mujoco.mj_step1(m, d)
         c = Contacts.of(d)
         self.measure_slip(c)
@@ -477,6 +504,14 @@ class MujocoPlant(Plant):
         if control is not None:
             control()
         mujoco.mj_step2(m, d)
+        if _unstable_count(d) > self._unstable:
+            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
+            raise SimulationError(
+                f"MuJoCo found a non-finite or huge position, velocity, acceleration or control "
+                f"in the step from t = {t0:.6g} s (its warning above names it) and would reset "
+                "the state and go on; the run stops here"
+            )
+        self.measure_forces(c)
 
     def starred(self, zeta: np.ndarray) -> Starred:
         """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
@@ -503,6 +538,33 @@ class MujocoPlant(Plant):
 
         for i in range(k):
             self._physics_step(torque if i == 0 else None)
+
+    def measure_forces(self, c: Contacts) -> None:
+        """Friction-cone use |f_t| / (μ f_n) of the rolling contacts and the gear-train
+        deflection, from the forces the step just solved (valid after mj_step2).
+
+        With elliptic cones (the models' choice) ``efc_force`` holds each contact's force
+        in its contact frame (normal, then the two tangential components)."""
+        d, n, slip = self.data, self.n, self.slip
+        if d.ne:
+            dev = float(np.max(np.abs(d.efc_pos[: d.ne])))
+            slip.train_deflection_max = max(slip.train_deflection_max, dev)
+            slip.last["train_deflection_rad"] = dev
+        if not self._elliptic:
+            return
+        f = d.efc_force
+        geom, adr, ok = c.geom, c.adr, c.ok
+        mu = d.contact.friction[: d.ncon, 0]
+        for mask, key in ((n.wheel_mask, "wheel"), (n.gear_mask, "gear")):
+            sel = ok & (mask[geom[:, 0]] | mask[geom[:, 1]])
+            if not sel.any():
+                continue
+            a = adr[sel]
+            use = np.hypot(f[a + 1], f[a + 2]) / np.maximum(mu[sel] * f[a], 1e-300)
+            peak = float(use.max())
+            slip.last[f"{key}_friction_use"] = peak
+            attr = f"{key}_friction_use_max"
+            setattr(slip, attr, max(getattr(slip, attr), peak))
 
     def measure_slip(self, c: Contacts | None = None) -> None:
         """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
