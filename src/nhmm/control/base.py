@@ -8,7 +8,7 @@ along the actual motion, which is what the dynamic controller needs).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -50,6 +50,9 @@ class RobotController:
 
     platform: PartController
     arm: PartController
+    _last: list[object] = field(default_factory=lambda: [None, None], compare=False, repr=False)
+    """The last :meth:`reference` call's arguments and result (the laws are pure functions of
+    them, and a run asks twice at each logged instant: to log and to control)."""
 
     def zeta_ref(self, t: float, q: Vec) -> list[float]:
         """ζr of the whole robot, shape (4,), as a list."""
@@ -59,7 +62,14 @@ class RobotController:
         ]
 
     def reference(self, t: float, q: Vec, zeta: Vec | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """(ζr, ζ̇r) of the whole robot, each shape (4,)."""
+        """(ζr, ζ̇r) of the whole robot, each shape (4,); treat them as read-only."""
+        key = (
+            t,
+            np.asarray(q, dtype=float).tobytes(),
+            None if zeta is None else np.asarray(zeta, dtype=float).tobytes(),
+        )
+        if self._last[0] == key:
+            return self._last[1]  # type: ignore[return-value]
         zp = None if zeta is None else zeta[PLATFORM_ZETA]
         za = None if zeta is None else zeta[ARM_ZETA]
         (rp, dp) = self.platform.reference(t, q[PLATFORM_Q], zp)
@@ -68,4 +78,5 @@ class RobotController:
         zrd = np.empty(NZETA)
         zr[PLATFORM_ZETA], zr[ARM_ZETA] = rp, ra
         zrd[PLATFORM_ZETA], zrd[ARM_ZETA] = dp, da
+        self._last[0], self._last[1] = key, (zr, zrd)
         return zr, zrd

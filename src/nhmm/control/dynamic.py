@@ -38,12 +38,26 @@ class Starred:
     CD: np.ndarray
 
 
+def actuator_moments(m: mujoco.MjModel, d: mujoco.MjData, actuators: list[int]) -> np.ndarray:
+    """B, shape (nv, k): the generalized force per unit control of each motor.
+
+    For motors on joints (the models' only kind) B is constant: compute it once (it runs
+    the position stage on ``d``)."""
+    mujoco.mj_fwdPosition(m, d)
+    moment = np.zeros((m.nu, m.nv))
+    mujoco.mju_sparse2dense(
+        moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
+    )
+    return moment[actuators].T.copy()
+
+
 def starred_terms(
     m: mujoco.MjModel,
     d: mujoco.MjData,
     G: np.ndarray,
     gdot_zeta: np.ndarray,
     actuators: list[int],
+    B: np.ndarray | None = None,
 ) -> Starred:
     """The starred terms at the state in ``d`` (positions and velocities stages done).
 
@@ -52,6 +66,7 @@ def starred_terms(
         G: Admissible velocity basis of the active ζ, shape (nv, k).
         gdot_zeta: Ġ ζ, shape (nv,).
         actuators: The k motors, in the order of ζ's active components.
+        B: Their moments (:func:`actuator_moments`), when known; else read from ``d``.
     """
     M = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, M)
@@ -61,12 +76,14 @@ def starred_terms(
     mujoco.mj_rne(m, d, 1, res)
     d.qacc[:] = saved
     res += m.dof_armature * gdot_zeta  # RNE's M q̈ leaves out the armature that mj_fullM has
-    moment = np.zeros((m.nu, m.nv))
-    mujoco.mju_sparse2dense(
-        moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
-    )
-    B = moment[actuators].T
-    return Starred(Q=G.T @ M @ G, B=G.T @ B, CD=G.T @ (res - d.qfrc_passive))
+    if B is None:
+        moment = np.zeros((m.nu, m.nv))
+        mujoco.mju_sparse2dense(
+            moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
+        )
+        B = moment[actuators].T
+    Gt = G.T
+    return Starred(Q=Gt @ M @ G, B=Gt @ B, CD=Gt @ (res - d.qfrc_passive))
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,7 @@ class IdealPlant(Plant):
         """(q̇, ζ̇, τ) of the closed loop at (t, q, ζ)."""
         G, gdz = self._load(q, zeta)
         a = self.active
-        s = starred_terms(self.model, self.mp.data, G[:, a], gdz, self.mp._acts)
+        s = starred_terms(self.model, self.mp.data, G[:, a], gdz, self.mp._acts, self.mp._B)
         zr, zrd = controller.reference(t, q, zeta)
         tau = self.dynamic.torque(s, zeta[a], zr[a], zrd[a])
         zdot = np.zeros(NZETA)

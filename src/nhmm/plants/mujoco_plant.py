@@ -30,7 +30,7 @@ import mujoco
 import numpy as np
 
 from nhmm.control.base import RobotController
-from nhmm.control.dynamic import ExactLinearization, Starred, starred_terms
+from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments, starred_terms
 from nhmm.errors import NhmmError, SimulationError
 from nhmm.kinematics.ncs_arm import GearRatios, check_in_chart
 from nhmm.model import Parts, RobotModel, build_model
@@ -115,6 +115,22 @@ class SlipMeter:
         }
 
 
+_ROW3 = np.array([0, 1, 2])
+_ETA2_ROWS = (
+    "gear1_input_wheel",
+    "gear1_cos_wheel",
+    "gear1_sin_wheel",
+    "joint2",
+    "gear2_input_wheel",
+    "gear2_cos_wheel",
+    "gear2_sin_wheel",
+    "joint3",
+)
+"""The arm dofs η2 drives, in the order of the rows of G that :meth:`MujocoPlant.G` fills."""
+_WHEEL, _GEAR = 1, 2
+"""Labels of :attr:`_Names.part`: a platform wheel's geom, a gear ball or wheel geom."""
+
+
 class _Names:
     """Named indices into the model (never magic integers)."""
 
@@ -158,17 +174,28 @@ class _Names:
                     slider = d0.xpos[m.body(p + f"gear{i}_{w}_slider").id]
                     dist = float(np.linalg.norm(slider - ball))
                     self.gap[(i, w)] = dist - self.ball_radius - self.gear_wheel_radius
+            self.slide_q = np.array(
+                [self.jq(f"gear{i}_{w}_slide") for i in (1, 2) for w in ("input", "cos", "sin")]
+            )
+            self.slide_gap = np.array(
+                [self.gap[(i, w)] for i in (1, 2) for w in ("input", "cos", "sin")]
+            )
+            self.eta2_rows = np.array([self.jv(j) for j in _ETA2_ROWS])
+            self.ball_q = [self.jq(f"gear{i}_ball") for i in (1, 2)]
+            self.ball_v = [self.jv(f"gear{i}_ball") for i in (1, 2)]
             self.arm_act = [m.actuator(p + n).id for n in ("joint1", "gear1_input")]
             self.gear_geoms = {m.geom(p + f"gear{i}_ball").id for i in (1, 2)}
             self.gear_geoms |= {
                 m.geom(p + f"gear{i}_{w}_wheel").id for i in (1, 2) for w in ("input", "cos", "sin")
             }
-        self.wheel_mask = np.zeros(m.ngeom, dtype=bool)
-        self.gear_mask = np.zeros(m.ngeom, dtype=bool)
+        self.part = np.zeros(m.ngeom, dtype=np.int8)
+        """Per geom: _WHEEL (platform wheel), _GEAR (gear ball or wheel) or 0."""
         if rm.has_platform:
-            self.wheel_mask[self.wheel_geoms] = True
+            self.part[self.wheel_geoms] = _WHEEL
         if rm.has_arm:
-            self.gear_mask[list(self.gear_geoms)] = True
+            self.part[list(self.gear_geoms)] = _GEAR
+        self.wheel_mask = self.part == _WHEEL
+        self.gear_mask = self.part == _GEAR
         self.rolling_bodies = set(getattr(self, "wheel_bodies", []))
         if rm.has_arm:
             self.rolling_bodies |= {
@@ -176,7 +203,6 @@ class _Names:
             }
 
 
-_ROW3 = np.array([0, 1, 2])
 _UNSTABLE = [
     int(w)
     for w in (
@@ -237,12 +263,16 @@ class MujocoPlant(Plant):
         )
         """The auxiliary velocities this model has, in the order of its motors."""
         self.slip = SlipMeter()
+        self._mkey: tuple[bytes, bytes] | None = None
+        self._mrows: list[tuple[int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
         self._integral = np.zeros(4)
         self._motors = self._motor_table()
         self._acts = [a for a, _, _, _ in self._motors]
         self._ctrl_range = [tuple(self.model.actuator_ctrlrange[a]) for a, _, _, _ in self._motors]
         self._settled = self._settle()
+        self._B = actuator_moments(self.model, self.data, self._acts)
+        self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self._unstable = _unstable_count(self.data)
 
@@ -270,6 +300,8 @@ class MujocoPlant(Plant):
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
         self.set_state(q0, np.zeros(NZETA) if zeta0 is None else np.asarray(zeta0, dtype=float))
         self.slip = SlipMeter()
+        self._mkey = None
+        self._mrows = []
         self._compensator.reset()
         self._integral[:] = 0.0
 
@@ -295,8 +327,7 @@ class MujocoPlant(Plant):
 
     def torques(self) -> dict[str, float]:
         """Motor torques [N m] applied over the last step, by actuator name."""
-        m, d = self.model, self.data
-        return {m.actuator(i).name: float(d.actuator_force[i]) for i in range(m.nu)}
+        return dict(zip(self._actuator_names, self.data.actuator_force.tolist(), strict=True))
 
     def _set_qpos(self, q: np.ndarray) -> None:
         d, n = self.data, self.n
@@ -329,17 +360,24 @@ class MujocoPlant(Plant):
         return q
 
     def read_zeta(self) -> np.ndarray:
+        """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
         d, n = self.data, self.n
         z = np.zeros(NZETA)
         if n.has_platform:
-            th = yaw_of(d.qpos[n.root_q + 3 : n.root_q + 7])
-            vx, vy = d.qvel[n.root_v], d.qvel[n.root_v + 1]
+            a = n.root_q
+            w, x, y, qz = d.qpos[a + 3 : a + 7].tolist()
+            th = atan2(2 * (w * qz + x * y), 1 - 2 * (y * y + qz * qz))
+            vx, vy, _, wx, wy, wz = d.qvel[n.root_v : n.root_v + 6].tolist()
             z[Z.V] = cos(th) * vx + sin(th) * vy
-            R = d.xmat[n.chassis].reshape(3, 3)
-            z[Z.OMEGA] = float(R[2] @ d.qvel[n.root_v + 3 : n.root_v + 6])
+            # yaw rate: the body angular velocity along world z, i.e. row 3 of R(quat)
+            z[Z.OMEGA] = (
+                2 * (x * qz - w * y) * wx
+                + 2 * (y * qz + w * x) * wy
+                + (1 - 2 * (x * x + y * y)) * wz
+            )
         if n.has_arm:
             z[Z.ETA1] = d.qvel[n.joint_v[0]]
-            z[Z.ETA2] = d.qvel[n.jv("gear1_input_wheel")]
+            z[Z.ETA2] = d.qvel[n.eta2_rows[0]]
         return z
 
     # ----- admissible velocities ---------------------------------------------------------
@@ -348,24 +386,22 @@ class MujocoPlant(Plant):
         so with the axle at height z the wheel rolls on (r + z) / 2."""
         return 0.5 * (self.n.wheel_radius + float(self.data.qpos[self.n.root_q + 2]))
 
-    def _gear_factors(self, i: int) -> tuple[float, float, float]:
-        """(c_in, f_cos, f_sin) of gear i from the contact radii R − pen/2 of its three contacts."""
-        d, n = self.data, self.n
-        rb, rw = n.ball_radius, n.gear_wheel_radius
-        radii = {}
-        for w in ("input", "cos", "sin"):
-            pen = d.qpos[n.jq(f"gear{i}_{w}_slide")] - n.gap[(i, w)]
-            radii[w] = (rb - pen / 2, rw - pen / 2)
-        c_in = radii["input"][1] / radii["input"][0]
-        return (
-            c_in,
-            radii["cos"][0] / radii["cos"][1] * c_in,
-            radii["sin"][0] / radii["sin"][1] * c_in,
-        )
+    def _gear_factors(self) -> list[float]:
+        """(c_in, f_cos, f_sin) of gear 1, then of gear 2, from the contact radii R − pen/2
+        of their three contacts (pen from the slide positions)."""
+        n = self.n
+        half_pen = 0.5 * (self.data.qpos[n.slide_q] - n.slide_gap)
+        rb = (n.ball_radius - half_pen).tolist()
+        rw = (n.gear_wheel_radius - half_pen).tolist()
+        out: list[float] = []
+        for j in (0, 3):  # input, cos, sin of one gear
+            c_in = rw[j] / rb[j]
+            out += [c_in, rb[j + 1] / rw[j + 1] * c_in, rb[j + 2] / rw[j + 2] * c_in]
+        return out
 
     def _ball_rot(self, i: int) -> np.ndarray:
         d = self.data
-        adr = self.n.jq(f"gear{i}_ball")
+        adr = self.n.ball_q[i - 1]
         R = np.zeros(9)
         mujoco.mju_quat2Mat(R, d.qpos[adr : adr + 4])
         return R.reshape(3, 3)
@@ -382,65 +418,60 @@ class MujocoPlant(Plant):
         m, d, n = self.model, self.data, self.n
         G = np.zeros((m.nv, NZETA))
         gdz = np.zeros(m.nv)
-        v, w, e1, e2 = (0.0, 0.0, 0.0, 0.0) if zeta is None else tuple(zeta)
+        v, w, e1, e2 = (0.0, 0.0, 0.0, 0.0) if zeta is None else list(map(float, zeta))
         if n.has_platform:
             th = yaw_of(d.qpos[n.root_q + 3 : n.root_q + 7])
             c, s = cos(th), sin(th)
             a = n.root_v
             G[a, Z.V], G[a + 1, Z.V] = c, s
-            R = d.xmat[n.chassis].reshape(3, 3)
-            G[a + 3 : a + 6, Z.OMEGA] = R.T @ np.array([0.0, 0.0, 1.0])
+            G[a + 3 : a + 6, Z.OMEGA] = d.xmat[n.chassis, 6:9]  # Rᵀ e_z: world z in the body
             r, b = self.rolling_radius(), n.half_track
             G[n.wheel_v[0], Z.V], G[n.wheel_v[0], Z.OMEGA] = 1 / r, -b / r
             G[n.wheel_v[1], Z.V], G[n.wheel_v[1], Z.OMEGA] = 1 / r, b / r
             gdz[a], gdz[a + 1] = -v * w * s, v * w * c
         if n.has_arm:
-            jv = n.jv
-            t1, t2 = d.qpos[n.joint_q[0]], d.qpos[n.joint_q[1]]
+            t1, t2 = float(d.qpos[n.joint_q[0]]), float(d.qpos[n.joint_q[1]])
             c1, s1, c2, s2 = cos(t1), sin(t1), cos(t2), sin(t2)
-            cin1, fc1, fs1 = self._gear_factors(1)
-            cin2, fc2, fs2 = self._gear_factors(2)
+            cin1, fc1, fs1, cin2, fc2, fs2 = self._gear_factors()
             a2, a3 = self.ratios.a2, self.ratios.a3
-            # rates per unit η2 (η1 only drives joint 1 and the spin of ball 1)
+            # rates per unit η2 (η1 only drives joint 1 and the spin of ball 1), rows in the
+            # order of _ETA2_ROWS
             rho2 = fc1 * c1  # gear 2 input = gear 1 cos-wheel
-            rows = {
-                "gear1_input_wheel": 1.0,
-                "gear1_cos_wheel": fc1 * c1,
-                "gear1_sin_wheel": -fs1 * s1,
-                "joint2": a2 * fs1 * s1,
-                "gear2_input_wheel": rho2,
-                "gear2_cos_wheel": fc2 * c2 * rho2,
-                "gear2_sin_wheel": -fs2 * s2 * rho2,
-                "joint3": a3 * fs2 * s2 * rho2,
-            }
             G[n.joint_v[0], Z.ETA1] = 1.0
-            for name, val in rows.items():
-                G[jv(name), Z.ETA2] = val
+            G[n.eta2_rows, Z.ETA2] = (
+                1.0,
+                fc1 * c1,
+                -fs1 * s1,
+                a2 * fs1 * s1,
+                rho2,
+                fc2 * c2 * rho2,
+                -fs2 * s2 * rho2,
+                a3 * fs2 * s2 * rho2,
+            )
             # balls: ω in the parent frame = (carrier rate, -c_in · input rate, 0); qvel: ball frame
+            # (Rᵀ w = w_x R[0] + w_y R[1] + w_z R[2] with R[i] the rows of the ball's rotation)
             R1, R2 = self._ball_rot(1), self._ball_rot(2)
-            b1 = jv("gear1_ball")
-            G[b1 : b1 + 3, Z.ETA1] = R1.T[:, 0]
-            G[b1 : b1 + 3, Z.ETA2] = R1.T @ np.array([0.0, -cin1, 0.0])
-            b2 = jv("gear2_ball")
-            G[b2 : b2 + 3, Z.ETA2] = R2.T @ np.array([a2 * fs1 * s1, -cin2 * rho2, 0.0])
+            b1, b2 = n.ball_v
+            G[b1 : b1 + 3, Z.ETA1] = R1[0]
+            G[b1 : b1 + 3, Z.ETA2] = -cin1 * R1[1]
+            G[b2 : b2 + 3, Z.ETA2] = (a2 * fs1 * s1) * R2[0] - (cin2 * rho2) * R2[1]
             if zeta is not None:
                 t1d = e1
                 t2d = a2 * fs1 * s1 * e2
                 rho2d = -fc1 * s1 * t1d * e2  # d/dt(rho2) η2 along the motion
-                d_rows = {
-                    "gear1_cos_wheel": -fc1 * s1 * t1d * e2,
-                    "gear1_sin_wheel": -fs1 * c1 * t1d * e2,
-                    "joint2": a2 * fs1 * c1 * t1d * e2,
-                    "gear2_input_wheel": rho2d,
-                    "gear2_cos_wheel": fc2 * (-s2 * t2d * rho2 * e2 + c2 * rho2d),
-                    "gear2_sin_wheel": -fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
-                    "joint3": a3 * fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
-                }
-                for name, val in d_rows.items():
-                    gdz[jv(name)] = val
+                gdz[n.eta2_rows] = (  # d/dt of the rows above, times η2
+                    0.0,
+                    -fc1 * s1 * t1d * e2,
+                    -fs1 * c1 * t1d * e2,
+                    a2 * fs1 * c1 * t1d * e2,
+                    rho2d,
+                    fc2 * (-s2 * t2d * rho2 * e2 + c2 * rho2d),
+                    -fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
+                    a3 * fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d),
+                )
                 # d/dt(Rᵀ ω_parent) = Rᵀ ω̇_parent (the Ṙᵀ term is ω_ball × ω_ball = 0)
                 gdz[b1 : b1 + 3] = 0.0
-                gdz[b2 : b2 + 3] = R2.T @ np.array([a2 * fs1 * c1 * t1d * e2, -cin2 * rho2d, 0.0])
+                gdz[b2 : b2 + 3] = (a2 * fs1 * c1 * t1d * e2) * R2[0] - (cin2 * rho2d) * R2[1]
         return G, gdz
 
     # ----- stepping ------------------------------------------------------------------------
@@ -487,44 +518,53 @@ class MujocoPlant(Plant):
                 self._integral[j] += err * h
             d.ctrl[act] = min(max(kp * err + ki * self._integral[j], lo), hi)
 
-    def physics_step(self, rate_ref: np.ndarray) -> None:
+    def physics_step(self, rate_ref: np.ndarray, *, measure: bool = True) -> None:
         """One MuJoCo step under the PI servo on motor rates ``rate_ref``."""
-        self._physics_step(lambda: self._servo(rate_ref, self.model.opt.timestep))
+        self._physics_step(lambda: self._servo(rate_ref, self.model.opt.timestep), measure)
 
-    def _physics_step(self, control: Callable[[], None] | None) -> None:
-        """One MuJoCo step: slip metrics and J̇q̇ compensation between mj_step1 and mj_step2,
-        and ``control`` (which sets ``ctrl``) there too."""
+    def _physics_step(self, control: Callable[[], None] | None, measure: bool = True) -> None:
+        """One MuJoCo step: J̇q̇ compensation and ``control`` (which sets ``ctrl``) between
+        mj_step1 and mj_step2; then, if ``measure``, the slip metrics of the step.
+
+        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a
+        bad value raises :class:`SimulationError`; the flags are read on measured and
+        controlled steps, the clock on every step."""
         m, d = self.model, self.data
         t0 = d.time
         mujoco.mj_step1(m, d)
-        c = Contacts.of(d)
-        self.measure_slip(c)
+        c = Contacts.of(d) if (measure or self.compensate) else None
         if self.compensate:
             self._compensator(m, d, c)
         if control is not None:
             control()
         mujoco.mj_step2(m, d)
-        if _unstable_count(d) > self._unstable:
+        if d.time <= t0 or (
+            (measure or control is not None) and _unstable_count(d) > self._unstable
+        ):
             d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
             raise SimulationError(
                 f"MuJoCo found a non-finite or huge position, velocity, acceleration or control "
                 f"in the step from t = {t0:.6g} s (its warning above names it) and would reset "
                 "the state and go on; the run stops here"
             )
-        self.measure_forces(c)
+        if measure:
+            assert c is not None
+            self.measure(c)
 
     def starred(self, zeta: np.ndarray) -> Starred:
         """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
         G, gdz = self._G_and_Gdot(zeta)
-        return starred_terms(self.model, self.data, G[:, self.active], gdz, self._acts)
+        return starred_terms(self.model, self.data, G[:, self.active], gdz, self._acts, self._B)
 
     def step(self, controller: RobotController, dt: float) -> None:
+        """One control step of ``dt``: k = dt / h physics steps with the command held; the
+        slip metrics are sampled on the first of them (so at the control rate)."""
         k = self.substeps(dt)
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.read_q())
             rates = self._motor_rates(np.asarray(zr))
-            for _ in range(k):
-                self.physics_step(rates)
+            for i in range(k):
+                self.physics_step(rates, measure=i == 0)
             return
 
         def torque() -> None:  # the control step: torque held over the k physics steps
@@ -533,67 +573,73 @@ class MujocoPlant(Plant):
             ref, ref_dot = controller.reference(self.t, self.read_q(), z)
             a = self.active
             tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
-            for act, u in zip(self._acts, tau, strict=True):
-                self.data.ctrl[act] = u
+            self.data.ctrl[self._acts] = tau
 
-        for i in range(k):
-            self._physics_step(torque if i == 0 else None)
+        self._physics_step(torque, True)
+        for _ in range(k - 1):
+            self._physics_step(None, False)
 
-    def measure_forces(self, c: Contacts) -> None:
-        """Friction-cone use |f_t| / (μ f_n) of the rolling contacts and the gear-train
-        deflection, from the forces the step just solved (valid after mj_step2).
+    def measure(self, c: Contacts) -> None:
+        """Accumulate the slip metrics of the step just taken (call after mj_step2).
 
-        With elliptic cones (the models' choice) ``efc_force`` holds each contact's force
-        in its contact frame (normal, then the two tangential components)."""
+        Velocities are ``efc_vel`` = J q̇ at the start of the step (mj_step2 leaves it),
+        forces ``efc_force`` as the step solved them. With elliptic cones (the models'
+        choice) a contact's three rows are its normal and two tangential directions, for
+        both. Per wheel: lateral and longitudinal slip of the floor contact and its
+        friction-cone use |f_t| / (μ f_n) (1: it slides); per gear contact: tangential
+        slip and cone use; the gear trains' deflection (equality violation, rad); and the
+        constraint residual ‖J q̇‖ over all equality and rolling-contact rows."""
         d, n, slip = self.data, self.n, self.slip
-        if d.ne:
-            dev = float(np.max(np.abs(d.efc_pos[: d.ne])))
+        last = slip.last
+        vel, force = d.efc_vel, d.efc_force
+        ne = d.ne
+        res_sq = 0.0
+        if ne:
+            e = vel[:ne]
+            res_sq = float(e @ e)
+            dev = float(np.abs(d.efc_pos[:ne]).max())
             slip.train_deflection_max = max(slip.train_deflection_max, dev)
-            slip.last["train_deflection_rad"] = dev
-        if not self._elliptic:
-            return
-        f = d.efc_force
-        geom, adr, ok = c.geom, c.adr, c.ok
-        mu = d.contact.friction[: d.ncon, 0]
-        for mask, key in ((n.wheel_mask, "wheel"), (n.gear_mask, "gear")):
-            sel = ok & (mask[geom[:, 0]] | mask[geom[:, 1]])
-            if not sel.any():
-                continue
-            a = adr[sel]
-            use = np.hypot(f[a + 1], f[a + 2]) / np.maximum(mu[sel] * f[a], 1e-300)
-            peak = float(use.max())
-            slip.last[f"{key}_friction_use"] = peak
-            attr = f"{key}_friction_use_max"
-            setattr(slip, attr, max(getattr(slip, attr), peak))
+            last["train_deflection_rad"] = dev
+        for label, sel, rows3, mu in self._measure_rows(c):
+            v3 = vel[rows3]
+            res_sq += float(np.vdot(v3, v3))
+            if label == _WHEEL:
+                fr = c.frame[sel]
+                # tangential slip velocity in world coordinates, then along the chassis axes
+                vt = v3[:, 1, None] * fr[:, 3:6] + v3[:, 2, None] * fr[:, 6:9]
+                R = d.xmat[n.chassis]
+                last["platform_lateral_mps"] = slip.lateral.add(vt @ R[1::3])
+                last["platform_longitudinal_mps"] = slip.longitudinal.add(vt @ R[0::3])
+            else:
+                last["gear_tangential_mps"] = slip.gear.add(np.hypot(v3[:, 1], v3[:, 2]))
+            if self._elliptic:
+                f3 = force[rows3]
+                use = float(
+                    (np.hypot(f3[:, 1], f3[:, 2]) / np.maximum(mu * f3[:, 0], 1e-300)).max()
+                )
+                if label == _WHEEL:
+                    last["wheel_friction_use"] = use
+                    slip.wheel_friction_use_max = max(slip.wheel_friction_use_max, use)
+                else:
+                    last["gear_friction_use"] = use
+                    slip.gear_friction_use_max = max(slip.gear_friction_use_max, use)
+        res = res_sq**0.5
+        slip.residual_max = max(slip.residual_max, res)
+        last["constraint_residual"] = res
 
-    def measure_slip(self, c: Contacts | None = None) -> None:
-        """Accumulate slip metrics from efc_vel = J q̇ (valid after mj_step1), vectorized."""
-        d, n = self.data, self.n
-        c = Contacts.of(d) if c is None else c
-        vel = d.efc_vel
-        geom, adr, ok = c.geom, c.adr, c.ok
-        parts = [vel[: d.ne]]
-        last = self.slip.last
-        if n.has_platform:
-            sel = ok & (n.wheel_mask[geom[:, 0]] | n.wheel_mask[geom[:, 1]])
-            a = adr[sel]
-            fr = c.frame[sel].reshape(-1, 3, 3)
-            vt = vel[a + 1, None] * fr[:, 1] + vel[a + 2, None] * fr[:, 2]
-            R = d.xmat[n.chassis].reshape(3, 3)
-            lat, lon = vt @ R[:, 1], vt @ R[:, 0]
-            last["platform_lateral_mps"] = self.slip.lateral.add(lat)
-            last["platform_longitudinal_mps"] = self.slip.longitudinal.add(lon)
-            parts.append(vel[(a[:, None] + _ROW3).ravel()])
-        if n.has_arm:
-            sel = ok & n.gear_mask[geom[:, 1]]
-            a = adr[sel]
-            last["gear_tangential_mps"] = self.slip.gear.add(np.hypot(vel[a + 1], vel[a + 2]))
-            parts.append(vel[(a[:, None] + _ROW3).ravel()])
-        allrows = np.concatenate(parts)
-        if allrows.size:
-            res = float(np.sqrt(allrows @ allrows))
-            self.slip.residual_max = max(self.slip.residual_max, res)
-            last["constraint_residual"] = res
+    def _measure_rows(self, c: Contacts) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+        """(label, contact indices, efc rows (k, 3), friction μ) of the wheel and the gear
+        contacts; rebuilt only when the contact set or its efc layout changed."""
+        key = (c.geom.tobytes(), c.adr.tobytes())
+        if key != self._mkey:
+            part = np.where(c.ok, self.n.part[c.geom].max(axis=1), 0)
+            self._mrows = [
+                (label, sel, c.adr[sel][:, None] + _ROW3, self.data.contact.friction[sel, 0])
+                for label in (_WHEEL, _GEAR)
+                if (sel := np.flatnonzero(part == label)).size
+            ]
+            self._mkey = key
+        return self._mrows
 
     @property
     def t(self) -> float:
@@ -634,7 +680,9 @@ class RollingCompensator:
         self.reset()
 
     def reset(self) -> None:
-        self._key: np.ndarray | None = None
+        self._layout: tuple[bytes, bytes] | None = None
+        self._rows = np.zeros(0, dtype=int)
+        self._key: bytes | None = None
         self._J: np.ndarray | None = None
 
     def rows(self, c: Contacts) -> tuple[np.ndarray, np.ndarray]:
@@ -651,8 +699,16 @@ class RollingCompensator:
         return dense[rows]
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData, c: Contacts | None = None) -> None:
-        rows, key = self.rows(Contacts.of(d) if c is None else c)
+        c = Contacts.of(d) if c is None else c
+        layout = (c.geom.tobytes(), c.adr.tobytes())
+        if layout != self._layout:  # contacts made or lost, or the efc rows moved
+            rows, geoms = self.rows(c)
+            self._layout, self._rows = layout, rows
+            key = geoms.tobytes()
+            if key != self._key:  # another contact set: no previous Jacobian to difference
+                self._key, self._J = key, None
+        rows = self._rows
         J = self.jacobian_rows(m, d, rows)
-        if self._key is not None and self._J is not None and np.array_equal(key, self._key):
-            d.efc_aref[rows] -= (J - self._J) @ d.qvel / m.opt.timestep
-        self._key, self._J = key, J
+        if self._J is not None:
+            d.efc_aref[rows] -= (J - self._J) @ d.qvel * (1.0 / m.opt.timestep)
+        self._J = J
