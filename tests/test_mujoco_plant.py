@@ -230,3 +230,31 @@ def test_diverged_step_stops_with_simulation_error():
     with pytest.raises(SimulationError, match=r"from t = 0.0005 s"):
         p._physics_step(_hold_torques(p, [1e9, -1e9]))
     assert p.t == pytest.approx(0.0005)
+
+
+def test_gear_wheel_feedback_differs_from_the_joints_by_the_train_deflection():
+    """arm_feedback = "gear_wheels" reads θ2, θ3 before the gear trains; MuJoCo's violation of
+    each train equality (θ_j − (−a_j · sin-wheel)) is exactly the difference to the joints."""
+    p = MujocoPlant(RATIOS, Parts.ARM, arm_feedback="gear_wheels")
+    q = np.zeros(8)
+    q[Q.THETA1 : Q.THETA3 + 1] = np.radians([20.0, 20.0, 20.0])
+    p.reset(q)
+    for _ in range(200):
+        p._physics_step(_hold_torques(p, [0.0, 0.0]))
+    m, d = p.model, p.data
+    mujoco.mj_forward(m, d)
+    violation = {
+        m.eq(int(d.efc_id[r])).name.removeprefix(p.n.prefix): d.efc_pos[r] for r in range(d.ne)
+    }
+    diff = p.read_q() - p.q_feedback
+    assert abs(violation["joint2_train"]) > 1e-5  # loaded: a real deflection
+    assert diff[Q.THETA2] == pytest.approx(violation["joint2_train"], abs=1e-12)
+    assert diff[Q.THETA3] == pytest.approx(violation["joint3_train"], abs=1e-12)
+    assert np.all(np.delete(diff, [Q.THETA2, Q.THETA3]) == 0.0)
+
+
+def test_unknown_arm_feedback_is_refused():
+    from nhmm.errors import NhmmError
+
+    with pytest.raises(NhmmError, match="allowed are"):
+        MujocoPlant(RATIOS, Parts.ARM, arm_feedback="links")

@@ -228,7 +228,7 @@ def simulate(
         q = the_plant.q
         # ζ̇r along the actual motion, as the dynamic controller sees it (ζ = ζr if kinematic)
         actual = None if the_plant.zeta_is_reference else the_plant.zeta
-        zr, zrd = controller.reference(the_plant.t, q, actual)
+        zr, zrd = controller.reference(the_plant.t, the_plant.q_feedback, actual)
         t_log[i_log] = the_plant.t
         q_log[i_log] = q
         z_log[i_log] = zr if actual is None else actual

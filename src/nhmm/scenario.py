@@ -155,6 +155,11 @@ class MujocoConfig(_Strict):
     compensate_rolling: bool = Field(
         default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
     )
+    arm_feedback: Literal["joints", "gear_wheels"] = Field(
+        default="joints",
+        description="where the arm's controller reads θ2, θ3: at the joints, or at the gear "
+        "sin-wheels before the (compliant) gear trains",
+    )
     servo: ServoConfig = ServoConfig()
 
 

@@ -41,6 +41,7 @@ def _mujoco(sc: Scenario) -> Plant:
         servo=ServoGains(**cfg.servo.model_dump()),
         compensate=cfg.compensate_rolling,
         dynamic=ExactLinearization(dyn.Km) if dyn.controller == "exact_linearization" else None,
+        arm_feedback=cfg.arm_feedback,
     )
 
 

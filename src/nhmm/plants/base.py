@@ -39,6 +39,11 @@ class Plant(ABC):
         """Configuration, shape (8,)."""
 
     @property
+    def q_feedback(self) -> np.ndarray:
+        """The configuration the kinematic controller is given (its sensors); default q."""
+        return self.q
+
+    @property
     @abstractmethod
     def zeta(self) -> np.ndarray:
         """Auxiliary velocities ζ, shape (4,), as realized over the last step."""

@@ -116,6 +116,12 @@ class SlipMeter:
 
 
 _ROW3 = np.array([0, 1, 2])
+ARM_FEEDBACK = {
+    "joints": "θ2, θ3 from the joint angles (encoders on the links)",
+    "gear_wheels": "θ2, θ3 from the gear sin-wheels that drive them (before the trains)",
+}
+"""Where the arm's kinematic controller reads θ2 and θ3 (``[mujoco] arm_feedback``)."""
+
 _ETA2_ROWS = (
     "gear1_input_wheel",
     "gear1_cos_wheel",
@@ -249,7 +255,11 @@ class MujocoPlant(Plant):
         servo: ServoGains | None = None,
         compensate: bool = True,
         dynamic: ExactLinearization | None = None,
+        arm_feedback: str = "joints",
     ) -> None:
+        if arm_feedback not in ARM_FEEDBACK:
+            raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
+        self.arm_feedback = arm_feedback
         self.ratios = ratios
         self.robot = build_model(parts, ratios)
         self.model = self.robot.model
@@ -357,6 +367,19 @@ class MujocoPlant(Plant):
             q[Q.THETA1 : Q.THETA3 + 1] = d.qpos[n.joint_q]
             q[Q.PHI] = d.qpos[n.jq("gear2_cos_wheel")]
             q[Q.RHO] = d.qpos[n.jq("gear1_input_wheel")]
+        return q
+
+    @property
+    def q_feedback(self) -> np.ndarray:
+        """What the kinematic controller is given: q, with θ2, θ3 read at the joints
+        (``arm_feedback = "joints"``) or at the gear wheels that drive them through the
+        trains, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
+        (``"gear_wheels"``; they differ by the trains' deflection)."""
+        q = self.read_q()
+        if self.arm_feedback == "gear_wheels" and self.n.has_arm:
+            d, n = self.data, self.n
+            q[Q.THETA2] = -self.ratios.a2 * d.qpos[n.jq("gear1_sin_wheel")]
+            q[Q.THETA3] = -self.ratios.a3 * d.qpos[n.jq("gear2_sin_wheel")]
         return q
 
     def read_zeta(self) -> np.ndarray:
@@ -561,7 +584,7 @@ class MujocoPlant(Plant):
         slip metrics are sampled on the first of them (so at the control rate)."""
         k = self.substeps(dt)
         if self.dynamic is None:
-            zr = controller.zeta_ref(self.t, self.read_q())
+            zr = controller.zeta_ref(self.t, self.q_feedback)
             rates = self._motor_rates(np.asarray(zr))
             for i in range(k):
                 self.physics_step(rates, measure=i == 0)
@@ -570,7 +593,7 @@ class MujocoPlant(Plant):
         def torque() -> None:  # the control step: torque held over the k physics steps
             assert self.dynamic is not None
             z = self.read_zeta()
-            ref, ref_dot = controller.reference(self.t, self.read_q(), z)
+            ref, ref_dot = controller.reference(self.t, self.q_feedback, z)
             a = self.active
             tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
             self.data.ctrl[self._acts] = tau
