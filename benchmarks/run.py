@@ -96,6 +96,7 @@ def mujoco_rates() -> dict[str, float]:
         return statistics.median(rates)
 
     out = {
+        "physics_timestep_s": m.opt.timestep,
         "raw_mj_step_per_s": median_rate(raw, n_phys),
         "plant_step_per_s": median_rate(plant_step, n_phys),
         "closed_loop_step_per_s": closed_rate(False),
@@ -105,6 +106,52 @@ def mujoco_rates() -> dict[str, float]:
     simulate(sc, plant="mujoco", duration=10.0, progress=False)
     out["realtime_factor_7_1_mujoco"] = 10.0 / (time.perf_counter() - t0)
     return out
+
+
+def closed_loop_breakdown() -> dict[str, float]:
+    """Where a control step of the 7.1 NCS closed loop goes [µs], measured on a live plant
+    (1 ms control step = 2 physics steps of 0.5 ms): what keeps the ratio above 1."""
+    from nhmm.plants import make_plant
+    from nhmm.run import build_controller, initial_q
+
+    sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
+    ctrl = build_controller(sc)
+    plant = make_plant("mujoco", sc)
+    q0 = initial_q(sc)
+    plant.reset(q0, ctrl.reference(0.0, q0)[0])
+    for _ in range(200):
+        plant.step(ctrl, 1e-3)
+    m, d = plant.model, plant.data
+    n = 2000
+
+    def per_call(fn) -> float:
+        times = []
+        for _ in range(REPEATS):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            times.append((time.perf_counter() - t0) / n * 1e6)
+        return statistics.median(times)
+
+    raw = per_call(lambda: (mujoco.mj_step(m, d), mujoco.mj_step(m, d)))
+    bare = per_call(lambda: (plant._physics_step(None, False), plant._physics_step(None, False)))
+    measured = per_call(lambda: (plant._physics_step(None, True), plant._physics_step(None, False)))
+    step = per_call(lambda: plant.step(ctrl, 1e-3))
+    mujoco.mj_step1(m, d)
+    z = plant.read_zeta()
+
+    def law() -> None:
+        ctrl._last[0] = None  # no memo: the law itself
+        ctrl.reference(plant.t, plant.q_feedback, z)
+
+    return {
+        "raw_2_mj_step_us": raw,
+        "compensation_and_checks_us": bare - raw,
+        "slip_metrics_us": measured - bare,
+        "control_us": step - measured,
+        "of_which_starred_terms_us": per_call(lambda: plant.starred(z)),
+        "of_which_kinematic_law_us": per_call(law),
+    }
 
 
 def kinematic_rates() -> dict[str, float]:
@@ -168,7 +215,9 @@ def main() -> None:
     }
     results = {
         **ratios,
+        "realtime_factor_raw_mj_step": raw * mj["physics_timestep_s"],
         **mj,
+        "closed_loop_breakdown_per_control_step": closed_loop_breakdown(),
         **kin,
         **peer,
         "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
@@ -186,6 +235,9 @@ def main() -> None:
     for k, v in results.items():
         if isinstance(v, float):
             print(f"{k.ljust(width)}  {v:12.4g}")
+        elif isinstance(v, dict) and k.startswith("closed_loop_breakdown"):
+            for kk, vv in v.items():
+                print(f"  {kk.ljust(width - 2)}  {vv:12.4g}")
         elif not isinstance(v, dict):
             print(f"{k.ljust(width)}  {v}")
     (ROOT / "benchmarks" / "results.json").write_text(json.dumps(results, indent=2) + "\n")
