@@ -279,10 +279,12 @@ class McapRecorder:
                         "timestamp": stamp,
                         "parent_frame_id": "world",
                         "child_frame_id": name,
-                        "translation": _vec(f.xpos[i]),
-                        "rotation": _quat(f.xquat[i]),
+                        "translation": {"x": p[0], "y": p[1], "z": p[2]},
+                        "rotation": {"x": r[1], "y": r[2], "z": r[3], "w": r[0]},  # MuJoCo: wxyz
                     }
-                    for i, name in enumerate(self._scene.bodies)
+                    for name, p, r in zip(
+                        self._scene.bodies, f.xpos.tolist(), f.xquat.tolist(), strict=True
+                    )
                 ]
             },
         )
