@@ -145,6 +145,8 @@ def test_compare_runs_table_and_plots(tmp_path, capsys):
     assert "paper_7_1_arm_ncs (ideal)" in table
     rows = json.loads((out / "compare.json").read_text())["table"]
     assert [r["run"].split("(")[1] for r in rows] == ["kinematic)", "ideal)", "mujoco)"]
+    assert rows[2]["max_train_deflection_rad"] == s["slip"]["train_deflection_max_rad"]
+    assert rows[0]["max_wheel_friction_use"] is None  # the kinematic plant has no contacts
     assert (out / "paper_7_1_arm_ncs_joints.png").read_bytes()[:4] == b"\x89PNG"
 
 

@@ -251,7 +251,8 @@ def build_parser() -> argparse.ArgumentParser:
         "compare",
         cmd_compare,
         "compare runs or a scenario on several plants",
-        "Table (final error, drift against the kinematic run, turns, max torque, max slip) and "
+        "Table (final error, drift against the kinematic run, turns, max torque, max slip, "
+        "friction-cone use, gear-train deflection) and "
         "Fig 4/5-style plots. A scenario is run on the kinematic, ideal and mujoco plants first.",
         "nhmm compare paper_7_1_arm_ncs",
     )

@@ -56,6 +56,9 @@ def table(runs: list[Run]) -> list[dict[str, Any]]:
                 "max_abs_torque_Nm": max(tau.values()) if tau else None,
                 "max_gear_slip_mps": slip.get("gear_tangential_max_mps"),
                 "max_wheel_lateral_slip_mps": slip.get("platform_lateral_max_mps"),
+                "max_wheel_friction_use": slip.get("wheel_friction_use_max"),
+                "max_gear_friction_use": slip.get("gear_friction_use_max"),
+                "max_train_deflection_rad": slip.get("train_deflection_max_rad"),
             }
         )
     return rows
