@@ -1,0 +1,73 @@
+"""Where Astolfi's arm law (7.1) breaks on the mujoco plant, and what moves it.
+
+Runs the 7.1 Astolfi scenario on the arm alone (no platform) on the mujoco
+plant for several Km, with the controller reading θ2, θ3 at the joints or at
+the gear wheels, and with the default or stiffer gear trains and contacts,
+and prints the onset: the first time after 0.3 s at which the tracking error
+|ζ − ζr| exceeds 0.01 rad/s, and x1 = φ − φ* there. The README's Dynamics
+section quotes this table. Run: ``.venv/bin/python benchmarks/astolfi_onset.py``
+(about 10 s).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from nhmm.control.dynamic import ExactLinearization
+from nhmm.plants import make_plant
+from nhmm.run import build_controller, initial_q
+from nhmm.scenario import load_scenario, parse_scenario
+from nhmm.state import ARM_Q
+
+ROOT = Path(__file__).resolve().parents[1]
+T_MAX = 8.0
+E_ONSET = 0.01
+
+
+def onset(km: float, feedback: str, stiff: bool) -> tuple[float | None, float | None]:
+    data = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_astolfi.toml").model_dump()
+    data["platform"] = None
+    data["mujoco"]["arm_feedback"] = feedback
+    data["dynamics"]["Km"] = km
+    sc = parse_scenario(data)
+    ctrl = build_controller(sc)
+    plant = make_plant("mujoco", sc)
+    if stiff:  # gear trains at constant impedance 0.9999, contacts at 0.99 .. 0.9999
+        m = plant.model
+        m.eq_solimp[:, 0] = m.eq_solimp[:, 1]
+        m.pair_solimp[:, 0], m.pair_solimp[:, 1] = 0.99, 0.9999
+    assert isinstance(plant.dynamic, ExactLinearization)
+    q0 = initial_q(sc)
+    plant.reset(q0, ctrl.reference(0.0, q0)[0])
+    dt = sc.integration.dt
+    chart = ctrl.arm.chart
+    try:
+        for _ in range(round(T_MAX / dt)):
+            plant.step(ctrl, dt)
+            if plant.t < 0.3:
+                continue
+            z = plant.zeta
+            zr, _ = ctrl.reference(plant.t, plant.q_feedback, z)
+            if np.max(np.abs(z - zr)) > E_ONSET:
+                return plant.t, chart.to_chained(plant.q[ARM_Q])[0]
+    except Exception:  # a chart error or a MuJoCo divergence is an onset too
+        return plant.t, None
+    return None, None
+
+
+def main() -> None:
+    print(f"{'Km':>6} {'feedback':>12} {'trains':>8} {'onset t [s]':>12} {'x1 there':>10}")
+    cases = [(km, "joints", False) for km in (25, 50, 100, 200, 400)]
+    cases += [(km, "joints", True) for km in (50, 200, 800)]
+    cases += [(200, "gear_wheels", False), (200, "gear_wheels", True)]
+    for km, fb, stiff in cases:
+        t, x1 = onset(km, fb, stiff)
+        ts = "none" if t is None else f"{t:.3f}"
+        xs = "-" if x1 is None else f"{x1:+.4f}"
+        print(f"{km:>6g} {fb:>12} {'stiff' if stiff else 'default':>8} {ts:>12} {xs:>10}")
+
+
+if __name__ == "__main__":
+    main()
