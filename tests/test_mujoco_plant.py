@@ -258,3 +258,13 @@ def test_unknown_arm_feedback_is_refused():
 
     with pytest.raises(NhmmError, match="allowed are"):
         MujocoPlant(RATIOS, Parts.ARM, arm_feedback="links")
+
+
+def test_timestep_option_sets_the_physics_step_and_refuses_above_1ms():
+    from nhmm.errors import NhmmError
+
+    p = MujocoPlant(RATIOS, Parts.PLATFORM, timestep=0.001)
+    assert p.model.opt.timestep == 0.001
+    assert p.substeps(0.001) == 1
+    with pytest.raises(NhmmError, match=r"timestep 0\.002 s: allowed is 0 < timestep <= 0\.001"):
+        MujocoPlant(RATIOS, Parts.PLATFORM, timestep=0.002)

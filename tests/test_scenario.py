@@ -59,6 +59,13 @@ def test_good_file_loads(tmp_path):
         (("a3 = 1.0", "a3 = 0.0"), "robot.a3", "0.0", "greater than 0"),
         (("a3 = 1.0\n", ""), "robot.a3", "(missing)", "required"),
         (("version = 1", "version = 2"), "version", "2", "1"),
+        (("[robot]", "[mujoco]\ntimestep = 0.002\n[robot]"), "mujoco.timestep", "0.002", "0.001"),
+        (
+            ("[robot]", '[mujoco]\narm_feedback = "links"\n[robot]'),
+            "mujoco.arm_feedback",
+            "'links'",
+            "gear_wheels",
+        ),
     ],
 )
 def test_errors_name_file_key_value_and_allowed(tmp_path, edit, key, value, allowed):

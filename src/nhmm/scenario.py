@@ -155,6 +155,13 @@ class MujocoConfig(_Strict):
     compensate_rolling: bool = Field(
         default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
     )
+    timestep: PositiveFloat | None = Field(
+        default=None,
+        le=0.001,
+        description="physics step [s]; default the model's 0.5 ms. At most 1 ms: the contacts' "
+        "and gear trains' solref time constant is 2 ms and MuJoCo needs two steps per time "
+        "constant",
+    )
     arm_feedback: Literal["joints", "gear_wheels"] = Field(
         default="joints",
         description="where the arm's controller reads θ2, θ3: at the joints, or at the gear "

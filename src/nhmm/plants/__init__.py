@@ -42,6 +42,7 @@ def _mujoco(sc: Scenario) -> Plant:
         compensate=cfg.compensate_rolling,
         dynamic=ExactLinearization(dyn.Km) if dyn.controller == "exact_linearization" else None,
         arm_feedback=cfg.arm_feedback,
+        timestep=cfg.timestep,
     )
 
 

@@ -122,6 +122,9 @@ ARM_FEEDBACK = {
 }
 """Where the arm's kinematic controller reads θ2 and θ3 (``[mujoco] arm_feedback``)."""
 
+MAX_TIMESTEP = 0.001
+"""Largest physics step [s]: MuJoCo wants ≥ 2 steps per solref time constant (2 ms here)."""
+
 _ETA2_ROWS = (
     "gear1_input_wheel",
     "gear1_cos_wheel",
@@ -256,6 +259,7 @@ class MujocoPlant(Plant):
         compensate: bool = True,
         dynamic: ExactLinearization | None = None,
         arm_feedback: str = "joints",
+        timestep: float | None = None,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
@@ -263,6 +267,13 @@ class MujocoPlant(Plant):
         self.ratios = ratios
         self.robot = build_model(parts, ratios)
         self.model = self.robot.model
+        if timestep is not None:
+            if not (0.0 < timestep <= MAX_TIMESTEP):
+                raise NhmmError(
+                    f"timestep {timestep!r} s: allowed is 0 < timestep <= {MAX_TIMESTEP} s (two "
+                    "steps per 2 ms solref time constant of the contacts and gear trains)"
+                )
+            self.model.opt.timestep = timestep
         self.data = mujoco.MjData(self.model)
         self.n = _Names(self.robot)
         self.servo = servo or ServoGains()
