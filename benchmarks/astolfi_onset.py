@@ -4,9 +4,10 @@ Runs the 7.1 Astolfi scenario on the arm alone (no platform) on the mujoco
 plant for several Km, with the controller reading θ2, θ3 at the joints or at
 the gear wheels, and with the default or stiffer gear trains and contacts,
 and prints the onset: the first time after 0.3 s at which the tracking error
-|ζ − ζr| exceeds 0.01 rad/s, and x1 = φ − φ* there. The README's Dynamics
+|ζ − ζr| exceeds 0.01 rad/s, and x1 = φ − φ* there; then the final error
+when the law is stopped (``x1_deadband``) before its onset. The README's Dynamics
 section quotes this table. Run: ``.venv/bin/python benchmarks/astolfi_onset.py``
-(about 10 s).
+(about 15 s).
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import numpy as np
 
 from nhmm.control.dynamic import ExactLinearization
 from nhmm.plants import make_plant
-from nhmm.run import build_controller, initial_q
+from nhmm.run import build_controller, initial_q, simulate
 from nhmm.scenario import load_scenario, parse_scenario
 from nhmm.state import ARM_Q
 
@@ -57,6 +58,18 @@ def onset(km: float, feedback: str, stiff: bool) -> tuple[float | None, float | 
     return None, None
 
 
+def deadband_final_error(delta: float, feedback: str, duration: float = 20.0) -> tuple[str, float]:
+    """Final max joint error [rad] of the arm alone on mujoco with x1_deadband = delta."""
+    data = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_astolfi.toml").model_dump()
+    data["platform"] = None
+    data["mujoco"]["arm_feedback"] = feedback
+    data["arm"]["controller"]["x1_deadband"] = delta
+    sc = parse_scenario(data)
+    res = simulate(sc, plant="mujoco", duration=duration, progress=False)
+    err = np.abs(res.q[-1, ARM_Q][:3] - np.asarray(sc.arm.target_rad))
+    return res.status, float(err.max())
+
+
 def main() -> None:
     print(f"{'Km':>6} {'feedback':>12} {'trains':>8} {'onset t [s]':>12} {'x1 there':>10}")
     cases = [(km, "joints", False) for km in (25, 50, 100, 200, 400)]
@@ -67,6 +80,11 @@ def main() -> None:
         ts = "none" if t is None else f"{t:.3f}"
         xs = "-" if x1 is None else f"{x1:+.4f}"
         print(f"{km:>6g} {fb:>12} {'stiff' if stiff else 'default':>8} {ts:>12} {xs:>10}")
+    print("\nAstolfi stopped at |x1| <= delta (x1_deadband), Km = 200, 20 s:")
+    print(f"{'delta':>6} {'feedback':>12} {'final max joint error [rad]':>28}  status")
+    for delta, fb in ((0.7, "joints"), (0.05, "gear_wheels"), (0.03, "gear_wheels")):
+        status, err = deadband_final_error(delta, fb)
+        print(f"{delta:>6g} {fb:>12} {err:>28.3g}  {status[:60]}")
 
 
 if __name__ == "__main__":
