@@ -27,3 +27,16 @@ def test_settle_time():
     assert ts is not None
     assert abs(ts - np.log(1e3)) <= 0.1
     assert settle_time(t, np.ones_like(t), 1e-3) is None
+
+
+def test_compare_tags_runs_of_the_same_scenario_and_plant(tmp_path):
+    """Two runs of one scenario on one plant (other settings) get their folder as a tag."""
+    from nhmm.compare import Run, table
+
+    def run(folder, plant):
+        s = {"name": "s", "plant": plant, "status": "ok", "errors": {}, "final": {}}
+        return Run(tmp_path / folder, s, {})
+
+    runs = [run("kin", "kinematic"), run("joints", "mujoco"), run("gear_wheels", "mujoco")]
+    labels = [r["run"] for r in table(runs)]
+    assert labels == ["s (kinematic)", "s (mujoco, joints)", "s (mujoco, gear_wheels)"]

@@ -22,10 +22,28 @@ class Run:
     path: Path
     summary: dict[str, Any]
     arrays: dict[str, np.ndarray]
+    tag: str = ""
+    """Set by :func:`tag_duplicates` when another run has the same scenario and plant."""
+
+    @property
+    def plant_label(self) -> str:
+        return f"{self.summary['plant']}, {self.tag}" if self.tag else self.summary["plant"]
 
     @property
     def label(self) -> str:
-        return f"{self.summary['name']} ({self.summary['plant']})"
+        return f"{self.summary['name']} ({self.plant_label})"
+
+
+def tag_duplicates(runs: list[Run]) -> None:
+    """Runs of the same scenario on the same plant (e.g. other settings) get their folder
+    name as a tag, so that the table and the legends tell them apart."""
+    seen: dict[tuple[str, str], int] = {}
+    for r in runs:
+        key = (r.summary["name"], r.summary["plant"])
+        seen[key] = seen.get(key, 0) + 1
+    for r in runs:
+        if seen[(r.summary["name"], r.summary["plant"])] > 1:
+            r.tag = r.path.name
 
 
 def load_run(path: Path) -> Run:
@@ -38,6 +56,7 @@ def load_run(path: Path) -> Run:
 
 
 def table(runs: list[Run]) -> list[dict[str, Any]]:
+    tag_duplicates(runs)
     rows = []
     for r in runs:
         s = r.summary
@@ -88,6 +107,7 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
     import matplotlib.pyplot as plt
 
     out_dir.mkdir(parents=True, exist_ok=True)
+    tag_duplicates(runs)
     written = []
     by_name: dict[str, list[Run]] = {}
     for r in runs:
@@ -108,7 +128,7 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
                         ":" if kin else "-",
                         color="k" if kin else None,
                         lw=1.2 if kin else 1.5,
-                        label=r.summary["plant"],
+                        label=r.plant_label,
                     )
                 ax.axhline(
                     np.degrees(group[0].summary["target"][f"theta{i + 1}"]), color="tab:red", lw=0.7
@@ -133,7 +153,7 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
                     q[:, Q.Y],
                     ":" if kin else "-",
                     color="k" if kin else None,
-                    label=r.summary["plant"],
+                    label=r.plant_label,
                 )
             ax.set_aspect("equal", adjustable="datalim")
             ax.set_xlabel("x [m]")
