@@ -102,6 +102,17 @@ def print_table(summary: dict[str, Any], out_dir: Path) -> None:
         rows.append(("turns x / y / total", f"{tr['x']} / {tr['y']} / {tr['total']}"))
     for k, v in summary["max_abs"].items():
         rows.append((f"max |{k}|", _fmt(v)))
+    tau = summary.get("torque", {}).get("max_abs", {})
+    if tau:
+        rows.append(("max |torque| [N m]", ", ".join(f"{k} {_fmt(v)}" for k, v in tau.items())))
+    slip = summary.get("slip", {})
+    for key, label in (
+        ("wheel_friction_use_max", "max wheel friction use (1: slides)"),
+        ("gear_friction_use_max", "max gear friction use (1: slides)"),
+        ("train_deflection_max_rad", "max gear-train deflection [rad]"),
+    ):
+        if slip.get(key):
+            rows.append((label, _fmt(slip[key])))
     rows.append(("outputs", str(out_dir)))
     width = max(len(r[0]) for r in rows)
     for k, v in rows:
