@@ -78,5 +78,6 @@ class RobotController:
         zrd = np.empty(NZETA)
         zr[PLATFORM_ZETA], zr[ARM_ZETA] = rp, ra
         zrd[PLATFORM_ZETA], zrd[ARM_ZETA] = dp, da
+        zr.flags.writeable = zrd.flags.writeable = False  # shared with the memo
         self._last[0], self._last[1] = key, (zr, zrd)
         return zr, zrd
