@@ -25,6 +25,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import mujoco
@@ -72,9 +73,9 @@ def mujoco_rates() -> dict[str, float]:
         for _ in range(n_phys):
             plant.physics_step(rates)
 
-    def closed_rate(record: bool) -> float:
-        """Physics steps/s of the closed loop: runs of D and 2D seconds, difference taken,
-        so that building the model and the recorders cancels out."""
+    def closed(record: bool) -> Callable[[], float]:
+        """The closed loop's wall time per D seconds simulated: runs of D and 2D seconds,
+        difference taken, so that building the model and the recorders cancels out."""
 
         def run(seconds: float) -> float:
             with tempfile.TemporaryDirectory() as tmp:
@@ -89,19 +90,30 @@ def mujoco_rates() -> dict[str, float]:
                 )
                 return time.perf_counter() - t0
 
-        rates = []
-        for _ in range(3):
-            short, long = run(CLOSED_LOOP_S), run(2 * CLOSED_LOOP_S)
-            rates.append(n_phys / (long - short))
-        return statistics.median(rates)
+        return lambda: run(2 * CLOSED_LOOP_S) - run(CLOSED_LOOP_S)
 
-    out = {
-        "physics_timestep_s": m.opt.timestep,
-        "raw_mj_step_per_s": median_rate(raw, n_phys),
-        "plant_step_per_s": median_rate(plant_step, n_phys),
-        "closed_loop_step_per_s": closed_rate(False),
-        "closed_loop_recording_step_per_s": closed_rate(True),
+    def timed(fn: Callable[[], None]) -> Callable[[], float]:
+        def go() -> float:
+            t0 = time.perf_counter()
+            fn()
+            return time.perf_counter() - t0
+
+        return go
+
+    # interleaved: each repeat times every variant once, so a change of machine load
+    # during the benchmark hits all of them alike (the ratios are what count)
+    variants = {
+        "raw_mj_step_per_s": timed(raw),
+        "plant_step_per_s": timed(plant_step),
+        "closed_loop_step_per_s": closed(False),
+        "closed_loop_recording_step_per_s": closed(True),
     }
+    walls: dict[str, list[float]] = {k: [] for k in variants}
+    for _ in range(REPEATS):
+        for k, fn in variants.items():
+            walls[k].append(fn())
+    out = {"physics_timestep_s": m.opt.timestep}
+    out.update({k: n_phys / statistics.median(w) for k, w in walls.items()})
     t0 = time.perf_counter()
     simulate(sc, plant="mujoco", duration=10.0, progress=False)
     out["realtime_factor_7_1_mujoco"] = 10.0 / (time.perf_counter() - t0)
