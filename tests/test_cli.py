@@ -158,3 +158,4 @@ def test_control_dt_not_a_multiple_of_the_physics_step(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "integration.control_dt" in err
     assert "whole multiple of the model timestep 0.0005" in err
+    assert str(bad) in err  # the file, not only the scenario's name

@@ -137,7 +137,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         rrd=False if args.no_rrd or args.no_record else None,
         rate_hz=args.record_rate,
     )
-    res = simulate(sc, plant=args.plant, duration=args.duration, record_dir=out_dir, record=opts)
+    try:
+        res = simulate(
+            sc, plant=args.plant, duration=args.duration, record_dir=out_dir, record=opts
+        )
+    except ScenarioError as err:  # checks that need the plant: name the file too
+        raise ScenarioError(f"{path}: {err}") from None
     summary = summarize(res)
     if res.plant != "kinematic":
         from nhmm.metrics import drift

@@ -124,7 +124,7 @@ def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kin
         )
 
 
-def check_plant_step(plant: object, dt: float) -> None:
+def check_plant_step(plant: object, dt: float, sc: Scenario | None = None) -> None:
     """Refuse a control step the plant cannot take (mujoco: a whole number of physics steps)."""
     substeps = getattr(plant, "substeps", None)
     if substeps is not None:
@@ -132,7 +132,8 @@ def check_plant_step(plant: object, dt: float) -> None:
             substeps(dt)
         except NhmmError as err:
             key = "integration.control_dt (default integration.dt)"
-            raise ScenarioError(f"key '{key}' = {dt}: {err}") from None
+            where = f"scenario '{sc.name}': " if sc is not None else ""
+            raise ScenarioError(f"{where}key '{key}' = {dt}: {err}") from None
 
 
 @dataclass
@@ -191,7 +192,7 @@ def simulate(
     steps = math.ceil(T / dt - 1e-9)
     n_log = steps // log_every + 1
     the_plant = make_plant(plant_name, sc)
-    check_plant_step(the_plant, dt)
+    check_plant_step(the_plant, dt, sc)
     q0 = initial_q(sc)
     zeta0 = None
     if plant_name != "kinematic" and sc.dynamics.start_at_reference:
