@@ -106,7 +106,8 @@ def _traction_limit_mps2() -> float:
 
 
 def _peak_wheel_accel(res) -> float:
-    """Largest |v̇ ± b ω̇| of a kinematic run: the tangential acceleration at a wheel."""
+    """Largest |v̇ ± b ω̇| of a kinematic run (b = 0.2 m, the model's half track): the
+    tangential acceleration at a wheel."""
     v, w = res.zeta[:, 0], res.zeta[:, 1]
     vd, wd = np.gradient(v, res.t), np.gradient(w, res.t)
     return float(np.max(np.abs(vd) + 0.2 * np.abs(wd)))
