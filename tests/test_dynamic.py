@@ -144,3 +144,19 @@ def test_traction_7_2_astolfi_on_mujoco_one_turn_no_sliding():
     assert s["turns"]["total"] == 1
     assert s["errors"]["platform_position_m"] < 1e-3
     assert s["slip"]["wheel_friction_use_max"] < 1.0
+
+
+def test_smooth_ncs_has_no_kick_on_the_ideal_plant():
+    """With the quintic clock ζr is continuous, starts at ζ(0) = ζr(0) = 0 and ends at 0, so
+    on the ideal plant e = ζ − ζr stays at integration-error level (ė = −Km e, e(0) = 0) and
+    the arm ends on the target; the paper's constant timing ends 2.85e-3 rad off (the kick)."""
+    data = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml").model_dump()
+    data["platform"] = None
+    data["arm"]["controller"]["timing"] = "smooth"
+    from nhmm.scenario import parse_scenario
+
+    res = simulate(parse_scenario(data), plant="ideal", duration=11.0, progress=False)
+    err = np.abs(res.q[-1, Q.THETA1 : Q.THETA3 + 1] - np.radians(10.0))
+    assert res.status == "ok"
+    assert np.max(err) < 1e-6
+    assert np.max(np.abs(res.zeta[:, 2:] - res.zeta_ref[:, 2:])) < 1e-6

@@ -67,3 +67,41 @@ def test_refuses_singular_M():
         NCSPolynomial(chart, (-0.1, -0.1, -0.1, 0.0), 10.0)
     with pytest.raises(ControllerSetupError, match="T = "):
         NCSPolynomial(chart, (-0.1, -0.1, -0.1, 1.0), 0.0)
+
+
+def _arm_plan(timing):
+    chart = ArmChart(GearRatios(1.0, 1.0), (*np.radians([10, 10, 10]), 2.0))
+    return NCSPolynomial(chart, (*np.radians([-10, -10, -10]), 0.0), 10.0, timing)
+
+
+@pytest.mark.parametrize("t", [0.7, 3.1, 5.0, 9.2])
+def test_smooth_timing_solves_the_chained_system(t):
+    """On the quintic clock x(t) = x̃(s(t)) still solves ẋ = f(x, w(t)) (central differences,
+    h = 1e-6: error O(h²) ≈ 1e-12 relative), and ẇ is the derivative of w."""
+    plan = _arm_plan("smooth")
+    h = 1e-6
+    xdot = (np.array(plan.nominal_chained(t + h)) - plan.nominal_chained(t - h)) / (2 * h)
+    w, wdot = plan.inputs(t)
+    assert np.allclose(xdot, chained_rhs(plan.nominal_chained(t), w), rtol=1e-7, atol=1e-9)
+    wfd = (np.array(plan.inputs(t + h)[0]) - plan.inputs(t - h)[0]) / (2 * h)
+    assert np.allclose(wfd, wdot, rtol=1e-7, atol=1e-9)
+
+
+def test_smooth_timing_same_path_at_rest_at_both_ends():
+    """The smooth plan passes through the constant plan's states (x(t) = x̃(s(t))), ends on
+    the target, and its inputs vanish at t = 0 and as t → T (σ'(τ) = 30 τ² (1 − τ)²)."""
+    const, smooth = _arm_plan("constant"), _arm_plan("smooth")
+    for t in (2.0, 5.0, 8.0):
+        s = smooth.clock(t)[0]
+        assert np.allclose(smooth.nominal_chained(t), const.nominal_chained(s), atol=1e-14)
+    assert np.allclose(smooth.nominal_chained(10.0), 0.0, atol=1e-12)
+    assert smooth.inputs(0.0)[0] == (0.0, 0.0)
+    w_end = np.abs(smooth.inputs(10.0 - 1e-4)[0])
+    w_peak = np.abs(const.inputs(10.0 - 1e-4)[0])
+    # σ'(1 − 1e-5) ≤ 30 (1e-5)² = 3e-9; w̃ at s(T − 1e-4) and at T − 1e-4 differ by < 1 %
+    assert np.all(w_end <= 1.01 * 3e-9 * w_peak)
+
+
+def test_unknown_timing_refused():
+    with pytest.raises(ControllerSetupError, match="timing"):
+        _arm_plan("fast")

@@ -51,7 +51,7 @@ def _chained(
     if isinstance(cfg, AstolfiConfig):
         law = AstolfiLaw.from_poles(chart.n, cfg.k, cfg.eigenvalues, x1_deadband=cfg.x1_deadband)
         return Astolfi(chart, law)
-    return NCSPolynomial(chart, tuple(q0), cfg.T)
+    return NCSPolynomial(chart, tuple(q0), cfg.T, cfg.timing)
 
 
 def build_controller(sc: Scenario) -> RobotController:

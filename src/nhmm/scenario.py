@@ -50,6 +50,11 @@ class AstolfiConfig(_Strict):
 class NCSPolynomialConfig(_Strict):
     kind: Literal["ncs_polynomial"]
     T: PositiveFloat = Field(description="horizon [s]")
+    timing: Literal["constant", "smooth"] = Field(
+        default="constant",
+        description="the paper's constant w1 (ζr jumps to 0 at T), or the same path on a "
+        "quintic clock (ζr starts and ends at 0)",
+    )
 
 
 class ZhangHirschornConfig(_Strict):

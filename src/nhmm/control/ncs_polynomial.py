@@ -16,6 +16,19 @@ The law is open loop: ζr(t) is computed along the *nominal* trajectory
 x_nom(t) (a polynomial in t), mapped to the configuration by the chart's
 inverse; the measured state is not used. After T the reference is ζr = 0.
 M is singular when x1(0) = x1(T) (b0 = 0): refused with a clear error.
+
+Timing. With ``timing = "constant"`` (the paper's) w1 = b0 over [0, T), so ζr
+jumps from the plan's last value to 0 at T (and starts at a non-zero value):
+on a dynamic plant the jump kicks the torque. ``timing = "smooth"`` traces
+the same path on the clock s(t) = T σ(t/T), σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵: the
+chained system is driftless, so x(t) = x̃(s(t)) is a solution for the inputs
+
+.. math:: w(t) = \dot s\, \tilde w(s(t)),\qquad
+          \dot w(t) = \ddot s\, \tilde w(s) + \dot s^2\, \tilde w'(s),
+
+with x̃, w̃ the constant-timing plan. ṡ = σ'(τ) and s̈ = σ''(τ)/T vanish at
+both ends, so ζr and ζ̇r start and end at 0 continuously (no kick); the
+inputs peak at σ'(1/2) = 15/8 of the constant-timing ones.
 """
 
 from __future__ import annotations
@@ -27,6 +40,9 @@ from numpy.polynomial import Polynomial
 
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import ChainedChart, Vec
+
+TIMINGS = ("constant", "smooth")
+"""Clocks of the plan: the paper's constant w1, or the same path on a quintic clock."""
 
 
 def chained_polynomials(x0: Vec, b0: float, c: Vec) -> list[Polynomial]:
@@ -62,11 +78,14 @@ class NCSPolynomial:
         chart: The part's chained chart.
         q0: Initial part configuration (the plan starts here).
         T: Horizon [s], > 0.
+        timing: ``"constant"`` (the paper's w1 = b0) or ``"smooth"`` (the same path on a
+            quintic clock; ζr starts and ends at 0, see the module doc).
     """
 
     chart: ChainedChart
     q0: tuple[float, ...]
     T: float
+    timing: str = "constant"
     b0: float = field(init=False)
     c: tuple[float, ...] = field(init=False)
     _coef: tuple[tuple[float, ...], ...] = field(init=False, repr=False)
@@ -74,6 +93,10 @@ class NCSPolynomial:
     def __post_init__(self) -> None:
         if not (self.T > 0):
             raise ControllerSetupError(f"NCS polynomial horizon T = {self.T!r}: must be > 0")
+        if self.timing not in TIMINGS:
+            raise ControllerSetupError(
+                f"NCS polynomial timing {self.timing!r}: allowed are {list(TIMINGS)}"
+            )
         x0 = self.chart.to_chained(self.q0)
         n = self.chart.n
         b0 = -x0[0] / self.T
@@ -96,9 +119,20 @@ class NCSPolynomial:
         polys = chained_polynomials(x0, b0, self.c)
         object.__setattr__(self, "_coef", tuple(tuple(float(a) for a in p.coef) for p in polys))
 
+    def clock(self, t: float) -> tuple[float, float, float]:
+        """(s, ṡ, s̈) of the plan's clock at t: s = t for constant timing (clamped to [0, T])."""
+        if self.timing == "constant":
+            return min(max(t, 0.0), self.T), 1.0, 0.0
+        tau = min(max(t / self.T, 0.0), 1.0)
+        t2 = tau * tau
+        s = self.T * t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
+        sd = 30.0 * t2 * (1.0 - tau) ** 2
+        sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.T
+        return s, sd, sdd
+
     def nominal_chained(self, t: float) -> list[float]:
         """Planned chained state x_nom(t) (held at the target after T)."""
-        tt = min(max(t, 0.0), self.T)
+        tt = self.clock(t)[0]
         out = []
         for coef in self._coef:  # Horner
             acc = 0.0
@@ -111,15 +145,18 @@ class NCSPolynomial:
         """Planned chained inputs w(t) and ẇ(t)."""
         if not (0.0 <= t < self.T):
             return (0.0, 0.0), (0.0, 0.0)
+        s, sd, sdd = self.clock(t)
         w2 = 0.0
-        w2d = 0.0
+        w2d = 0.0  # d w̃2 / ds
         tp = 1.0
         for j, cj in enumerate(self.c):
             w2 += cj * tp
             if j + 1 < len(self.c):
                 w2d += (j + 1) * self.c[j + 1] * tp
-            tp *= t
-        return (self.b0, w2), (0.0, w2d)
+            tp *= s
+        if self.timing == "constant":
+            return (self.b0, w2), (0.0, w2d)
+        return (sd * self.b0, sd * w2), (sdd * self.b0, sdd * w2 + sd * sd * w2d)
 
     def nominal_q(self, t: float) -> list[float]:
         """Planned part configuration q_nom(t)."""
