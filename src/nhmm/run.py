@@ -13,6 +13,7 @@ import numpy as np
 
 from nhmm.control.astolfi import Astolfi, AstolfiLaw
 from nhmm.control.base import Hold, PartController, RobotController
+from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.control.tracking import CircleTracking
 from nhmm.control.zhang_hirschorn import ZhangHirschorn
@@ -24,6 +25,7 @@ from nhmm.plants import make_plant
 from nhmm.scenario import (
     AstolfiConfig,
     CircleConfig,
+    NCSIterativeConfig,
     NCSPolynomialConfig,
     Scenario,
     ZhangHirschornConfig,
@@ -79,8 +81,21 @@ def build_controller(sc: Scenario) -> RobotController:
             platform = _chained(c, PlatformChart(p.target), p.start)
     if sc.arm is not None:
         a = sc.arm
-        chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
-        arm = _chained(a.controller, chart, (*a.start_rad, a.phi_start))
+        ac = a.controller
+        if isinstance(ac, NCSIterativeConfig):
+            arm = IterativeNCS(
+                ratios,
+                a.target_rad,
+                (*a.start_rad, a.phi_start),
+                a.phi_target,
+                ac.T,
+                ac.plans,
+                ac.tolerance,
+                ac.timing,
+            )
+        else:
+            chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
+            arm = _chained(ac, chart, (*a.start_rad, a.phi_start))
     return RobotController(platform, arm)
 
 
@@ -245,6 +260,7 @@ def simulate(
     try:
         log()
         for k in range(1, steps + 1):
+            controller.at_step(the_plant.t, the_plant.q_feedback)
             the_plant.step(controller, dt)
             if k % log_every == 0:
                 log()

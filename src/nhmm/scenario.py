@@ -57,6 +57,20 @@ class NCSPolynomialConfig(_Strict):
     )
 
 
+class NCSIterativeConfig(_Strict):
+    """Iterative NCS steering of the arm (nhmm.control.ncs_iterative)."""
+
+    kind: Literal["ncs_iterative"]
+    T: PositiveFloat = Field(description="horizon of each plan [s]")
+    plans: int = Field(default=4, ge=1, description="largest number of plans")
+    tolerance: float = Field(
+        default=1e-6, ge=0.0, description="no new plan once max |θ − θ*| <= tolerance [rad]"
+    )
+    timing: Literal["constant", "smooth"] = Field(
+        default="smooth", description="clock of the plans (see ncs_polynomial)"
+    )
+
+
 class ZhangHirschornConfig(_Strict):
     kind: Literal["zhang_hirschorn"]
     k1: PositiveFloat
@@ -81,7 +95,9 @@ PlatformControllerConfig = Annotated[
     AstolfiConfig | NCSPolynomialConfig | ZhangHirschornConfig | CircleConfig,
     Field(discriminator="kind"),
 ]
-ArmControllerConfig = Annotated[AstolfiConfig | NCSPolynomialConfig, Field(discriminator="kind")]
+ArmControllerConfig = Annotated[
+    AstolfiConfig | NCSPolynomialConfig | NCSIterativeConfig, Field(discriminator="kind")
+]
 
 
 class PlatformConfig(_Strict):

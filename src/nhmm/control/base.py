@@ -54,6 +54,17 @@ class RobotController:
     """The last :meth:`reference` call's arguments and result (the laws are pure functions of
     them, and a run asks twice at each logged instant: to log and to control)."""
 
+    def at_step(self, t: float, q: Vec) -> None:
+        """Before each step, with the measured configuration: lets parts that re-plan from
+        measurements (``at_step(t, q_part) -> bool``) do so; forgets the memo if one did."""
+        changed = False
+        for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q)):
+            hook = getattr(part, "at_step", None)
+            if hook is not None and hook(t, q[sl]):
+                changed = True
+        if changed:
+            self._last[0] = None
+
     def zeta_ref(self, t: float, q: Vec) -> list[float]:
         """ζr of the whole robot, shape (4,), as a list."""
         return [

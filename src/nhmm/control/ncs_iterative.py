@@ -1,0 +1,138 @@
+r"""Iterative NCS steering of the arm: open-loop plans, re-planned from the measured state.
+
+Lucibello & Oriolo, *Stabilization via iterative state steering with
+application to chained-form systems* (CDC 1996): apply an open-loop steering
+plan of horizon T, measure the state at its end, steer again from there. The
+plans here are :class:`~nhmm.control.ncs_polynomial.NCSPolynomial` plans of
+the arm (θ1, θ2, θ3, φ) towards θ*, on the smooth clock by default, so ζr
+is continuous at every re-plan.
+
+φ (the output wheel after joint 2) is not part of the arm's target, but the
+chained form can only be steered while x1 = φ − φ* moves: each new plan
+therefore picks its own φ* = φ(t_k) + Δ. Which Δ: moving φ drags θ3 along
+(θ̇3 / φ̇ = a3 tan θ2, and θ2* ≠ 0), so every correcting plan has to swing θ1
+and θ2 out and back, and on a compliant robot the drift a plan adds grows
+with that swing. The controller therefore tries Δ = ±10^(−3 … 0.5) (36
+magnitudes, both signs), evaluates each plan's largest joint excursion
+max_t max_i |θ_i(t) − θ_i*| on 41 instants, and takes the smallest — and
+re-plans only while that is smaller than the excursion of the plan before
+(a larger swing would add more drift than it removes).
+
+Re-planning happens in :meth:`at_step`, which the run loop calls with the
+measured state before every step; the laws themselves stay pure functions of
+(t, q, ζ) between re-plans. Re-planning stops after ``plans`` plans, when
+max_i |θ_i − θ_i*| ≤ ``tolerance``, or when no plan has a smaller excursion
+than the last; then ζr = 0 (hold).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nhmm.control.ncs_polynomial import NCSPolynomial
+from nhmm.errors import ControllerSetupError, NhmmError
+from nhmm.kinematics.chart import Vec
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
+
+DELTAS = np.concatenate([s * np.logspace(-3.0, 0.5, 36) for s in (1.0, -1.0)])
+"""Candidate moves Δ of φ for a correcting plan [rad]."""
+SAMPLES = 41
+"""Instants per plan at which its excursion is evaluated."""
+
+
+@dataclass
+class IterativeNCS:
+    """Iterative NCS steering of the arm towards θ* (see the module doc).
+
+    Args:
+        ratios: Gear ratios a2, a3.
+        target: θ* = (θ1*, θ2*, θ3*) [rad].
+        q0: Arm configuration (θ1, θ2, θ3, φ) at t = 0.
+        phi_target: φ* of the first plan [rad], ≠ φ(0).
+        T: Horizon of each plan [s], > 0.
+        plans: Largest number of plans, ≥ 1.
+        tolerance: No new plan once max |θ − θ*| ≤ tolerance [rad], ≥ 0.
+        timing: Clock of the plans (``"smooth"`` or ``"constant"``, see NCSPolynomial).
+    """
+
+    ratios: GearRatios
+    target: tuple[float, float, float]
+    q0: tuple[float, float, float, float]
+    phi_target: float
+    T: float
+    plans: int = 4
+    tolerance: float = 1e-6
+    timing: str = "smooth"
+    plan: NCSPolynomial = field(init=False)
+    t_start: float = field(init=False, default=0.0)
+    done: int = field(init=False, default=1)
+    """Plans made so far."""
+    excursion: float = field(init=False, default=0.0)
+    """Largest joint excursion of the current plan [rad]."""
+    history: list[tuple[float, float, float, float]] = field(init=False, default_factory=list)
+    """(t_k, ε_k, Δ_k, excursion_k) of every plan after the first."""
+    _holding: bool = field(init=False, default=False)
+
+    def __post_init__(self) -> None:
+        if self.plans < 1:
+            raise ControllerSetupError(f"iterative NCS plans = {self.plans}: must be >= 1")
+        if not (self.tolerance >= 0):
+            raise ControllerSetupError(
+                f"iterative NCS tolerance = {self.tolerance!r}: must be >= 0"
+            )
+        self.plan = self._plan(self.q0, self.phi_target)
+        self.excursion = self._excursion(self.plan)
+
+    def _plan(self, q: Vec, phi_target: float) -> NCSPolynomial:
+        chart = ArmChart(self.ratios, (*self.target, phi_target))
+        return NCSPolynomial(chart, tuple(float(v) for v in q), self.T, self.timing)
+
+    def _excursion(self, plan: NCSPolynomial) -> float:
+        return max(
+            self._error(plan.nominal_q(t)) for t in np.linspace(0.0, self.T, SAMPLES).tolist()
+        )
+
+    def _error(self, q: Vec) -> float:
+        return max(abs(float(q[i]) - self.target[i]) for i in range(3))
+
+    def best_plan(self, q: Vec) -> tuple[float, float, NCSPolynomial] | None:
+        """(excursion, Δ, plan) of the candidate plan from q with the smallest excursion."""
+        best = None
+        for delta in DELTAS.tolist():
+            try:
+                plan = self._plan(q, float(q[3]) + delta)
+                exc = self._excursion(plan)
+            except NhmmError:  # ill-conditioned, or it would leave the chart
+                continue
+            if best is None or exc < best[0]:
+                best = (exc, delta, plan)
+        return best
+
+    def at_step(self, t: float, q: Vec) -> bool:
+        """Called with the measured arm configuration before each step; True if it re-planned."""
+        if self._holding or t < self.t_start + self.T * (1.0 - 1e-9):
+            return False
+        eps = self._error(q)
+        best = None if (self.done >= self.plans or eps <= self.tolerance) else self.best_plan(q)
+        if best is None or best[0] >= self.excursion:
+            self._holding = True
+            return False
+        self.excursion, delta, self.plan = best
+        self.t_start = t
+        self.done += 1
+        self.history.append((t, eps, delta, self.excursion))
+        return True
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        if self._holding:
+            return 0.0, 0.0
+        return self.plan.zeta_ref(t - self.t_start, q)
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        if self._holding:
+            return (0.0, 0.0), (0.0, 0.0)
+        return self.plan.reference(t - self.t_start, q, zeta)
