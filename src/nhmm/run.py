@@ -256,11 +256,13 @@ def simulate(
             session.write(i_log, the_plant.t, q, z_log[i_log], zr, zrd)
         i_log += 1
 
+    replans = controller.replans  # a part re-plans from measurements (at_step)
     wall0 = time.perf_counter()
     try:
         log()
         for k in range(1, steps + 1):
-            controller.at_step(the_plant.t, the_plant.q_feedback)
+            if replans:
+                controller.at_step(the_plant.t, the_plant.q_feedback)
             the_plant.step(controller, dt)
             if k % log_every == 0:
                 log()

@@ -54,6 +54,11 @@ class RobotController:
     """The last :meth:`reference` call's arguments and result (the laws are pure functions of
     them, and a run asks twice at each logged instant: to log and to control)."""
 
+    @property
+    def replans(self) -> bool:
+        """Whether a part re-plans from measurements (has ``at_step``)."""
+        return any(hasattr(part, "at_step") for part in (self.platform, self.arm))
+
     def at_step(self, t: float, q: Vec) -> None:
         """Before each step, with the measured configuration: lets parts that re-plan from
         measurements (``at_step(t, q_part) -> bool``) do so; forgets the memo if one did."""
