@@ -19,7 +19,7 @@ import numpy as np
 from nhmm.control.dynamic import ExactLinearization
 from nhmm.plants import make_plant
 from nhmm.run import build_controller, initial_q, simulate
-from nhmm.scenario import load_scenario, parse_scenario
+from nhmm.scenario import Scenario, load_scenario, parse_scenario
 from nhmm.state import ARM_Q
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,12 +27,19 @@ T_MAX = 8.0
 E_ONSET = 0.01
 
 
-def onset(km: float, feedback: str, stiff: bool) -> tuple[float | None, float | None]:
+def arm_scenario(feedback: str, km: float = 200.0, x1_deadband: float | None = None) -> Scenario:
+    """7.1 Astolfi with the arm alone, the given feedback, Km and (optional) x1 deadband."""
     data = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_astolfi.toml").model_dump()
     data["platform"] = None
     data["mujoco"]["arm_feedback"] = feedback
     data["dynamics"]["Km"] = km
-    sc = parse_scenario(data)
+    if x1_deadband is not None:
+        data["arm"]["controller"]["x1_deadband"] = x1_deadband
+    return parse_scenario(data)
+
+
+def onset(km: float, feedback: str, stiff: bool) -> tuple[float | None, float | None]:
+    sc = arm_scenario(feedback, km)
     ctrl = build_controller(sc)
     plant = make_plant("mujoco", sc)
     if stiff:  # gear trains at constant impedance 0.9999, contacts at 0.99 .. 0.9999
@@ -60,11 +67,7 @@ def onset(km: float, feedback: str, stiff: bool) -> tuple[float | None, float | 
 
 def deadband_final_error(delta: float, feedback: str, duration: float = 20.0) -> tuple[str, float]:
     """Final max joint error [rad] of the arm alone on mujoco with x1_deadband = delta."""
-    data = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_astolfi.toml").model_dump()
-    data["platform"] = None
-    data["mujoco"]["arm_feedback"] = feedback
-    data["arm"]["controller"]["x1_deadband"] = delta
-    sc = parse_scenario(data)
+    sc = arm_scenario(feedback, x1_deadband=delta)
     res = simulate(sc, plant="mujoco", duration=duration, progress=False)
     err = np.abs(res.q[-1, ARM_Q][:3] - np.asarray(sc.arm.target_rad))
     return res.status, float(err.max())

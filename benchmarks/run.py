@@ -47,13 +47,16 @@ BATCH_N = 10_000
 BATCH_STEPS = 200
 
 
-def median_rate(fn, count: int) -> float:
-    rates = []
-    for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        fn()
-        rates.append(count / (time.perf_counter() - t0))
-    return statistics.median(rates)
+def wall(fn: Callable[[], object]) -> float:
+    """Wall time of one call of fn [s]."""
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def median_rate(fn: Callable[[], object], count: int) -> float:
+    """count / the median wall time of REPEATS calls (REPEATS is odd: = median of rates)."""
+    return count / statistics.median(wall(fn) for _ in range(REPEATS))
 
 
 def mujoco_rates() -> dict[str, float]:
@@ -93,12 +96,7 @@ def mujoco_rates() -> dict[str, float]:
         return lambda: run(2 * CLOSED_LOOP_S) - run(CLOSED_LOOP_S)
 
     def timed(fn: Callable[[], None]) -> Callable[[], float]:
-        def go() -> float:
-            t0 = time.perf_counter()
-            fn()
-            return time.perf_counter() - t0
-
-        return go
+        return lambda: wall(fn)
 
     # interleaved: each repeat times every variant once, so a change of machine load
     # during the benchmark hits all of them alike (the ratios are what count)
@@ -136,14 +134,9 @@ def closed_loop_breakdown() -> dict[str, float]:
     m, d = plant.model, plant.data
     n = 2000
 
-    def per_call(fn) -> float:
-        times = []
-        for _ in range(REPEATS):
-            t0 = time.perf_counter()
-            for _ in range(n):
-                fn()
-            times.append((time.perf_counter() - t0) / n * 1e6)
-        return statistics.median(times)
+    def per_call(fn: Callable[[], object]) -> float:
+        """Median over REPEATS of the mean time of one call in a loop of n [µs]."""
+        return 1e6 / median_rate(lambda: [fn() for _ in range(n)], n)
 
     raw = per_call(lambda: (mujoco.mj_step(m, d), mujoco.mj_step(m, d)))
     bare = per_call(lambda: (plant._physics_step(None, False), plant._physics_step(None, False)))

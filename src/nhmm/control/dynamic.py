@@ -38,17 +38,22 @@ class Starred:
     CD: np.ndarray
 
 
+def _moments(m: mujoco.MjModel, d: mujoco.MjData, actuators: list[int]) -> np.ndarray:
+    """B, shape (nv, k), densified from ``d.actuator_moment`` (position stage done)."""
+    moment = np.zeros((m.nu, m.nv))
+    mujoco.mju_sparse2dense(
+        moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
+    )
+    return moment[actuators].T.copy()
+
+
 def actuator_moments(m: mujoco.MjModel, d: mujoco.MjData, actuators: list[int]) -> np.ndarray:
     """B, shape (nv, k): the generalized force per unit control of each motor.
 
     For motors on joints (the models' only kind) B is constant: compute it once (it runs
     the position stage on ``d``)."""
     mujoco.mj_fwdPosition(m, d)
-    moment = np.zeros((m.nu, m.nv))
-    mujoco.mju_sparse2dense(
-        moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
-    )
-    return moment[actuators].T.copy()
+    return _moments(m, d, actuators)
 
 
 def starred_terms(
@@ -77,11 +82,7 @@ def starred_terms(
     d.qacc[:] = saved
     res += m.dof_armature * gdot_zeta  # RNE's M q̈ leaves out the armature that mj_fullM has
     if B is None:
-        moment = np.zeros((m.nu, m.nv))
-        mujoco.mju_sparse2dense(
-            moment, d.actuator_moment, d.moment_rownnz, d.moment_rowadr, d.moment_colind
-        )
-        B = moment[actuators].T
+        B = _moments(m, d, actuators)
     Gt = G.T
     return Starred(Q=Gt @ M @ G, B=Gt @ B, CD=Gt @ (res - d.qfrc_passive))
 

@@ -204,7 +204,6 @@ class _Names:
         if rm.has_arm:
             self.part[list(self.gear_geoms)] = _GEAR
         self.wheel_mask = self.part == _WHEEL
-        self.gear_mask = self.part == _GEAR
         self.rolling_bodies = set(getattr(self, "wheel_bodies", []))
         if rm.has_arm:
             self.rolling_bodies |= {
@@ -399,8 +398,8 @@ class MujocoPlant(Plant):
         z = np.zeros(NZETA)
         if n.has_platform:
             a = n.root_q
-            w, x, y, qz = d.qpos[a + 3 : a + 7].tolist()
-            th = atan2(2 * (w * qz + x * y), 1 - 2 * (y * y + qz * qz))
+            w, x, y, qz = quat = d.qpos[a + 3 : a + 7].tolist()
+            th = yaw_of(quat)
             vx, vy, _, wx, wy, wz = d.qvel[n.root_v : n.root_v + 6].tolist()
             z[Z.V] = cos(th) * vx + sin(th) * vy
             # yaw rate: the body angular velocity along world z, i.e. row 3 of R(quat)
