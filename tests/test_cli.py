@@ -60,7 +60,7 @@ def test_bad_input_exit_code_and_message(tmp_path, capsys):
     assert (
         main(["run", "paper_7_2_platform_astolfi", "--plant", "warp", "--out", str(tmp_path)]) == 2
     )
-    assert "allowed are" in capsys.readouterr().err
+    assert "invalid choice: 'warp'" in capsys.readouterr().err
 
 
 def test_chart_error_mid_run_keeps_outputs(tmp_path, capsys):

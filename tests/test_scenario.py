@@ -52,11 +52,11 @@ def test_good_file_loads(tmp_path):
 @pytest.mark.parametrize(
     ("edit", "key", "value", "allowed"),
     [
-        (("k = 1.0", "k = -1.0"), "platform.controller.k", "-1.0", "greater than 0"),
+        (("k = 1.0", "k = -1.0"), "platform.controller.k", "-1.0", "greater than or equal to 0.001"),
         (("k = 1.0", 'k = "fast"'), "platform.controller.k", "'fast'", "valid number"),
         (("k = 1.0", "k = 1.0\nkk = 2"), "platform.controller.kk", "2", "unknown key"),
         (('kind = "astolfi"', 'kind = "pid"'), "platform.controller", "", "astolfi"),
-        (("a3 = 1.0", "a3 = 0.0"), "robot.a3", "0.0", "greater than 0"),
+        (("a3 = 1.0", "a3 = 0.0"), "robot.a3", "0.0", "greater than or equal to 0.001"),
         (("a3 = 1.0\n", ""), "robot.a3", "(missing)", "required"),
         (("version = 1", "version = 2"), "version", "2", "1"),
         (("[robot]", "[mujoco]\ntimestep = 0.002\n[robot]"), "mujoco.timestep", "0.002", "0.001"),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 from pathlib import Path
@@ -11,6 +12,7 @@ from typing import Any
 
 from nhmm import __version__
 from nhmm.errors import NhmmError, ScenarioError
+from nhmm.plants import PLANTS
 
 EXAMPLES = """examples:
   nhmm list
@@ -47,6 +49,22 @@ def resolve_scenario(arg: str) -> Path:
         f"scenario {arg!r}: no such file, and not a bundled scenario; bundled are: "
         + ", ".join(sorted(names))
     )
+
+
+def make_out_dir(out_dir: Path) -> None:
+    """Create the output folder, or say why it cannot be (rc 2), before any work is done."""
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / ".nhmm-write-test"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as err:
+        what = (
+            "exists and is not a folder"
+            if out_dir.exists() and not out_dir.is_dir()
+            else (err.strerror or str(err))
+        )
+        raise NhmmError(f"output folder '{out_dir}' (--out): {what}") from None
 
 
 def write_json_atomic(path: Path, data: Any) -> None:
@@ -93,6 +111,9 @@ def print_table(summary: dict[str, Any], out_dir: Path) -> None:
     ]
     for k, v in summary["errors"].items():
         rows.append((f"final error {k}", _fmt(v)))
+    for part, r in summary.get("reached", {}).items():
+        tol = ", ".join(f"{k} <= {v:g}" for k, v in r["tolerance"].items())
+        rows.append((f"{part} reached target", f"{'yes' if r['reached'] else 'NO'} ({tol})"))
     for k, v in summary["settle_time_s"].items():
         rows.append((f"t({k} < {summary['settle_threshold']:g}) [s]", _fmt(v)))
     for k, v in summary.get("drift", {}).items():
@@ -127,9 +148,9 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     path = resolve_scenario(args.scenario)
     sc = load_scenario(path)
-    plant = args.plant or sc.plant
-    out_dir = Path(args.out) if args.out else Path("recordings") / f"{sc.name}_{plant}"
-    out_dir.mkdir(parents=True, exist_ok=True)
+    plant = sc.plant if args.plant is None else args.plant
+    out_dir = Path(args.out) if args.out is not None else Path("recordings") / f"{sc.name}_{plant}"
+    make_out_dir(out_dir)
     from nhmm.recording.session import RecordOptions
 
     opts = RecordOptions(
@@ -138,17 +159,19 @@ def cmd_run(args: argparse.Namespace) -> int:
         rate_hz=args.record_rate,
     )
     try:
-        res = simulate(
-            sc, plant=args.plant, duration=args.duration, record_dir=out_dir, record=opts
-        )
+        res = simulate(sc, plant=plant, duration=args.duration, record_dir=out_dir, record=opts)
     except ScenarioError as err:  # checks that need the plant: name the file too
         raise ScenarioError(f"{path}: {err}") from None
     summary = summarize(res)
     if res.plant != "kinematic":
         from nhmm.metrics import drift
 
-        kin = simulate(sc, plant="kinematic", duration=args.duration, progress=False)
-        summary["drift"] = drift(res, kin)
+        try:
+            kin = simulate(sc, plant="kinematic", duration=args.duration, progress=False)
+        except ScenarioError as err:  # e.g. a step the continuous law cannot be resolved with
+            summary["drift_skipped"] = f"no kinematic twin: {err}"
+        else:
+            summary["drift"] = drift(res, kin)
     save_arrays(out_dir / "arrays.npz", res)
     summary["scenario_file"] = str(path)
     summary["nhmm_version"] = __version__
@@ -160,6 +183,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     if res.status != "ok":
         print(f"nhmm: run stopped early: {res.status}", file=sys.stderr)
         return 1
+    if summary["status"] != "ok":
+        print(f"nhmm: {summary['status']}", file=sys.stderr)
     return 0
 
 
@@ -218,6 +243,17 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value > 0 and math.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number > 0")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="nhmm",
@@ -250,12 +286,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--out", metavar="DIR", help="output folder (default recordings/<name>_<plant>)"
     )
-    run.add_argument("--plant", metavar="NAME", help="plant, overriding the file's")
-    run.add_argument("--duration", metavar="S", type=float, help="simulated time [s]")
+    run.add_argument(
+        "--plant", choices=list(PLANTS), help="plant, overriding the file's: %(choices)s"
+    )
+    run.add_argument("--duration", metavar="S", type=positive_float, help="simulated time [s]")
     run.add_argument("--no-mcap", action="store_true", help="do not write run.mcap")
     run.add_argument("--no-rrd", action="store_true", help="do not write run.rrd")
     run.add_argument("--no-record", action="store_true", help="write neither recording")
-    run.add_argument("--record-rate", metavar="HZ", type=float, help="record rate [Hz]")
+    run.add_argument("--record-rate", metavar="HZ", type=positive_float, help="record rate [Hz]")
     command(
         "list",
         cmd_list,
@@ -278,10 +316,10 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument(
         "--plants",
         nargs="+",
-        choices=["kinematic", "ideal", "mujoco"],
+        choices=list(PLANTS),
         help="plants to run a scenario on (default all three)",
     )
-    cmp.add_argument("--duration", metavar="S", type=float, help="simulated time [s]")
+    cmp.add_argument("--duration", metavar="S", type=positive_float, help="simulated time [s]")
     cmp.add_argument(
         "--out", metavar="DIR", help="output folder (default recordings/compare_<name>)"
     )
@@ -298,7 +336,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exit:  # usage errors (rc 2) and --help / --version (rc 0)
+        return int(exit.code or 0)
     try:
         return int(args.func(args))
     except ScenarioError as err:

@@ -63,6 +63,40 @@ def settle_time(
     return None if last == len(t) - 1 else float(t[last + 1])
 
 
+REACH_TOLERANCE = {
+    "platform_position_m": 1e-3,
+    "platform_heading_rad": 1e-3,
+    "arm_max_joint_rad": 1e-3,
+}
+"""A part has reached its target when each of its final errors is at most this."""
+
+
+def reached(errors: dict[str, float]) -> dict[str, dict[str, Any]]:
+    """Per part: whether its final errors are within :data:`REACH_TOLERANCE`, and the tolerances.
+
+    A non-finite error never counts as reached."""
+    out: dict[str, dict[str, Any]] = {}
+    for part in ("platform", "arm"):
+        keys = [k for k in errors if k.startswith(part)]
+        if keys:
+            out[part] = {
+                "reached": all(errors[k] <= REACH_TOLERANCE[k] for k in keys),
+                "tolerance": {k: REACH_TOLERANCE[k] for k in keys},
+            }
+    return out
+
+
+def finite_or_none(data: Any) -> Any:
+    """``data`` with every non-finite float replaced by None (JSON has no NaN or inf)."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: finite_or_none(v) for k, v in data.items()}
+    if isinstance(data, list | tuple):
+        return [finite_or_none(v) for v in data]
+    return data
+
+
 def wrap(a: np.ndarray) -> np.ndarray:
     return (a + np.pi) % (2 * np.pi) - np.pi
 
@@ -125,6 +159,15 @@ def summarize(res: RunResult) -> dict[str, Any]:
     out["final"] = final
     out["target"] = target
     out["errors"] = errors
+    out["reached"] = reached(errors)
+    missed = [p for p, r in out["reached"].items() if not r["reached"]]
+    if res.status == "ok" and missed:
+        out["status"] = "target not reached: " + "; ".join(
+            f"{k} = {errors[k]:.3g} > {REACH_TOLERANCE[k]:g}"
+            for p in missed
+            for k in out["reached"][p]["tolerance"]
+            if not errors[k] <= REACH_TOLERANCE[k]
+        )
     out["settle_time_s"] = settle
     out["settle_threshold"] = SETTLE_THRESHOLD
     names = ("v", "omega", "eta1", "eta2")
@@ -141,7 +184,7 @@ def summarize(res: RunResult) -> dict[str, Any]:
             },
         }
     out.update(res.extra)
-    return out
+    return finite_or_none(out)
 
 
 def drift(res: RunResult, kin: RunResult) -> dict[str, float]:

@@ -17,9 +17,9 @@ from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.control.tracking import CircleTracking
 from nhmm.control.zhang_hirschorn import ZhangHirschorn
-from nhmm.errors import NhmmError, ScenarioError
+from nhmm.errors import ControllerSetupError, NhmmError, ScenarioError, SimulationError
 from nhmm.kinematics.chart import ChainedChart
-from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, check_in_chart
 from nhmm.kinematics.unicycle import PlatformChart
 from nhmm.plants import make_plant
 from nhmm.scenario import (
@@ -30,7 +30,7 @@ from nhmm.scenario import (
     Scenario,
     ZhangHirschornConfig,
 )
-from nhmm.state import NQ, NZETA, Q
+from nhmm.state import NQ, NZETA, Q_NAMES, ZETA_NAMES, Q
 
 if TYPE_CHECKING:
     from nhmm.recording.session import RecordOptions
@@ -57,10 +57,24 @@ def _chained(
 
 
 def build_controller(sc: Scenario) -> RobotController:
-    """The robot's kinematic controller described by the scenario."""
-    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
+    """The robot's kinematic controller described by the scenario.
+
+    Raises:
+        ScenarioError: A law cannot be built with the scenario's values (gain condition,
+            eigenvalue count, ill-conditioned plan, ...); names the scenario and the key.
+    """
+    part = "platform.controller"
+    try:
+        platform = _build_platform(sc)
+        part = "arm.controller"
+        arm = _build_arm(sc)
+    except (ControllerSetupError, ArithmeticError, np.linalg.LinAlgError) as err:
+        raise ScenarioError(f"scenario '{sc.name}': key '{part}': {err}") from None
+    return RobotController(platform, arm)
+
+
+def _build_platform(sc: Scenario) -> PartController:
     platform: PartController = Hold()
-    arm: PartController = Hold()
     if sc.platform is not None:
         p = sc.platform
         c = p.controller
@@ -79,6 +93,12 @@ def build_controller(sc: Scenario) -> RobotController:
             )
         else:
             platform = _chained(c, PlatformChart(p.target), p.start)
+    return platform
+
+
+def _build_arm(sc: Scenario) -> PartController:
+    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
+    arm: PartController = Hold()
     if sc.arm is not None:
         a = sc.arm
         ac = a.controller
@@ -96,8 +116,13 @@ def build_controller(sc: Scenario) -> RobotController:
         else:
             chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
             arm = _chained(ac, chart, (*a.start_rad, a.phi_start))
-    return RobotController(platform, arm)
+    return arm
 
+
+MAX_STEPS = 10_000_000
+"""Most steps (of dt, or control_dt on mujoco) a run may take: about an hour of wall time."""
+MAX_LOG_SAMPLES = 2_000_000
+"""Most logged instants a run may keep in memory (about 400 MB of arrays)."""
 
 CONTINUOUS_PLANTS = ("kinematic", "ideal")
 """Plants that integrate the continuous closed loop (controller at the RK4 stages) with dt."""
@@ -173,6 +198,22 @@ class RunResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
+def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> None:
+    """Stop a run whose state is non-finite, or whose arm left its chart (θ1, θ2 ∉ (−π/2, π/2)).
+
+    Every plant is checked the same way at each logged instant, so a mujoco arm that falls
+    over stops the run as the kinematic plant's chart does (not status "ok")."""
+    if not (np.isfinite(q).all() and np.isfinite(zeta).all()):
+        bad = [
+            n
+            for n, v in zip(Q_NAMES + ZETA_NAMES, [*q, *zeta], strict=True)
+            if not math.isfinite(v)
+        ]
+        raise SimulationError(f"the state turned non-finite ({', '.join(bad)})")
+    if has_arm:
+        check_in_chart(float(q[Q.THETA1]), float(q[Q.THETA2]))
+
+
 def simulate(
     sc: Scenario,
     *,
@@ -206,13 +247,33 @@ def simulate(
     log_every = round((sc.integration.log_dt or dt) / dt)
     steps = math.ceil(T / dt - 1e-9)
     n_log = steps // log_every + 1
+    step_key = "integration.dt" if plant_name in CONTINUOUS_PLANTS else "integration.control_dt"
+    if steps > MAX_STEPS:
+        raise ScenarioError(
+            f"scenario '{sc.name}': duration {T} s with key '{step_key}' = {dt} s is "
+            f"{steps:.3g} steps; at most {MAX_STEPS:.0e} are allowed (a longer step or a shorter "
+            "duration)"
+        )
+    if n_log > MAX_LOG_SAMPLES:
+        raise ScenarioError(
+            f"scenario '{sc.name}': key 'integration.log_dt' = {log_every * dt} s logs "
+            f"{n_log:.3g} samples over {T} s; at most {MAX_LOG_SAMPLES:.0e} are allowed"
+        )
     the_plant = make_plant(plant_name, sc)
     check_plant_step(the_plant, dt, sc)
     q0 = initial_q(sc)
     zeta0 = None
-    if plant_name != "kinematic" and sc.dynamics.start_at_reference:
-        zeta0 = controller.reference(0.0, q0)[0]
-    the_plant.reset(q0, zeta0)
+    try:
+        if plant_name != "kinematic" and sc.dynamics.start_at_reference:
+            zeta0 = controller.reference(0.0, q0)[0]
+        the_plant.reset(q0, zeta0)
+    except NhmmError:
+        raise
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
+        raise ScenarioError(
+            f"scenario '{sc.name}': the run cannot start from its [platform] / [arm] start "
+            f"({type(err).__name__}: {err})"
+        ) from None
     session = None
     if record_dir is not None:
         from nhmm.recording.session import RecordingSession
@@ -252,10 +313,12 @@ def simulate(
         zrd_log[i_log] = zrd
         if torques is not None:
             tau_log[i_log] = list(torques().values())
-        if session is not None:
-            session.write(i_log, the_plant.t, q, z_log[i_log], zr, zrd)
         i_log += 1
+        check_state(the_plant.t, q, z_log[i_log - 1], has_arm)
+        if session is not None:
+            session.write(i_log - 1, the_plant.t, q, z_log[i_log - 1], zr, zrd)
 
+    has_arm = sc.arm is not None
     replans = controller.replans  # a part re-plans from measurements (at_step)
     wall0 = time.perf_counter()
     try:
@@ -270,6 +333,11 @@ def simulate(
                     bar.update(log_every)
     except NhmmError as err:
         status = f"error at t = {the_plant.t:.6g} s: {err}"
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
+        status = (
+            f"error at t = {the_plant.t:.6g} s: numerical failure "
+            f"({type(err).__name__}: {err}); the state is likely huge or non-finite"
+        )
     except KeyboardInterrupt:
         status = f"interrupted at t = {the_plant.t:.6g} s"
     finally:

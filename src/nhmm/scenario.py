@@ -15,15 +15,38 @@ import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    StrictBool,
+    ValidationError,
+    model_validator,
+)
 
 from nhmm.errors import ScenarioError
 
-SCENARIO_VERSION = 1
-PLANT_NAMES = ("kinematic", "ideal", "mujoco")
 
-PositiveFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+def Num(lo: float | None = None, hi: float | None = None, *, gt: float | None = None) -> Any:
+    """A strict float (an int is taken, a bool or a string is not) in [lo, hi] (or (gt, hi]).
+
+    Every number has a range the code can honour: extreme values (1e308, 5e-324) would
+    otherwise overflow, divide by zero or hang a run; ``scenarios/README.md`` lists them."""
+    return Annotated[float, Strict(), Field(ge=lo, gt=gt, le=hi, allow_inf_nan=False)]
+
+
+def Count(lo: int, hi: int) -> Any:
+    """A strict int (no float, bool or string) in [lo, hi]."""
+    return Annotated[int, Strict(), Field(ge=lo, le=hi)]
+
+
+POSITION_M = Num(-1e3, 1e3)
+"""Platform positions [m]: the floor the models carry is 20 m, a run may leave it."""
+ANGLE_RAD = Num(-100.0, 100.0)
+"""Unwrapped angles [rad] (headings, φ)."""
+GAIN = Num(gt=0.0, hi=1e6)
+"""Feedback gains: > 0 and at most 1e6 (in the key's own unit)."""
 
 
 class _Strict(BaseModel):
@@ -32,11 +55,11 @@ class _Strict(BaseModel):
 
 class AstolfiConfig(_Strict):
     kind: Literal["astolfi"]
-    k: PositiveFloat = Field(description="gain of u1 = -k x1 [1/s]")
-    eigenvalues: list[FiniteFloat] | None = Field(
+    k: Num(1e-3, 1e3) = Field(description="gain of u1 = -k x1 [1/s]")
+    eigenvalues: Annotated[list[Num(-1e3, 1e3)], Field(max_length=8)] | None = Field(
         default=None, description="spectrum of Λ; default all -2"
     )
-    x1_deadband: Annotated[float, Field(ge=0)] | None = Field(
+    x1_deadband: Num(0.0, 1.0) | None = Field(
         default=None, description="|x1| at or below which u = 0; default from machine epsilon"
     )
 
@@ -49,7 +72,7 @@ class AstolfiConfig(_Strict):
 
 class NCSPolynomialConfig(_Strict):
     kind: Literal["ncs_polynomial"]
-    T: PositiveFloat = Field(description="horizon [s]")
+    T: Num(1e-3, 1e4) = Field(description="horizon [s]")
     timing: Literal["constant", "smooth"] = Field(
         default="constant",
         description="the paper's constant w1 (ζr jumps to 0 at T), or the same path on a "
@@ -61,10 +84,10 @@ class NCSIterativeConfig(_Strict):
     """Iterative NCS steering of the arm (nhmm.control.ncs_iterative)."""
 
     kind: Literal["ncs_iterative"]
-    T: PositiveFloat = Field(description="horizon of each plan [s]")
-    plans: int = Field(default=4, ge=1, description="largest number of plans")
-    tolerance: float = Field(
-        default=1e-6, ge=0.0, description="no new plan once max |θ − θ*| <= tolerance [rad]"
+    T: Num(1e-3, 1e4) = Field(description="horizon of each plan [s]")
+    plans: Count(1, 100) = Field(default=4, description="largest number of plans")
+    tolerance: Num(0.0, 1.0) = Field(
+        default=1e-6, description="no new plan once max |θ − θ*| <= tolerance [rad]"
     )
     timing: Literal["constant", "smooth"] = Field(
         default="smooth", description="clock of the plans (see ncs_polynomial)"
@@ -73,22 +96,22 @@ class NCSIterativeConfig(_Strict):
 
 class ZhangHirschornConfig(_Strict):
     kind: Literal["zhang_hirschorn"]
-    k1: PositiveFloat
-    k2: PositiveFloat
-    epsilon: PositiveFloat
-    allow_gain_violation: bool = False
+    k1: GAIN
+    k2: GAIN
+    epsilon: Num(1e-9, 1.0)
+    allow_gain_violation: StrictBool = False
 
 
 class CircleConfig(_Strict):
     kind: Literal["circle"]
-    center: tuple[FiniteFloat, FiniteFloat]
-    radius: PositiveFloat
-    speed: PositiveFloat
-    phase: FiniteFloat = 0.0
-    clockwise: bool = False
-    kx: PositiveFloat = 2.0
-    ky: PositiveFloat = 4.0
-    ktheta: PositiveFloat = 4.0
+    center: tuple[POSITION_M, POSITION_M]
+    radius: Num(1e-3, 1e3)
+    speed: Num(gt=0.0, hi=100.0)
+    phase: ANGLE_RAD = 0.0
+    clockwise: StrictBool = False
+    kx: GAIN = 2.0
+    ky: GAIN = 4.0
+    ktheta: GAIN = 4.0
 
 
 PlatformControllerConfig = Annotated[
@@ -101,9 +124,13 @@ ArmControllerConfig = Annotated[
 
 
 class PlatformConfig(_Strict):
-    start: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = Field(description="x [m], y [m], θ [rad]")
-    target: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = (0.0, 0.0, 0.0)
+    start: tuple[POSITION_M, POSITION_M, ANGLE_RAD] = Field(description="x [m], y [m], θ [rad]")
+    target: tuple[POSITION_M, POSITION_M, ANGLE_RAD] = (0.0, 0.0, 0.0)
     controller: PlatformControllerConfig
+
+
+JOINT_DEG = Num(-3600.0, 3600.0)
+"""Joint angles [deg]; θ1, θ2 must further lie in the chart, (−90, 90)."""
 
 
 def _check_joint_deg(values: tuple[float, float, float], name: str) -> None:
@@ -116,10 +143,10 @@ def _check_joint_deg(values: tuple[float, float, float], name: str) -> None:
 
 
 class ArmConfig(_Strict):
-    start_deg: tuple[FiniteFloat, FiniteFloat, FiniteFloat] = Field(description="θ1..θ3 [deg]")
-    target_deg: tuple[FiniteFloat, FiniteFloat, FiniteFloat]
-    phi_start: FiniteFloat = Field(default=0.0, description="φ(0) [rad]")
-    phi_target: FiniteFloat = Field(description="φ at the target [rad]; must differ from phi_start")
+    start_deg: tuple[JOINT_DEG, JOINT_DEG, JOINT_DEG] = Field(description="θ1..θ3 [deg]")
+    target_deg: tuple[JOINT_DEG, JOINT_DEG, JOINT_DEG]
+    phi_start: ANGLE_RAD = Field(default=0.0, description="φ(0) [rad]")
+    phi_target: ANGLE_RAD = Field(description="φ at the target [rad]; must differ from phi_start")
     controller: ArmControllerConfig
 
     @model_validator(mode="after")
@@ -143,16 +170,16 @@ class ArmConfig(_Strict):
 
 
 class RobotConfig(_Strict):
-    a2: PositiveFloat = Field(description="gear ratio to joint 2 [-]")
-    a3: PositiveFloat = Field(description="gear ratio to joint 3 [-]")
+    a2: Num(1e-3, 1e3) = Field(description="gear ratio to joint 2 [-]")
+    a3: Num(1e-3, 1e3) = Field(description="gear ratio to joint 3 [-]")
 
 
 class IntegrationConfig(_Strict):
-    dt: PositiveFloat = Field(description="integration / control step [s]")
-    log_dt: PositiveFloat | None = Field(
+    dt: Num(1e-6, 0.1) = Field(description="integration / control step [s]")
+    log_dt: Num(1e-6, 10.0) | None = Field(
         default=None, description="logging interval [s], a whole multiple of dt; default dt"
     )
-    control_dt: PositiveFloat | None = Field(
+    control_dt: Num(1e-6, 0.1) | None = Field(
         default=None,
         description="control step of the dynamic plants [s] (a whole multiple of their physics "
         "step); default dt. The kinematic plant always integrates with dt.",
@@ -162,23 +189,22 @@ class IntegrationConfig(_Strict):
 class ServoConfig(_Strict):
     """PI velocity servo of the mujoco plant: τ = kp e + ki ∫e, e the motor-rate error."""
 
-    wheel_kp: PositiveFloat = Field(default=5.0, description="[N m s/rad]")
-    wheel_ki: PositiveFloat = Field(default=50.0, description="[N m/rad]")
-    joint1_kp: PositiveFloat = Field(default=2.0, description="[N m s/rad]")
-    joint1_ki: PositiveFloat = Field(default=20.0, description="[N m/rad]")
-    input_kp: PositiveFloat = Field(default=0.2, description="[N m s/rad]")
-    input_ki: PositiveFloat = Field(default=2.0, description="[N m/rad]")
+    wheel_kp: GAIN = Field(default=5.0, description="[N m s/rad]")
+    wheel_ki: GAIN = Field(default=50.0, description="[N m/rad]")
+    joint1_kp: GAIN = Field(default=2.0, description="[N m s/rad]")
+    joint1_ki: GAIN = Field(default=20.0, description="[N m/rad]")
+    input_kp: GAIN = Field(default=0.2, description="[N m s/rad]")
+    input_ki: GAIN = Field(default=2.0, description="[N m/rad]")
 
 
 class MujocoConfig(_Strict):
     """Settings of the mujoco plant."""
 
-    compensate_rolling: bool = Field(
+    compensate_rolling: StrictBool = Field(
         default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
     )
-    timestep: PositiveFloat | None = Field(
+    timestep: Num(1e-5, 0.001) | None = Field(
         default=None,
-        le=0.001,
         description="physics step [s]; default the model's 0.5 ms. At most 1 ms: the contacts' "
         "and gear trains' solref time constant is 2 ms and MuJoCo needs two steps per time "
         "constant",
@@ -198,8 +224,8 @@ class DynamicsConfig(_Strict):
         default="exact_linearization",
         description="exact linearization (paper §6), or the mujoco plant's PI velocity servo",
     )
-    Km: PositiveFloat = Field(default=200.0, description="exact-linearization gain [1/s]")
-    start_at_reference: bool = Field(
+    Km: Num(gt=0.0, hi=1e4) = Field(default=200.0, description="exact-linearization gain [1/s]")
+    start_at_reference: StrictBool = Field(
         default=True, description="start with ζ(0) = ζr(0) rather than at rest"
     )
 
@@ -207,19 +233,21 @@ class DynamicsConfig(_Strict):
 class RecordConfig(_Strict):
     """What a run records under its output folder."""
 
-    mcap: bool = Field(default=True, description="write run.mcap (Foxglove)")
-    rrd: bool = Field(default=True, description="write run.rrd (Rerun)")
-    rate_hz: PositiveFloat = Field(
+    mcap: StrictBool = Field(default=True, description="write run.mcap (Foxglove)")
+    rrd: StrictBool = Field(default=True, description="write run.rrd (Rerun)")
+    rate_hz: Num(1e-3, 1e4) = Field(
         default=100.0, description="record rate [Hz]; 1/rate must be a whole multiple of log_dt"
     )
 
 
 class Scenario(_Strict):
-    version: Literal[1]
-    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1)]
-    description: str = ""
+    version: Annotated[int, Strict(), Field(ge=1, le=1, description="file format version: 1")]
+    name: Annotated[
+        str, Strict(), Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=100)
+    ]
+    description: Annotated[str, Strict(), Field(max_length=1000)] = ""
     plant: Literal["kinematic", "ideal", "mujoco"] = "kinematic"
-    duration: PositiveFloat = Field(description="simulated time [s]")
+    duration: Num(gt=0.0, hi=1e5) = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig
     platform: PlatformConfig | None = None
@@ -256,25 +284,83 @@ def _format_errors(source: str, err: ValidationError, data: dict[str, Any]) -> s
     return "\n".join(lines)
 
 
-_KIND_TAGS = {"astolfi", "ncs_polynomial", "zhang_hirschorn", "circle"}
+def _kind_tags(*unions: Any) -> frozenset[str]:
+    """The ``kind`` values of the controller configs (pydantic puts them in error paths)."""
+    from typing import get_args
+
+    tags: set[str] = set()
+    for union in unions:
+        for cfg in get_args(get_args(union)[0]):
+            tags.update(get_args(cfg.model_fields["kind"].annotation))
+    return frozenset(tags)
+
+
+_KIND_TAGS = _kind_tags(PlatformControllerConfig, ArmControllerConfig)
 
 
 def parse_scenario(data: dict[str, Any], source: str = "<scenario>") -> Scenario:
     """Validate a scenario given as a dict (already parsed TOML)."""
+    depth = _depth(data)
+    if depth > MAX_DEPTH:
+        raise ScenarioError(
+            f"{source}: nested {depth} levels deep; a scenario is at most {MAX_DEPTH} "
+            "(tables and arrays)"
+        )
     try:
         return Scenario.model_validate(data)
     except ValidationError as err:
         raise ScenarioError(_format_errors(source, err, data)) from None
 
 
+MAX_FILE_BYTES = 1_000_000
+"""Largest scenario file read [bytes]."""
+MAX_DEPTH = 6
+"""Deepest nesting of tables and arrays a scenario may have (the deepest is 4:
+``[mujoco.servo]`` keys, ``platform.controller.center`` items)."""
+
+
+def _depth(data: Any, limit: int = MAX_DEPTH + 1) -> int:
+    """Nesting depth of dicts and lists, counted without recursion up to ``limit``."""
+    level, deepest = [(data, 0)], 0
+    while level:
+        item, d = level.pop()
+        deepest = max(deepest, d)
+        if deepest >= limit:
+            return deepest
+        if isinstance(item, dict):
+            level.extend((v, d + 1) for v in item.values())
+        elif isinstance(item, list):
+            level.extend((v, d + 1) for v in item)
+    return deepest
+
+
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario TOML file."""
     p = Path(path)
     try:
-        with p.open("rb") as fh:
-            data = tomllib.load(fh)
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise ScenarioError(f"{p}: no such scenario file") from None
+    except OSError as err:
+        raise ScenarioError(f"{p}: cannot be read: {err.strerror or err}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(
+            f"{p}: {len(raw)} bytes; a scenario file is at most {MAX_FILE_BYTES} bytes"
+        )
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(
+            f"{p}: not UTF-8 text (byte {err.start}: {raw[err.start : err.start + 1]!r}); "
+            "TOML files are UTF-8"
+        ) from None
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{p}: not valid TOML: {err}") from None
+    except RecursionError:
+        raise ScenarioError(
+            f"{p}: nested too deeply (arrays, tables or dotted keys); scenarios are at most "
+            "a few levels deep"
+        ) from None
     return parse_scenario(data, str(p))

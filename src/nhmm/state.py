@@ -40,3 +40,7 @@ PLATFORM_Q = slice(Q.X, Q.THETA + 1)
 ARM_Q = slice(Q.THETA1, Q.PHI + 1)
 PLATFORM_ZETA = slice(Z.V, Z.OMEGA + 1)
 ARM_ZETA = slice(Z.ETA1, Z.ETA2 + 1)
+Q_NAMES = [c.name.lower() for c in Q]
+"""Names of the coordinates of ``q``: x, y, theta, theta1, theta2, theta3, phi, rho."""
+ZETA_NAMES = [c.name.lower() for c in Z]
+"""Names of the auxiliary velocities: v, omega, eta1, eta2."""
