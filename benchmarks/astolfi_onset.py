@@ -35,6 +35,7 @@ def arm_scenario(feedback: str, km: float = 200.0, x1_deadband: float | None = N
     data["dynamics"]["Km"] = km
     if x1_deadband is not None:
         data["arm"]["controller"]["x1_deadband"] = x1_deadband
+        data["arm"]["controller"]["restarts"] = 0  # stopped there: the paper's law, no restart
     return parse_scenario(data)
 
 

@@ -94,3 +94,60 @@ def test_default_deadband_bounds_rounding_noise():
     for n in (3, 4, 5):
         d = default_deadband(n)
         assert eps / d ** (n - 2) == pytest.approx(1e-6, rel=1e-9)
+
+
+def _astolfi_run(part: str, k: float, **controller):
+    """Astolfi with gain k and the bundled spectrum (−2) on the kinematic plant, 20 s
+    (20/k s for k < 1): the platform from the 7.2 start, the arm with φ* − φ0 = 1 rad."""
+    from nhmm.metrics import summarize
+    from nhmm.run import simulate
+    from nhmm.scenario import parse_scenario
+
+    ctrl = {"kind": "astolfi", "k": k, **controller}
+    data = base_scenario(duration=20.0 / min(k, 1.0), integration={"dt": 1e-3, "log_dt": 0.01})
+    if part == "arm":
+        del data["platform"]
+        data["arm"] = {
+            "start_deg": [-10.0, -10.0, -10.0],
+            "target_deg": [10.0, 10.0, 10.0],
+            "phi_target": 1.0,
+            "controller": ctrl,
+        }
+    else:
+        data["platform"]["controller"] = ctrl
+    return summarize(simulate(parse_scenario(data), progress=False))
+
+
+@pytest.mark.parametrize("k", [0.25, 0.5, 1.0, 2.0, 4.0])
+def test_astolfi_reaches_the_target_for_every_gain(k):
+    """The exact closed loop converges for any k > 0; with the band and the restarts the
+    law gets there too: the platform within 1e-8 m, the arm within 1e-5 rad (its floor is
+    0.18 δ ≈ 3-6e-6 rad, see nhmm.control.astolfi)."""
+    plat = _astolfi_run("platform", k)
+    assert plat["errors"]["platform_position_m"] <= 1e-8
+    assert plat["reached"]["platform"]["reached"]
+    arm = _astolfi_run("arm", k)
+    assert arm["errors"]["arm_max_joint_rad"] <= 1e-5
+    assert arm["status"] == "ok"
+
+
+def test_without_restarts_a_fast_gain_stops_short_and_says_so():
+    """restarts = 0 is the paper's law: with k = 4 against Λ at −2 the arm freezes in the
+    band before ξ has converged (the defect the restarts cure), and the summary says so."""
+    arm = _astolfi_run("arm", 4.0, restarts=0)
+    assert arm["errors"]["arm_max_joint_rad"] > 1e-2
+    assert not arm["reached"]["arm"]["reached"]
+    assert arm["status"].startswith("target not reached: arm_max_joint_rad")
+
+
+def test_astolfi_from_x1_zero_moves_out_and_reaches_the_target():
+    """x1(0) = 0 (heading already at the target): the law alone gives u = 0 for ever; the
+    restart moves x1 out first, as the theorem prescribes."""
+    from nhmm.metrics import summarize
+    from nhmm.run import simulate
+    from nhmm.scenario import parse_scenario
+
+    data = base_scenario(duration=25.0, integration={"dt": 1e-3, "log_dt": 0.01})
+    data["platform"]["start"] = [1.0, 0.5, 0.0]
+    s = summarize(simulate(parse_scenario(data), progress=False))
+    assert s["errors"]["platform_position_m"] <= 1e-8

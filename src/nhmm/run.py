@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nhmm.control.astolfi import Astolfi, AstolfiLaw
+from nhmm.control.astolfi import Astolfi, AstolfiLaw, RestartingAstolfi
 from nhmm.control.base import Hold, PartController, RobotController
 from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial
@@ -52,7 +52,9 @@ def _chained(
 ) -> PartController:
     if isinstance(cfg, AstolfiConfig):
         law = AstolfiLaw.from_poles(chart.n, cfg.k, cfg.eigenvalues, x1_deadband=cfg.x1_deadband)
-        return Astolfi(chart, law)
+        if cfg.restarts == 0:
+            return Astolfi(chart, law)
+        return RestartingAstolfi(chart, law, cfg.restarts, cfg.restart_x1, cfg.eigenvalues)
     return NCSPolynomial(chart, tuple(q0), cfg.T, cfg.timing)
 
 

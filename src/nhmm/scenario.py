@@ -62,6 +62,15 @@ class AstolfiConfig(_Strict):
     x1_deadband: Num(0.0, 1.0) | None = Field(
         default=None, description="|x1| at or below which u = 0; default from machine epsilon"
     )
+    restarts: Count(0, 100) = Field(
+        default=8,
+        description="restarts at most when x1 reaches its band before ξ has converged "
+        "(0: the paper's law, which then stops there)",
+    )
+    restart_x1: Num(1e-3, 10.0) | None = Field(
+        default=None,
+        description="|x1| to move out to before a restart; default |x1(0)| in [0.1, 1]",
+    )
 
     @model_validator(mode="after")
     def _negative(self) -> AstolfiConfig:

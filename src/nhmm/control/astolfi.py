@@ -18,10 +18,33 @@ of the coordinates it was computed from, ≈ 1 here), so ξ_n carries ε·s /
 .. math:: \delta = \left(\frac{\varepsilon\, s}{\xi_{tol}}\right)^{1/(n-2)},
 
 ξ_tol = 1e-6 by default: outside the band the rounding noise in every ξ_i is
-below ξ_tol. For the arm (n = 4) δ ≈ 1.5e-5; for the platform (n = 3)
-δ ≈ 2.2e-10. Inside the band the kinematic system stands still (u = 0), so
-the state error left is the one at entry, which has decayed with the
-closed-loop rate by then (see the tests).
+below ξ_tol. The gains then amplify that noise into u2: ε s Σ_{i≥3} |p_i| /
+|x1|^(i-2), which for slow k (large p: k = 0.25 has p4 = −250) pushes x2 off
+by 3e-5 while x1 crosses the last decade before the band. So δ is also at
+least the band outside which that noise stays below u_tol = 1e-4 (each term
+at most u_tol/(n−2)). For the arm (n = 4) δ = 1.7e-5 at k = 1 (2.2e-5 at
+k = 0.5, 3.3e-5 at k = 0.25); for the platform (n = 3) δ ≈ 2.2e-10. Inside
+the band the kinematic system stands still (u = 0), so the state error left
+is the one at entry: **the floor**. x1 itself is left at δ, which for the
+arm moves θ2, θ3 by about 0.18 δ ≈ 3e-6 rad (the bundled 7.1 run ends at
+3.0e-6 rad); the platform's floor is δ ≈ 2.2e-10 rad of heading. Rounding of
+the absolute coordinates (ε s) sets it: a smaller band would let noise, not
+the law, steer. Measured on the kinematic plant (``tests/test_astolfi.py``):
+k = 0.25 … 4 end within 6e-6 rad (arm) and 1e-11 m (platform).
+
+Restarts (:class:`RestartingAstolfi`). The band is entered after
+t_δ = ln(|x1(0)|/δ)/k; if k is fast against Λ (k = 4 with Λ at −2: t_δ ≈ 2.8 s
+for the arm), ξ has not converged by then and the state freezes far from the
+target (the platform 4.4e-4 m off, the arm 71° in θ1). The theorem's own
+recipe for x1(0) = 0 applies: move x1 out of the band with u = (±c, 0), then
+apply the law again. While u2 = 0 the chained system only shears
+(ẋ_{i+1} = x_i u1): x2 stays, and x3..xn change by terms of the size of what
+is left times the move. The restarted
+law's k_r is chosen so that ξ converges before x1 is back in the band: on the
+kinematic closed loop ξ(t) = exp(Λ(k_r) t) ξ(0) exactly, so the largest
+k_r ∈ {k·0.8^j} whose predicted state at t_δ(k_r) is within δ/10 of the
+target is taken. A restart happens when x1 enters the band with
+max_{i≥2} |x_i| > δ (more than the band itself leaves); at most ``restarts`` times.
 """
 
 from __future__ import annotations
@@ -101,9 +124,29 @@ def place_poles(n: int, k: float, eigenvalues: Vec | None = None) -> np.ndarray:
     return np.linalg.solve(A, rhs)
 
 
-def default_deadband(n: int, *, scale: float = 1.0, xi_tol: float = 1e-6) -> float:
-    """The band |x1| ≤ δ on which u = 0 (see module doc)."""
-    return (EPS * scale / xi_tol) ** (1.0 / (n - 2))
+U_TOL = 1e-4
+"""Budget for the rounding noise the gains carry into u2 outside the band (see module doc)."""
+
+
+def default_deadband(
+    n: int,
+    p: Vec | None = None,
+    *,
+    scale: float = 1.0,
+    xi_tol: float = 1e-6,
+    u_tol: float = U_TOL,
+) -> float:
+    r"""The band |x1| ≤ δ on which u = 0 (see module doc).
+
+    δ = max((ε s/ξ_tol)^(1/(n−2)), max_i (ε s (n−2) |p_i| / u_tol)^(1/(i−2))), the second
+    over i = 3..n (p given): outside it every ξ_i carries noise below ξ_tol and u2 below
+    u_tol."""
+    delta = (EPS * scale / xi_tol) ** (1.0 / (n - 2))
+    if p is not None:
+        for i in range(3, n + 1):  # p[i - 2] multiplies x_i / x1^(i-2)
+            term = (EPS * scale * (n - 2) * abs(p[i - 2]) / u_tol) ** (1.0 / (i - 2))
+            delta = max(delta, term)
+    return delta
 
 
 @dataclass(frozen=True)
@@ -126,7 +169,7 @@ class AstolfiLaw:
         if len(self.p) != self.n - 1:
             raise ControllerSetupError(f"Astolfi: need {self.n - 1} gains p, got {len(self.p)}")
         if self.x1_deadband < 0:
-            object.__setattr__(self, "x1_deadband", default_deadband(self.n))
+            object.__setattr__(self, "x1_deadband", default_deadband(self.n, self.p))
 
     @classmethod
     def from_poles(
@@ -187,5 +230,120 @@ class Astolfi:
         za = zr if zeta is None else zeta
         xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
         wdot = self.law.inputs_dot(x, xdot)
+        zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
+        return zr, zrd
+
+
+RESTART_RATIO = 0.8
+"""Restarted laws try k_r = k·0.8^j, j = 1, 2, ... (see module doc)."""
+RESTART_STEPS = 40
+"""How many of those k_r are tried (down to k·0.8^40 ≈ 1.3e-4 k)."""
+
+
+@dataclass
+class RestartingAstolfi:
+    """Astolfi's law that restarts when x1 reaches its band before ξ has converged.
+
+    See the module doc. The mode (law or move) changes only in :meth:`at_step`, which
+    the run loop calls with the measured part configuration before each step, so
+    between steps ζr is a pure function of (t, q) as for :class:`Astolfi`.
+
+    Args:
+        chart: The part's chained chart.
+        law: The law in chained coordinates (the scenario's k and Λ).
+        restarts: How many restarts at most (0: the paper's law with its band).
+        restart_x1: |x1| to move out to before a restart [chart unit of x1]; default
+            |x1(0)| clipped to [0.1, 1].
+        eigenvalues: Λ's spectrum, kept by the restarted laws (None: the default).
+    """
+
+    chart: ChainedChart
+    law: AstolfiLaw
+    restarts: int = 8
+    restart_x1: float | None = None
+    eigenvalues: Vec | None = None
+    restarted: int = field(default=0, init=False)
+    """Restarts made so far."""
+    _active: AstolfiLaw = field(init=False, repr=False)
+    _move: float = field(default=0.0, init=False, repr=False)
+    """x1 to move out to (signed) while moving, else 0."""
+    _started: bool = field(default=False, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.law.n != self.chart.n:
+            raise ControllerSetupError(
+                f"Astolfi law has n = {self.law.n} but the chart has n = {self.chart.n}"
+            )
+        self._active = self.law
+
+    @property
+    def active_law(self) -> AstolfiLaw:
+        """The law in force (the scenario's, or a restarted one with a slower k)."""
+        return self._active
+
+    def at_step(self, t: float, q: Vec) -> bool:
+        """Switch between the law and the move out of the band; True when the mode changed."""
+        x = self.chart.to_chained(q)
+        if not self._started:
+            self._started = True
+            if self.restart_x1 is None:
+                mag = min(max(abs(x[0]), 0.1), 1.0)
+                self.restart_x1 = mag if x[0] >= 0 else -mag
+        if self._move:
+            if x[0] * self._move >= self._move * self._move:  # out at |x1| >= |restart_x1|
+                self._active = self._restarted_law(x)
+                self._move = 0.0
+                return True
+            return False
+        band = self._active.x1_deadband
+        if (
+            abs(x[0]) <= band
+            and self.restarted < self.restarts
+            and max(abs(v) for v in x[1:]) > band
+        ):
+            self.restarted += 1
+            assert self.restart_x1 is not None
+            self._move = float(self.restart_x1)
+            return True
+        return False
+
+    def _restarted_law(self, x: Vec) -> AstolfiLaw:
+        """The fastest k_r whose ξ is predicted within δ/10 of the target at band entry."""
+        from scipy.linalg import expm
+
+        n, x1 = self.law.n, x[0]
+        xi0 = np.array([x[i] / x1 ** (i - 1) for i in range(1, n)])
+        candidate = self.law
+        for j in range(1, RESTART_STEPS + 1):
+            k = self.law.k * RESTART_RATIO**j
+            candidate = AstolfiLaw.from_poles(n, k, self.eigenvalues)
+            delta = candidate.x1_deadband
+            t_band = np.log(abs(x1) / delta) / k
+            xi = expm(lambda_matrix(k, candidate.p) * t_band) @ xi0
+            x_band = np.abs(xi) * delta ** np.arange(n - 1)
+            if x_band.max() <= 0.1 * delta:
+                break
+        return candidate
+
+    def _inputs(self, x: Vec) -> tuple[float, float]:
+        if self._move:
+            return self._move * self.law.k, 0.0
+        return self._active.inputs(x)
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        return self.chart.zeta_from_inputs(q, self._inputs(self.chart.to_chained(q)))
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        x = self.chart.to_chained(q)
+        w = self._inputs(x)
+        zr = self.chart.zeta_from_inputs(q, w)
+        za = zr if zeta is None else zeta
+        if self._move:
+            wdot: tuple[float, float] = (0.0, 0.0)
+        else:
+            xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
+            wdot = self._active.inputs_dot(x, xdot)
         zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
         return zr, zrd
