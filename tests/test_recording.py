@@ -223,3 +223,119 @@ def test_ideal_plant_records_torques(tmp_path):
     last = msgs["/control/torque"][-1][1]
     assert set(last) == {"t", *res.torque_names}
     assert last["ncs_arm/joint1"] == res.torque[-1, res.torque_names.index("ncs_arm/joint1")]
+
+
+SCHEMAS = Path(__file__).with_name("foxglove_schemas")
+
+
+def test_scene_and_tf_follow_the_official_foxglove_schemas(recorded):
+    """Every /scene and /tf message validates against Foxglove's own JSON Schemas
+    (vendored from @foxglove/schemas 2.1.0, tests/foxglove_schemas/)."""
+    import jsonschema
+
+    _, out = recorded
+    _, msgs = read_mcap(out / "run.mcap")
+    for topic, name in (("/scene", "SceneUpdate"), ("/tf", "FrameTransforms")):
+        schema = json.loads((SCHEMAS / f"{name}.json").read_text())
+        validator = jsonschema.Draft7Validator(schema)
+        errors = [e.message for _, m in msgs[topic] for e in validator.iter_errors(m)]
+        assert errors == [], (topic, errors[:5])
+
+
+def test_rrd_slip_signals_start_with_the_run(tmp_path):
+    """The t = 0 frame has no slip yet; the slip entities still hold every later frame
+    (the first flush used to drop them all)."""
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    res = simulate(
+        sc,
+        plant="mujoco",
+        duration=1.2,
+        progress=False,
+        record_dir=tmp_path,
+        record=RecordOptions(mcap=False),
+    )
+    info = inspect_rrd(tmp_path / "run.rrd")
+    frames = info["entities"]["/signals/joints/theta1"]
+    assert frames == len(res.t[::10])
+    assert info["entities"]["/signals/slip/gear_tangential_mps"] == frames - 1
+
+
+def _child_mujoco(out: Path) -> subprocess.Popen:
+    """A recorded mujoco run that reports its progress (tqdm) on stderr."""
+    code = (
+        "from pathlib import Path; from nhmm.run import simulate; "
+        "from nhmm.scenario import load_scenario; "
+        f"simulate(load_scenario({str(SCENARIOS / 'paper_7_1_arm_ncs.toml')!r}), "
+        f"plant='mujoco', duration=600, progress=True, record_dir=Path({str(out)!r}))"
+    )
+    env = dict(os.environ, RERUN_TELEMETRY_ENABLED="false")
+    return subprocess.Popen([sys.executable, "-c", code], env=env, stderr=subprocess.PIPE)
+
+
+def _progress_steps(proc: subprocess.Popen, at_least: int, timeout: float = 300) -> int:
+    """Read the child's tqdm output until it reports >= at_least steps; that count."""
+    import re
+
+    buf = b""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        chunk = os.read(proc.stderr.fileno(), 4096)
+        if not chunk:
+            raise AssertionError(f"child ended early: {buf.decode(errors='replace')[-2000:]}")
+        buf += chunk
+        counts = [int(m) for m in re.findall(rb"\| *(\d+)/\d+ \[", buf)]
+        if counts and counts[-1] >= at_least:
+            return counts[-1]
+    raise AssertionError("no progress reported")
+
+
+def test_kill_9_then_recover_gives_complete_files(tmp_path):
+    """kill -9 mid-run; `nhmm recover` rewrites both files: the standard mcap reader
+    reads every message, `rerun rrd verify` passes, and at most 1 s of simulated time
+    (both writers close a chunk every 0.5 s) is lost."""
+    from mcap.reader import make_reader
+
+    from nhmm.cli import main
+
+    out = tmp_path / "killed"
+    proc = _child_mujoco(out)
+    try:
+        steps = _progress_steps(proc, 4000)  # 1 ms control steps: >= 4 s simulated
+        proc.kill()
+    finally:
+        proc.kill()
+        proc.wait()
+    t_seen = steps * 1e-3  # the run was at least this far when killed
+    assert not inspect_mcap(out / "run.mcap")["complete"]
+    assert not inspect_rrd(out / "run.rrd")["complete"]
+    with (out / "run.mcap").open("rb") as fh:  # the defect: the standard reader fails
+        with pytest.raises(Exception):  # noqa: B017 - whichever mcap error it is
+            list(make_reader(fh).iter_messages())
+    assert main(["recover", str(out)]) == 0
+    assert (out / "run.mcap.truncated").is_file() and (out / "run.rrd.truncated").is_file()
+    with (out / "run.mcap").open("rb") as fh:
+        reader = make_reader(fh)
+        stats = reader.get_summary().statistics
+        n = sum(1 for _ in reader.iter_messages())
+    assert n == stats.message_count > 0
+    mcap_end = stats.message_end_time / 1e9
+    assert mcap_end >= t_seen - 1.0
+    proc = subprocess.run([str(RERUN), "rrd", "verify", str(out / "run.rrd")], capture_output=True)
+    assert proc.returncode == 0, proc.stderr
+    rrd = inspect_rrd(out / "run.rrd")
+    assert rrd["complete"] and rrd["time_span_s"][1] >= t_seen - 1.0
+    assert main(["recover", str(out)]) == 0  # complete files are left alone
+    assert inspect_mcap(out / "run.mcap")["complete"]
+
+
+def test_inspect_refuses_files_that_are_not_recordings(tmp_path, capsys):
+    from nhmm.cli import main
+
+    fake = tmp_path / "notes.mcap"
+    fake.write_text("not a recording")
+    assert main(["inspect", str(fake)]) == 2
+    assert "not an MCAP file" in capsys.readouterr().err
+    fake_rrd = tmp_path / "notes.rrd"
+    fake_rrd.write_bytes(b"\x00" * 64)
+    assert main(["inspect", str(fake_rrd)]) == 2
+    assert main(["recover", str(tmp_path / "nowhere")]) == 2

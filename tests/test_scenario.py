@@ -52,7 +52,12 @@ def test_good_file_loads(tmp_path):
 @pytest.mark.parametrize(
     ("edit", "key", "value", "allowed"),
     [
-        (("k = 1.0", "k = -1.0"), "platform.controller.k", "-1.0", "greater than or equal to 0.001"),
+        (
+            ("k = 1.0", "k = -1.0"),
+            "platform.controller.k",
+            "-1.0",
+            "greater than or equal to 0.001",
+        ),
         (("k = 1.0", 'k = "fast"'), "platform.controller.k", "'fast'", "valid number"),
         (("k = 1.0", "k = 1.0\nkk = 2"), "platform.controller.kk", "2", "unknown key"),
         (('kind = "astolfi"', 'kind = "pid"'), "platform.controller", "", "astolfi"),

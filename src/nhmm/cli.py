@@ -254,6 +254,18 @@ def positive_float(text: str) -> float:
     return value
 
 
+def cmd_recover(args: argparse.Namespace) -> int:
+    from nhmm.recording.recover import recover_run
+
+    for r in recover_run(Path(args.run_dir)):
+        if r.action == "recovered":
+            extra = f", {r.messages} messages up to t = {r.end_s:.6g} s" if r.end_s else ""
+            print(f"  {r.path}: recovered (original kept as {r.path.name}.truncated{extra})")
+        else:
+            print(f"  {r.path}: {r.action}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="nhmm",
@@ -332,6 +344,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ins.add_argument("files", nargs="+", metavar="FILE", help="a .mcap or .rrd file")
     ins.add_argument("--json", action="store_true", help="print JSON")
+    rec = command(
+        "recover",
+        cmd_recover,
+        "make the recordings of a killed run complete files",
+        "Rewrite run.mcap and run.rrd of a run that was killed (kill -9, power loss) as "
+        "complete files, up to the last chunk written (at most 0.5 s of simulated time is "
+        "lost); the originals are kept as *.truncated. Complete files are left alone.",
+        "nhmm recover recordings/paper_7_1_arm_ncs_mujoco",
+    )
+    rec.add_argument("run_dir", metavar="RUN_DIR", help="the run's output folder")
     return parser
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import tomllib
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, TypeAlias
 
 from pydantic import (
     BaseModel,
@@ -21,31 +21,30 @@ from pydantic import (
     Field,
     Strict,
     StrictBool,
+    StrictInt,
     ValidationError,
     model_validator,
 )
 
 from nhmm.errors import ScenarioError
 
+StrictNum = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+"""A strict finite float: an int is taken, a bool or a string is not."""
 
-def Num(lo: float | None = None, hi: float | None = None, *, gt: float | None = None) -> Any:
-    """A strict float (an int is taken, a bool or a string is not) in [lo, hi] (or (gt, hi]).
+
+def Rng(lo: float | None = None, hi: float | None = None, *, gt: float | None = None) -> Any:
+    """The range of a number: [lo, hi] (or (gt, hi]).
 
     Every number has a range the code can honour: extreme values (1e308, 5e-324) would
     otherwise overflow, divide by zero or hang a run; ``scenarios/README.md`` lists them."""
-    return Annotated[float, Strict(), Field(ge=lo, gt=gt, le=hi, allow_inf_nan=False)]
+    return Field(ge=lo, gt=gt, le=hi)
 
 
-def Count(lo: int, hi: int) -> Any:
-    """A strict int (no float, bool or string) in [lo, hi]."""
-    return Annotated[int, Strict(), Field(ge=lo, le=hi)]
-
-
-POSITION_M = Num(-1e3, 1e3)
+POSITION_M: TypeAlias = Annotated[StrictNum, Rng(-1e3, 1e3)]
 """Platform positions [m]: the floor the models carry is 20 m, a run may leave it."""
-ANGLE_RAD = Num(-100.0, 100.0)
+ANGLE_RAD: TypeAlias = Annotated[StrictNum, Rng(-100.0, 100.0)]
 """Unwrapped angles [rad] (headings, φ)."""
-GAIN = Num(gt=0.0, hi=1e6)
+GAIN: TypeAlias = Annotated[StrictNum, Rng(gt=0.0, hi=1e6)]
 """Feedback gains: > 0 and at most 1e6 (in the key's own unit)."""
 
 
@@ -55,19 +54,19 @@ class _Strict(BaseModel):
 
 class AstolfiConfig(_Strict):
     kind: Literal["astolfi"]
-    k: Num(1e-3, 1e3) = Field(description="gain of u1 = -k x1 [1/s]")
-    eigenvalues: Annotated[list[Num(-1e3, 1e3)], Field(max_length=8)] | None = Field(
-        default=None, description="spectrum of Λ; default all -2"
-    )
-    x1_deadband: Num(0.0, 1.0) | None = Field(
+    k: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gain of u1 = -k x1 [1/s]")
+    eigenvalues: (
+        Annotated[list[Annotated[StrictNum, Rng(-1e3, 1e3)]], Field(max_length=8)] | None
+    ) = Field(default=None, description="spectrum of Λ; default all -2")
+    x1_deadband: Annotated[StrictNum, Rng(0.0, 1.0)] | None = Field(
         default=None, description="|x1| at or below which u = 0; default from machine epsilon"
     )
-    restarts: Count(0, 100) = Field(
+    restarts: Annotated[StrictInt, Field(ge=0, le=100)] = Field(
         default=8,
         description="restarts at most when x1 reaches its band before ξ has converged "
         "(0: the paper's law, which then stops there)",
     )
-    restart_x1: Num(1e-3, 10.0) | None = Field(
+    restart_x1: Annotated[StrictNum, Rng(1e-3, 10.0)] | None = Field(
         default=None,
         description="|x1| to move out to before a restart; default |x1(0)| in [0.1, 1]",
     )
@@ -81,7 +80,7 @@ class AstolfiConfig(_Strict):
 
 class NCSPolynomialConfig(_Strict):
     kind: Literal["ncs_polynomial"]
-    T: Num(1e-3, 1e4) = Field(description="horizon [s]")
+    T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon [s]")
     timing: Literal["constant", "smooth"] = Field(
         default="constant",
         description="the paper's constant w1 (ζr jumps to 0 at T), or the same path on a "
@@ -93,9 +92,11 @@ class NCSIterativeConfig(_Strict):
     """Iterative NCS steering of the arm (nhmm.control.ncs_iterative)."""
 
     kind: Literal["ncs_iterative"]
-    T: Num(1e-3, 1e4) = Field(description="horizon of each plan [s]")
-    plans: Count(1, 100) = Field(default=4, description="largest number of plans")
-    tolerance: Num(0.0, 1.0) = Field(
+    T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon of each plan [s]")
+    plans: Annotated[StrictInt, Field(ge=1, le=100)] = Field(
+        default=4, description="largest number of plans"
+    )
+    tolerance: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
         default=1e-6, description="no new plan once max |θ − θ*| <= tolerance [rad]"
     )
     timing: Literal["constant", "smooth"] = Field(
@@ -107,15 +108,15 @@ class ZhangHirschornConfig(_Strict):
     kind: Literal["zhang_hirschorn"]
     k1: GAIN
     k2: GAIN
-    epsilon: Num(1e-9, 1.0)
+    epsilon: Annotated[StrictNum, Rng(1e-9, 1.0)]
     allow_gain_violation: StrictBool = False
 
 
 class CircleConfig(_Strict):
     kind: Literal["circle"]
     center: tuple[POSITION_M, POSITION_M]
-    radius: Num(1e-3, 1e3)
-    speed: Num(gt=0.0, hi=100.0)
+    radius: Annotated[StrictNum, Rng(1e-3, 1e3)]
+    speed: Annotated[StrictNum, Rng(gt=0.0, hi=100.0)]
     phase: ANGLE_RAD = 0.0
     clockwise: StrictBool = False
     kx: GAIN = 2.0
@@ -138,7 +139,7 @@ class PlatformConfig(_Strict):
     controller: PlatformControllerConfig
 
 
-JOINT_DEG = Num(-3600.0, 3600.0)
+JOINT_DEG: TypeAlias = Annotated[StrictNum, Rng(-3600.0, 3600.0)]
 """Joint angles [deg]; θ1, θ2 must further lie in the chart, (−90, 90)."""
 
 
@@ -179,16 +180,16 @@ class ArmConfig(_Strict):
 
 
 class RobotConfig(_Strict):
-    a2: Num(1e-3, 1e3) = Field(description="gear ratio to joint 2 [-]")
-    a3: Num(1e-3, 1e3) = Field(description="gear ratio to joint 3 [-]")
+    a2: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 2 [-]")
+    a3: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 3 [-]")
 
 
 class IntegrationConfig(_Strict):
-    dt: Num(1e-6, 0.1) = Field(description="integration / control step [s]")
-    log_dt: Num(1e-6, 10.0) | None = Field(
+    dt: Annotated[StrictNum, Rng(1e-6, 0.1)] = Field(description="integration / control step [s]")
+    log_dt: Annotated[StrictNum, Rng(1e-6, 10.0)] | None = Field(
         default=None, description="logging interval [s], a whole multiple of dt; default dt"
     )
-    control_dt: Num(1e-6, 0.1) | None = Field(
+    control_dt: Annotated[StrictNum, Rng(1e-6, 0.1)] | None = Field(
         default=None,
         description="control step of the dynamic plants [s] (a whole multiple of their physics "
         "step); default dt. The kinematic plant always integrates with dt.",
@@ -212,7 +213,7 @@ class MujocoConfig(_Strict):
     compensate_rolling: StrictBool = Field(
         default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
     )
-    timestep: Num(1e-5, 0.001) | None = Field(
+    timestep: Annotated[StrictNum, Rng(1e-5, 0.001)] | None = Field(
         default=None,
         description="physics step [s]; default the model's 0.5 ms. At most 1 ms: the contacts' "
         "and gear trains' solref time constant is 2 ms and MuJoCo needs two steps per time "
@@ -233,7 +234,9 @@ class DynamicsConfig(_Strict):
         default="exact_linearization",
         description="exact linearization (paper §6), or the mujoco plant's PI velocity servo",
     )
-    Km: Num(gt=0.0, hi=1e4) = Field(default=200.0, description="exact-linearization gain [1/s]")
+    Km: Annotated[StrictNum, Rng(gt=0.0, hi=1e4)] = Field(
+        default=200.0, description="exact-linearization gain [1/s]"
+    )
     start_at_reference: StrictBool = Field(
         default=True, description="start with ζ(0) = ζr(0) rather than at rest"
     )
@@ -244,7 +247,7 @@ class RecordConfig(_Strict):
 
     mcap: StrictBool = Field(default=True, description="write run.mcap (Foxglove)")
     rrd: StrictBool = Field(default=True, description="write run.rrd (Rerun)")
-    rate_hz: Num(1e-3, 1e4) = Field(
+    rate_hz: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(
         default=100.0, description="record rate [Hz]; 1/rate must be a whole multiple of log_dt"
     )
 
@@ -256,7 +259,7 @@ class Scenario(_Strict):
     ]
     description: Annotated[str, Strict(), Field(max_length=1000)] = ""
     plant: Literal["kinematic", "ideal", "mujoco"] = "kinematic"
-    duration: Num(gt=0.0, hi=1e5) = Field(description="simulated time [s]")
+    duration: Annotated[StrictNum, Rng(gt=0.0, hi=1e5)] = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig
     platform: PlatformConfig | None = None

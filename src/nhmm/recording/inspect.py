@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
 
 from nhmm.errors import NhmmError
+from nhmm.recording.recover import MCAP_MAGIC, RRD_MAGIC, has_magic, mcap_is_complete
 
 
 def inspect_mcap(path: Path) -> dict[str, Any]:
@@ -22,7 +24,7 @@ def inspect_mcap(path: Path) -> dict[str, Any]:
     counts: Counter[int] = Counter()
     meta: dict[str, dict[str, str]] = {}
     t0 = t1 = None
-    complete = True
+    complete = mcap_is_complete(path)
     with path.open("rb") as fh:
         try:
             for rec in StreamReader(fh, skip_magic=False).records:
@@ -59,11 +61,15 @@ def inspect_rrd(path: Path) -> dict[str, Any]:
     import pyarrow.compute as pc
     from rerun.chunk import RrdReader
 
-    reader = RrdReader(path)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        reader = RrdReader(path)
+    complete = not any("no footer" in str(w.message) for w in caught)
     rows: dict[str, int] = defaultdict(int)
     props: dict[str, Any] = {}
     lo = hi = None
-    for ch in reader.store().stream():
+    chunks = reader.store().stream() if complete else reader.stream().to_chunks()
+    for ch in _until_cut(chunks):
         ep = ch.entity_path
         rb = ch.to_record_batch()
         if ep.startswith("/__properties/"):
@@ -81,6 +87,7 @@ def inspect_rrd(path: Path) -> dict[str, Any]:
     return {
         "file": str(path),
         "format": "rrd",
+        "complete": complete,
         "recordings": [r.recording_id for r in recs],
         "entities": dict(sorted(rows.items())),
         "time_span_s": [lo / 1e9, hi / 1e9] if lo is not None and hi is not None else None,
@@ -89,12 +96,33 @@ def inspect_rrd(path: Path) -> dict[str, Any]:
     }
 
 
+def _until_cut(chunks: Any) -> Any:
+    """The chunks of a stream up to where a cut file stops decoding."""
+    it = iter(chunks)
+    while True:
+        try:
+            yield next(it)
+        except StopIteration:
+            return
+        except (OSError, ValueError, RuntimeError):
+            return
+
+
 def inspect_file(path: Path) -> dict[str, Any]:
+    """What a recording holds; a cut file is read up to the cut (``complete`` false).
+
+    Raises:
+        NhmmError: No such file, or not an MCAP / Rerun file (by its magic bytes).
+    """
     if not path.is_file():
         raise NhmmError(f"{path}: no such file")
     if path.suffix == ".mcap":
+        if not has_magic(path, MCAP_MAGIC):
+            raise NhmmError(f"{path}: not an MCAP file (no MCAP magic at its start)")
         return inspect_mcap(path)
     if path.suffix == ".rrd":
+        if not has_magic(path, RRD_MAGIC):
+            raise NhmmError(f"{path}: not a Rerun .rrd file (no RRF2 magic at its start)")
         return inspect_rrd(path)
     raise NhmmError(f"{path}: unknown recording type {path.suffix!r}; allowed: .mcap, .rrd")
 
@@ -104,8 +132,12 @@ def format_report(info: dict[str, Any]) -> str:
     lines.append(f"  scenario: {info.get('scenario')}")
     span = info.get("time_span_s")
     lines.append(f"  time span: {span[0]:.6g} .. {span[1]:.6g} s" if span else "  time span: -")
+    lines.append(
+        "  complete: yes"
+        if info["complete"]
+        else "  complete: NO (cut short, e.g. a killed run; `nhmm recover RUN_DIR` repairs it)"
+    )
     if info["format"] == "mcap":
-        lines.append(f"  complete: {info['complete']}")
         lines.append("  topics:")
         width = max((len(t) for t in info["topics"]), default=0)
         for topic, d in info["topics"].items():

@@ -8,8 +8,14 @@ the plain ``mcap`` reader and ``json.loads`` (no generated classes), floats
 round-trip exactly, and the data rates here (~100 Hz, tens of bodies) keep
 the files small enough (chunks are zstd-compressed).
 
-Chunked: each chunk (``chunk_size`` bytes) is complete on disk once written,
-so a killed run leaves every completed chunk decodable.
+Chunked: each chunk (at most ``chunk_size`` bytes, and closed every
+``flush_s`` = 0.5 s of simulated time) is complete on disk once written, so a
+killed run leaves every completed chunk decodable and loses at most the last
+half second; ``nhmm recover`` rewrites such a file as a complete MCAP.
+
+``/scene`` and ``/tf`` follow the official Foxglove JSON Schemas (every
+required field present); the tests validate them against the vendored copies
+in ``tests/foxglove_schemas/``.
 """
 
 from __future__ import annotations
@@ -163,9 +169,15 @@ def scene_update(scene: SceneGeometry) -> dict[str, Any]:
                     "id": body,
                     "lifetime": {"sec": 0, "nsec": 0},
                     "frame_locked": True,
+                    "metadata": [],
+                    "arrows": [],
                     "cubes": cubes,
                     "spheres": spheres,
                     "cylinders": cylinders,
+                    "lines": [],
+                    "triangles": [],
+                    "texts": [],
+                    "models": [],
                 }
             )
     return {"deletions": [], "entities": entities}
@@ -195,6 +207,7 @@ class McapRecorder:
         has_platform: bool,
         has_arm: bool,
         chunk_size: int = 256 * 1024,
+        flush_s: float = 0.5,
     ) -> None:
         self.path = path
         self._fh = path.open("wb")
@@ -203,6 +216,8 @@ class McapRecorder:
         self._scene = scene
         self._channels: dict[str, int] = {}
         self._seq = 0
+        self._flush_s = flush_s
+        self._flushed_t = 0.0
         self.has_platform, self.has_arm = has_platform, has_arm
         for name, data in metadata.items():
             self._w.add_metadata(name, data)
@@ -288,6 +303,10 @@ class McapRecorder:
                 ]
             },
         )
+
+        if t - self._flushed_t >= self._flush_s:  # close the chunk: on disk if killed now
+            self._w.flush()
+            self._flushed_t = t
 
     def close(self) -> None:
         try:

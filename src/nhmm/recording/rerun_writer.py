@@ -4,9 +4,12 @@ Geometry is logged once as static primitives under ``world/<body>/...`` in
 each body's frame; body poses are ``Transform3D`` columns on the
 ``sim_time`` timeline; signals (ζ vs ζr, joints, errors, slip) are scalar
 columns under ``signals/``. Everything time-varying is buffered and sent
-with ``send_columns`` every ``flush_every`` frames, so recording costs a few
-array appends per frame; the buffer is flushed and the file closed in
-``close()`` (called from ``finally``).
+with ``send_columns`` every ``flush_s`` of simulated time (0.5 s), so
+recording costs a few array appends per frame and a killed run loses at most
+that much (``nhmm recover`` makes the cut file complete again); the buffer is
+flushed and the file closed in ``close()`` (called from ``finally``). Each
+signal keeps its own times: a signal that starts later than the others (slip,
+from the first physics step on) is sent from its first value.
 """
 
 from __future__ import annotations
@@ -68,7 +71,7 @@ class RerunRecorder:
         properties: dict[str, str],
         has_platform: bool,
         has_arm: bool,
-        flush_every: int = 200,
+        flush_s: float = 0.5,
     ) -> None:
         os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "false")
         import rerun as rr
@@ -77,7 +80,7 @@ class RerunRecorder:
         self.path = path
         self.scene = scene
         self.has_platform, self.has_arm = has_platform, has_arm
-        self.flush_every = flush_every
+        self.flush_s = flush_s
         self.rec = rr.RecordingStream("nhmm", recording_id=name)
         self.rec.save(str(path), default_blueprint=blueprint(has_platform, has_arm))
         self.rec.send_recording_name(name)
@@ -88,7 +91,8 @@ class RerunRecorder:
         self._t: list[float] = []
         self._pos: list[np.ndarray] = []
         self._quat: list[np.ndarray] = []
-        self._sig: dict[str, list[float]] = {}
+        self._sig: dict[str, tuple[list[float], list[float]]] = {}
+        """Per signal entity: (times [s], values) since the last flush."""
 
     def _log_geometry(self) -> None:
         rr = self.rr
@@ -130,8 +134,12 @@ class RerunRecorder:
         sig = self._sig
         q = f.q
 
+        t = f.t
+
         def put(key: str, value: float) -> None:
-            sig.setdefault(key, []).append(float(value))
+            times, values = sig.setdefault(key, ([], []))
+            times.append(t)
+            values.append(float(value))
 
         if self.has_platform:
             for i, k in enumerate(("x", "y", "theta")):
@@ -148,7 +156,7 @@ class RerunRecorder:
             put(f"signals/slip/{k}", v)
         for k, v in f.torque.items():
             put(f"signals/torque/{k}", v)
-        if len(self._t) >= self.flush_every:
+        if self._t[-1] - self._t[0] >= self.flush_s:
             self.flush()
 
     def flush(self) -> None:
@@ -164,11 +172,12 @@ class RerunRecorder:
                 indexes=[times],
                 columns=rr.Transform3D.columns(translation=pos[:, i], quaternion=quat[:, i]),
             )
-        for key, values in self._sig.items():
-            if len(values) == len(self._t):
-                self.rec.send_columns(
-                    key, indexes=[times], columns=rr.Scalars.columns(scalars=np.asarray(values))
-                )
+        for key, (ts, values) in self._sig.items():
+            self.rec.send_columns(
+                key,
+                indexes=[rr.TimeColumn("sim_time", duration=np.asarray(ts))],
+                columns=rr.Scalars.columns(scalars=np.asarray(values)),
+            )
         self._t, self._pos, self._quat = [], [], []
         self._sig = {}
 
