@@ -94,7 +94,9 @@ def test_arm_outside_chart_and_phi_rejected():
     with pytest.raises(ScenarioError, match=r"start_deg\[1\] = 95"):
         parse_scenario(base_scenario(arm=arm), "mem.toml")
     arm2 = {**arm, "start_deg": [-10, -10, -10], "phi_target": 0.0}
-    with pytest.raises(ScenarioError, match="phi_target = phi_start"):
+    with pytest.raises(
+        ScenarioError, match=r"key 'arm.phi_target' = 0.0: .*phi_target - phi_start = 0"
+    ):
         parse_scenario(base_scenario(arm=arm2), "mem.toml")
 
 

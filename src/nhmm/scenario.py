@@ -23,6 +23,8 @@ from pydantic import (
     StrictBool,
     StrictInt,
     ValidationError,
+    ValidationInfo,
+    field_validator,
     model_validator,
 )
 
@@ -32,20 +34,20 @@ StrictNum = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 """A strict finite float: an int is taken, a bool or a string is not."""
 
 
-def Rng(lo: float | None = None, hi: float | None = None, *, gt: float | None = None) -> Any:
-    """The range of a number: [lo, hi] (or (gt, hi]).
+def Rng(lo: float, hi: float) -> Any:
+    """The range of a number: [lo, hi].
 
     Every number has a range the code can honour: extreme values (1e308, 5e-324) would
     otherwise overflow, divide by zero or hang a run; ``scenarios/README.md`` lists them."""
-    return Field(ge=lo, gt=gt, le=hi)
+    return Field(ge=lo, le=hi)
 
 
 POSITION_M: TypeAlias = Annotated[StrictNum, Rng(-1e3, 1e3)]
 """Platform positions [m]: the floor the models carry is 20 m, a run may leave it."""
 ANGLE_RAD: TypeAlias = Annotated[StrictNum, Rng(-100.0, 100.0)]
 """Unwrapped angles [rad] (headings, φ)."""
-GAIN: TypeAlias = Annotated[StrictNum, Rng(gt=0.0, hi=1e6)]
-"""Feedback gains: > 0 and at most 1e6 (in the key's own unit)."""
+GAIN: TypeAlias = Annotated[StrictNum, Rng(1e-6, 1e6)]
+"""Feedback gains: 1e-6 … 1e6 (in the key's own unit)."""
 
 
 class _Strict(BaseModel):
@@ -116,7 +118,7 @@ class CircleConfig(_Strict):
     kind: Literal["circle"]
     center: tuple[POSITION_M, POSITION_M]
     radius: Annotated[StrictNum, Rng(1e-3, 1e3)]
-    speed: Annotated[StrictNum, Rng(gt=0.0, hi=100.0)]
+    speed: Annotated[StrictNum, Rng(1e-3, 100.0)]
     phase: ANGLE_RAD = 0.0
     clockwise: StrictBool = False
     kx: GAIN = 2.0
@@ -138,6 +140,9 @@ class PlatformConfig(_Strict):
     target: tuple[POSITION_M, POSITION_M, ANGLE_RAD] = (0.0, 0.0, 0.0)
     controller: PlatformControllerConfig
 
+
+MIN_PHI_MOVE = 1e-6
+"""Least |phi_target − phi_start| [rad]: an NCS plan's conditioning goes like (Δφ)³."""
 
 JOINT_DEG: TypeAlias = Annotated[StrictNum, Rng(-3600.0, 3600.0)]
 """Joint angles [deg]; θ1, θ2 must further lie in the chart, (−90, 90)."""
@@ -163,12 +168,19 @@ class ArmConfig(_Strict):
     def _in_chart(self) -> ArmConfig:
         _check_joint_deg(self.start_deg, "start_deg")
         _check_joint_deg(self.target_deg, "target_deg")
-        if self.phi_target == self.phi_start:
+        return self
+
+    @field_validator("phi_target")
+    @classmethod
+    def _phi_moves(cls, v: float, info: ValidationInfo) -> float:
+        start = info.data.get("phi_start", 0.0)
+        if not abs(v - start) >= MIN_PHI_MOVE:
             raise ValueError(
-                f"phi_target = phi_start = {self.phi_start}: the first chained coordinate must "
+                f"phi_target - phi_start = {v - start:g} rad (phi_start = {start:g}): must be "
+                f"at least {MIN_PHI_MOVE:g} rad in magnitude; the first chained coordinate must "
                 "move (Astolfi needs x1(0) != 0, NCS needs z1(0) != z1(T))"
             )
-        return self
+        return v
 
     @property
     def start_rad(self) -> tuple[float, float, float]:
@@ -234,7 +246,7 @@ class DynamicsConfig(_Strict):
         default="exact_linearization",
         description="exact linearization (paper §6), or the mujoco plant's PI velocity servo",
     )
-    Km: Annotated[StrictNum, Rng(gt=0.0, hi=1e4)] = Field(
+    Km: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(
         default=200.0, description="exact-linearization gain [1/s]"
     )
     start_at_reference: StrictBool = Field(
@@ -259,7 +271,7 @@ class Scenario(_Strict):
     ]
     description: Annotated[str, Strict(), Field(max_length=1000)] = ""
     plant: Literal["kinematic", "ideal", "mujoco"] = "kinematic"
-    duration: Annotated[StrictNum, Rng(gt=0.0, hi=1e5)] = Field(description="simulated time [s]")
+    duration: Annotated[StrictNum, Rng(1e-3, 1e5)] = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig
     platform: PlatformConfig | None = None
