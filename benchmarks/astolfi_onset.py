@@ -17,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from nhmm.control.dynamic import ExactLinearization
+from nhmm.controllers import build_controller, initial_q
 from nhmm.plants import make_plant
-from nhmm.run import build_controller, initial_q, simulate
+from nhmm.run import simulate
 from nhmm.scenario import Scenario, load_scenario, parse_scenario
 from nhmm.state import ARM_Q
 

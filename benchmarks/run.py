@@ -35,7 +35,7 @@ from nhmm.batch import simulate_platform_astolfi
 from nhmm.control.astolfi import AstolfiLaw
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
-from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.recording.session import RecordOptions
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
@@ -121,8 +121,8 @@ def mujoco_rates() -> dict[str, float]:
 def closed_loop_breakdown() -> dict[str, float]:
     """Where a control step of the 7.1 NCS closed loop goes [µs], measured on a live plant
     (1 ms control step = 2 physics steps of 0.5 ms): what keeps the ratio above 1."""
+    from nhmm.controllers import build_controller, initial_q
     from nhmm.plants import make_plant
-    from nhmm.run import build_controller, initial_q
 
     sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
     ctrl = build_controller(sc)
@@ -139,8 +139,8 @@ def closed_loop_breakdown() -> dict[str, float]:
         return 1e6 / median_rate(lambda: [fn() for _ in range(n)], n)
 
     raw = per_call(lambda: (mujoco.mj_step(m, d), mujoco.mj_step(m, d)))
-    bare = per_call(lambda: (plant._physics_step(None, False), plant._physics_step(None, False)))
-    measured = per_call(lambda: (plant._physics_step(None, True), plant._physics_step(None, False)))
+    bare = per_call(lambda: (plant.advance(None, False), plant.advance(None, False)))
+    measured = per_call(lambda: (plant.advance(None, True), plant.advance(None, False)))
     step = per_call(lambda: plant.step(ctrl, 1e-3))
     mujoco.mj_step1(m, d)
     z = plant.read_zeta()

@@ -9,7 +9,7 @@ from nhmm.control.dynamic import ExactLinearization
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.ideal import IdealPlant
-from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
 from nhmm.state import Q

@@ -7,7 +7,7 @@ import pytest
 from conftest import random_config
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
-from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.state import Q
 
 RATIOS = GearRatios(0.8, 1.3)
@@ -136,7 +136,7 @@ def test_platform_circle_lateral_slip():
     c = Const([0.5, 0.5, 0, 0], ramp=0.5)
     for _ in range(1000):
         p.step(c, 0.001)
-    p.slip = type(p.slip)()
+    p.reset_slip()
     for _ in range(4000):
         p.step(c, 0.001)
     s = p.slip.summary()
@@ -177,7 +177,7 @@ def _hold_torques(p, torques):
     """A control callable for ``_physics_step`` that sets every motor's ctrl."""
 
     def control():
-        for act, u in zip(p._acts, torques, strict=True):
+        for act, u in zip(p.motors.actuators, torques, strict=True):
             p.data.ctrl[act] = u
 
     return control
@@ -190,11 +190,11 @@ def test_wheel_friction_use_is_zero_at_rest_and_one_when_sliding():
     p = MujocoPlant(RATIOS, Parts.PLATFORM)
     p.reset(np.zeros(8))
     for _ in range(200):
-        p._physics_step(_hold_torques(p, [0.0, 0.0]))
+        p.advance(_hold_torques(p, [0.0, 0.0]))
     assert p.slip.last["wheel_friction_use"] < 1e-3
-    p.slip = type(p.slip)()
+    p.reset_slip()
     for _ in range(200):  # 30 N m against about μ N r = 1 * 18 N * 0.1 m = 1.8 N m
-        p._physics_step(_hold_torques(p, [30.0, 30.0]))
+        p.advance(_hold_torques(p, [30.0, 30.0]))
     assert abs(p.slip.last["wheel_friction_use"] - 1.0) < 1e-6
     assert p.slip.summary()["wheel_friction_use_max"] <= 1.0 + 1e-6
 
@@ -211,7 +211,7 @@ def test_train_deflection_follows_the_load():
         p.model.opt.gravity[2] = -gravity
         p.reset(q)
         for _ in range(400):
-            p._physics_step(_hold_torques(p, [0.0, 0.0]))
+            p.advance(_hold_torques(p, [0.0, 0.0]))
             p.data.qvel[:] = 0.0  # hold the configuration; the trains carry the load
         dev[gravity] = p.slip.last["train_deflection_rad"]
     assert dev[9.81] > 1e-5
@@ -226,9 +226,9 @@ def test_diverged_step_stops_with_simulation_error():
     p = MujocoPlant(RATIOS, Parts.PLATFORM)
     p.reset(np.zeros(8))
     p.model.actuator_ctrllimited[:] = 0
-    p._physics_step(None)
+    p.advance(None)
     with pytest.raises(SimulationError, match=r"from t = 0.0005 s"):
-        p._physics_step(_hold_torques(p, [1e9, -1e9]))
+        p.advance(_hold_torques(p, [1e9, -1e9]))
     assert p.t == pytest.approx(0.0005)
 
 
@@ -240,7 +240,7 @@ def test_gear_wheel_feedback_differs_from_the_joints_by_the_train_deflection():
     q[Q.THETA1 : Q.THETA3 + 1] = np.radians([20.0, 20.0, 20.0])
     p.reset(q)
     for _ in range(200):
-        p._physics_step(_hold_torques(p, [0.0, 0.0]))
+        p.advance(_hold_torques(p, [0.0, 0.0]))
     m, d = p.model, p.data
     mujoco.mj_forward(m, d)
     violation = {
@@ -266,5 +266,7 @@ def test_timestep_option_sets_the_physics_step_and_refuses_above_1ms():
     p = MujocoPlant(RATIOS, Parts.PLATFORM, timestep=0.001)
     assert p.model.opt.timestep == 0.001
     assert p.substeps(0.001) == 1
-    with pytest.raises(NhmmError, match=r"timestep 0\.002 s: allowed is 0 < timestep <= 0\.001"):
+    with pytest.raises(
+        NhmmError, match=r"timestep 0\.002 s: allowed is 1e-05 <= timestep <= 0\.001"
+    ):
         MujocoPlant(RATIOS, Parts.PLATFORM, timestep=0.002)

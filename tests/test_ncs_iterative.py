@@ -5,9 +5,10 @@ import pytest
 
 from conftest import SCENARIOS
 from nhmm.control.ncs_iterative import IterativeNCS
+from nhmm.controllers import build_controller
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.ncs_arm import GearRatios
-from nhmm.run import build_controller, simulate
+from nhmm.run import simulate
 from nhmm.scenario import load_scenario
 
 TARGET = tuple(np.radians([10.0, 10.0, 10.0]))

@@ -2,8 +2,9 @@ import numpy as np
 import pytest
 
 from conftest import central_diff
-from nhmm.control.zhang_hirschorn import ZhangHirschorn, tangent_angle, wrap_angle
+from nhmm.control.zhang_hirschorn import ZhangHirschorn, tangent_angle
 from nhmm.errors import ControllerSetupError, NhmmWarning
+from nhmm.geometry import wrap_angle
 
 
 def test_tangent_angle_is_tangent_to_the_circle(rng):

@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 
-from nhmm.control.base import PartController
-from nhmm.control.tracking import CircleTracking
-from nhmm.run import RunResult, build_controller
-from nhmm.scenario import Scenario
-from nhmm.state import Q, Z
+from nhmm.controllers import build_platform
+from nhmm.geometry import wrap_angle
+from nhmm.result import RunResult
+from nhmm.state import ZETA_NAMES, Q, Z
+from nhmm.targets import errors as target_errors
+from nhmm.targets import platform_target
 
 SETTLE_THRESHOLD = 1e-3
 """Errors "settle" when they first stay below this value to the end of the run."""
@@ -97,24 +98,6 @@ def finite_or_none(data: Any) -> Any:
     return data
 
 
-def wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
-def platform_target(sc: Scenario, controller: PartController, t: float) -> tuple[float, ...]:
-    """The platform's target pose at time t: fixed, or the tracked reference's pose."""
-    assert sc.platform is not None
-    if isinstance(controller, CircleTracking):
-        return controller.reference_pose(t)
-    return tuple(sc.platform.target)
-
-
-def platform_target_series(res: RunResult) -> np.ndarray:
-    """Platform target pose per logged sample, shape (N, 3)."""
-    ctrl = build_controller(res.scenario).platform
-    return np.array([platform_target(res.scenario, ctrl, float(ti)) for ti in res.t])
-
-
 def summarize(res: RunResult) -> dict[str, Any]:
     """The run's summary (the keys of summary.json)."""
     sc = res.scenario
@@ -132,17 +115,17 @@ def summarize(res: RunResult) -> dict[str, Any]:
     target: dict[str, float] = {}
     errors: dict[str, float] = {}
     settle: dict[str, float | None] = {}
+    platform = build_platform(sc)
+    err = target_errors(sc, platform, t, q)
+    for key in ("platform_position_m", "platform_heading_rad", "arm_max_joint_rad"):
+        if key in err:
+            errors[key] = float(err[key][-1])
+            settle[key] = settle_time(t, err[key])
     if sc.platform is not None:
-        tgt = platform_target_series(res)
+        tgt = platform_target(sc, platform, float(t[-1]))
         for key, idx in (("x", Q.X), ("y", Q.Y), ("theta", Q.THETA)):
             final[key] = float(q[-1, idx])
-        target.update(x=float(tgt[-1, 0]), y=float(tgt[-1, 1]), theta=float(tgt[-1, 2]))
-        pos_err = np.hypot(q[:, Q.X] - tgt[:, 0], q[:, Q.Y] - tgt[:, 1])
-        head_err = np.abs(wrap(q[:, Q.THETA] - tgt[:, 2]))
-        errors["platform_position_m"] = float(pos_err[-1])
-        errors["platform_heading_rad"] = float(head_err[-1])
-        settle["platform_position_m"] = settle_time(t, pos_err)
-        settle["platform_heading_rad"] = settle_time(t, head_err)
+        target.update(x=float(tgt[0]), y=float(tgt[1]), theta=float(tgt[2]))
         xdot = zeta[:, Z.V] * np.cos(q[:, Q.THETA])
         ydot = zeta[:, Z.V] * np.sin(q[:, Q.THETA])
         out["turns"] = count_turns(t, xdot, ydot)
@@ -153,9 +136,6 @@ def summarize(res: RunResult) -> dict[str, Any]:
             target[key] = float(tgt_arm[i])
         final["phi"] = float(q[-1, Q.PHI])
         target["phi"] = float(sc.arm.phi_target)
-        joint_err = np.max(np.abs(q[:, Q.THETA1 : Q.THETA3 + 1] - tgt_arm), axis=1)
-        errors["arm_max_joint_rad"] = float(joint_err[-1])
-        settle["arm_max_joint_rad"] = settle_time(t, joint_err)
     out["final"] = final
     out["target"] = target
     out["errors"] = errors
@@ -170,8 +150,7 @@ def summarize(res: RunResult) -> dict[str, Any]:
         )
     out["settle_time_s"] = settle
     out["settle_threshold"] = SETTLE_THRESHOLD
-    names = ("v", "omega", "eta1", "eta2")
-    out["max_abs"] = {n: float(np.max(np.abs(zeta[:, i]))) for i, n in enumerate(names)}
+    out["max_abs"] = {n: float(np.max(np.abs(zeta[:, i]))) for i, n in enumerate(ZETA_NAMES)}
     out["turn_rules"] = {"speed_tol_mps": TURN_SPEED_TOL, "merge_s": TURN_MERGE_S}
     if res.torque_names:
         tau = res.torque
@@ -195,7 +174,7 @@ def drift(res: RunResult, kin: RunResult) -> dict[str, float]:
     if sc.platform is not None:
         out["x"] = float(a[Q.X] - b[Q.X])
         out["y"] = float(a[Q.Y] - b[Q.Y])
-        out["theta"] = float(wrap(np.array(a[Q.THETA] - b[Q.THETA])))
+        out["theta"] = wrap_angle(float(a[Q.THETA] - b[Q.THETA]))
         out["position_m"] = float(np.hypot(out["x"], out["y"]))
     if sc.arm is not None:
         for i, k in enumerate(("theta1", "theta2", "theta3")):

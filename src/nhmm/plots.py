@@ -10,9 +10,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from nhmm.metrics import platform_target_series
-from nhmm.run import RunResult
+from nhmm.controllers import build_platform
+from nhmm.result import RunResult
 from nhmm.state import Q
+from nhmm.targets import platform_target_series
 
 
 def plot_run(res: RunResult, out_dir: Path) -> list[Path]:
@@ -22,7 +23,7 @@ def plot_run(res: RunResult, out_dir: Path) -> list[Path]:
     sc, t, q = res.scenario, res.t, res.q
     label = f"{sc.name} ({res.plant})"
     if sc.platform is not None:
-        tgt = platform_target_series(res)
+        tgt = platform_target_series(sc, build_platform(sc), t)
         fig, ax = plt.subplots(figsize=(5.5, 5))
         ax.plot(q[:, Q.X], q[:, Q.Y], "-", lw=1.5, label="path")
         if np.ptp(tgt[:, 0]) + np.ptp(tgt[:, 1]) > 0:

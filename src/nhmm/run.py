@@ -1,124 +1,27 @@
-"""Build the controllers of a scenario and run it on a plant, headless."""
+"""Run a scenario on a plant, headless: the step loop, its checks and what it logs."""
 
 from __future__ import annotations
 
 import math
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nhmm.control.astolfi import Astolfi, AstolfiLaw, RestartingAstolfi
-from nhmm.control.base import Hold, PartController, RobotController
-from nhmm.control.ncs_iterative import IterativeNCS
-from nhmm.control.ncs_polynomial import NCSPolynomial
-from nhmm.control.tracking import CircleTracking
+from nhmm.control.base import RobotController
 from nhmm.control.zhang_hirschorn import ZhangHirschorn
-from nhmm.errors import ControllerSetupError, NhmmError, ScenarioError, SimulationError
-from nhmm.kinematics.chart import ChainedChart
-from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, check_in_chart
-from nhmm.kinematics.unicycle import PlatformChart
-from nhmm.plants import make_plant
-from nhmm.scenario import (
-    AstolfiConfig,
-    CircleConfig,
-    NCSIterativeConfig,
-    NCSPolynomialConfig,
-    Scenario,
-    ZhangHirschornConfig,
-)
+from nhmm.controllers import build_controller, initial_q
+from nhmm.errors import NhmmError, ScenarioError, SimulationError
+from nhmm.kinematics.ncs_arm import check_in_chart
+from nhmm.plants import Plant, make_plant
+from nhmm.result import RunResult
+from nhmm.scenario import Scenario
 from nhmm.state import NQ, NZETA, Q_NAMES, ZETA_NAMES, Q
 
 if TYPE_CHECKING:
     from nhmm.recording.session import RecordOptions
-
-
-def initial_q(sc: Scenario) -> np.ndarray:
-    """Configuration at t = 0, shape (8,); parts the scenario lacks sit at zero."""
-    q = np.zeros(NQ)
-    if sc.platform is not None:
-        q[Q.X : Q.THETA + 1] = sc.platform.start
-    if sc.arm is not None:
-        q[Q.THETA1 : Q.THETA3 + 1] = sc.arm.start_rad
-        q[Q.PHI] = sc.arm.phi_start
-    return q
-
-
-def _chained(
-    cfg: AstolfiConfig | NCSPolynomialConfig, chart: ChainedChart, q0: Any
-) -> PartController:
-    if isinstance(cfg, AstolfiConfig):
-        law = AstolfiLaw.from_poles(chart.n, cfg.k, cfg.eigenvalues, x1_deadband=cfg.x1_deadband)
-        if cfg.restarts == 0:
-            return Astolfi(chart, law)
-        return RestartingAstolfi(chart, law, cfg.restarts, cfg.restart_x1, cfg.eigenvalues)
-    return NCSPolynomial(chart, tuple(q0), cfg.T, cfg.timing)
-
-
-def build_controller(sc: Scenario) -> RobotController:
-    """The robot's kinematic controller described by the scenario.
-
-    Raises:
-        ScenarioError: A law cannot be built with the scenario's values (gain condition,
-            eigenvalue count, ill-conditioned plan, ...); names the scenario and the key.
-    """
-    part = "platform.controller"
-    try:
-        platform = _build_platform(sc)
-        part = "arm.controller"
-        arm = _build_arm(sc)
-    except (ControllerSetupError, ArithmeticError, np.linalg.LinAlgError) as err:
-        raise ScenarioError(f"scenario '{sc.name}': key '{part}': {err}") from None
-    return RobotController(platform, arm)
-
-
-def _build_platform(sc: Scenario) -> PartController:
-    platform: PartController = Hold()
-    if sc.platform is not None:
-        p = sc.platform
-        c = p.controller
-        if isinstance(c, ZhangHirschornConfig):
-            platform = ZhangHirschorn(
-                c.k1,
-                c.k2,
-                c.epsilon,
-                p.start,
-                p.target,
-                allow_gain_violation=c.allow_gain_violation,
-            )
-        elif isinstance(c, CircleConfig):
-            platform = CircleTracking(
-                c.center, c.radius, c.speed, c.phase, c.clockwise, c.kx, c.ky, c.ktheta
-            )
-        else:
-            platform = _chained(c, PlatformChart(p.target), p.start)
-    return platform
-
-
-def _build_arm(sc: Scenario) -> PartController:
-    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
-    arm: PartController = Hold()
-    if sc.arm is not None:
-        a = sc.arm
-        ac = a.controller
-        if isinstance(ac, NCSIterativeConfig):
-            arm = IterativeNCS(
-                ratios,
-                a.target_rad,
-                (*a.start_rad, a.phi_start),
-                a.phi_target,
-                ac.T,
-                ac.plans,
-                ac.tolerance,
-                ac.timing,
-            )
-        else:
-            chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
-            arm = _chained(ac, chart, (*a.start_rad, a.phi_start))
-    return arm
 
 
 MAX_STEPS = 10_000_000
@@ -166,38 +69,14 @@ def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kin
         )
 
 
-def check_plant_step(plant: object, dt: float, sc: Scenario | None = None) -> None:
+def check_plant_step(plant: Plant, dt: float, sc: Scenario | None = None) -> None:
     """Refuse a control step the plant cannot take (mujoco: a whole number of physics steps)."""
-    substeps = getattr(plant, "substeps", None)
-    if substeps is not None:
-        try:
-            substeps(dt)
-        except NhmmError as err:
-            key = "integration.control_dt (default integration.dt)"
-            where = f"scenario '{sc.name}': " if sc is not None else ""
-            raise ScenarioError(f"{where}key '{key}' = {dt}: {err}") from None
-
-
-@dataclass
-class RunResult:
-    """What a run produced: logged arrays (one row per logged instant) and facts."""
-
-    scenario: Scenario
-    plant: str
-    duration_s: float
-    dt: float
-    steps: int
-    wall_s: float
-    t: np.ndarray
-    q: np.ndarray
-    zeta: np.ndarray
-    zeta_ref: np.ndarray
-    zeta_ref_dot: np.ndarray
-    torque: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
-    """Motor torques [N m] per logged sample, shape (N, len(torque_names))."""
-    torque_names: list[str] = field(default_factory=list)
-    status: str = "ok"
-    extra: dict[str, Any] = field(default_factory=dict)
+    try:
+        plant.check_step(dt)
+    except NhmmError as err:
+        key = "integration.control_dt (default integration.dt)"
+        where = f"scenario '{sc.name}': " if sc is not None else ""
+        raise ScenarioError(f"{where}key '{key}' = {dt}: {err}") from None
 
 
 def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> None:
@@ -289,8 +168,7 @@ def simulate(
     z_log = np.full((n_log, NZETA), np.nan)
     zr_log = np.full((n_log, NZETA), np.nan)
     zrd_log = np.full((n_log, NZETA), np.nan)
-    torques = getattr(the_plant, "torques", None)
-    tau_names = list(torques()) if torques is not None else []
+    tau_names = list(the_plant.torques())
     tau_log = np.full((n_log, len(tau_names)), np.nan)
     status = "ok"
     show = sys.stderr.isatty() if progress is None else progress
@@ -313,8 +191,8 @@ def simulate(
         z_log[i_log] = zr if actual is None else actual
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
-        if torques is not None:
-            tau_log[i_log] = list(torques().values())
+        if tau_names:
+            tau_log[i_log] = list(the_plant.torques().values())
         i_log += 1
         check_state(the_plant.t, q, z_log[i_log - 1], has_arm)
         if session is not None:
@@ -350,9 +228,9 @@ def simulate(
     wall = time.perf_counter() - wall0
     n = i_log
     extra: dict[str, Any] = {}
-    slip = getattr(the_plant, "slip", None)
+    slip = the_plant.slip_summary()
     if slip is not None:
-        extra["slip"] = slip.summary()
+        extra["slip"] = slip
     if session is not None:
         extra["recordings"] = [p.name for p in session.paths]
     return RunResult(

@@ -24,8 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import cos, sin
 
-from nhmm.control.zhang_hirschorn import wrap_angle
 from nhmm.errors import ControllerSetupError
+from nhmm.geometry import relative_pose, wrap_angle
 from nhmm.kinematics.chart import Vec
 
 
@@ -76,10 +76,8 @@ class CircleTracking:
         return cx + r * sin(a), cy - r * cos(a), a
 
     def _errors(self, t: float, q: Vec) -> tuple[float, float, float]:
-        xr, yr, thr = self.reference_pose(t)
-        c, s = cos(q[2]), sin(q[2])
-        dx, dy = xr - q[0], yr - q[1]
-        return c * dx + s * dy, -s * dx + c * dy, wrap_angle(thr - q[2])
+        ex, ey, eth = relative_pose(self.reference_pose(t), q)  # the reference in the robot's frame
+        return ex, ey, wrap_angle(eth)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         ex, ey, eth = self._errors(t, q)

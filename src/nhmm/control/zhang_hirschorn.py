@@ -37,15 +37,8 @@ from dataclasses import dataclass
 from math import atan, cos, pi, sin
 
 from nhmm.errors import ControllerSetupError, NhmmWarning
+from nhmm.geometry import relative_pose, wrap_angle
 from nhmm.kinematics.chart import Vec
-
-TWO_PI = 2 * pi
-
-
-def wrap_angle(a: float) -> float:
-    """Angle wrapped to (−π, π]."""
-    a = (a + pi) % TWO_PI - pi
-    return pi if a == -pi else a
 
 
 def tangent_angle(x: float, y: float) -> float:
@@ -99,10 +92,8 @@ class ZhangHirschorn:
         return self.epsilon / self.k1
 
     def relative_pose(self, q: Vec) -> tuple[float, float, float]:
-        xt, yt, tht = self.target
-        dx, dy = q[0] - xt, q[1] - yt
-        c, s = cos(tht), sin(tht)
-        return c * dx + s * dy, -s * dx + c * dy, q[2] - tht
+        """Pose of ``q`` in the target's frame."""
+        return relative_pose(q, self.target)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         x, y, th = self.relative_pose(q)

@@ -22,6 +22,7 @@ from math import cos, sin
 
 import numpy as np
 
+from nhmm.geometry import relative_pose
 from nhmm.kinematics.chart import Vec
 
 
@@ -43,10 +44,7 @@ class PlatformChart:
 
     def relative_pose(self, q: Vec) -> tuple[float, float, float]:
         """Pose of ``q`` in the target's frame."""
-        xt, yt, tht = self.target
-        dx, dy = q[0] - xt, q[1] - yt
-        c, s = cos(tht), sin(tht)
-        return c * dx + s * dy, -s * dx + c * dy, q[2] - tht
+        return relative_pose(q, self.target)
 
     def to_chained(self, q: Vec) -> list[float]:
         xr, yr, thr = self.relative_pose(q)

@@ -31,7 +31,8 @@ def _kinematic(sc: Scenario) -> Plant:
 def _mujoco(sc: Scenario) -> Plant:
     from nhmm.control.dynamic import ExactLinearization
     from nhmm.model import Parts
-    from nhmm.plants.mujoco_plant import MujocoPlant, ServoGains
+    from nhmm.plants.mujoco.plant import MujocoPlant
+    from nhmm.plants.mujoco.settings import ServoGains
 
     cfg = sc.mujoco
     dyn = sc.dynamics

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from nhmm.control.base import RobotController
+
+if TYPE_CHECKING:
+    from nhmm.model import RobotModel
 
 
 class Plant(ABC):
@@ -47,3 +51,35 @@ class Plant(ABC):
     @abstractmethod
     def zeta(self) -> np.ndarray:
         """Auxiliary velocities ζ, shape (4,), as realized over the last step."""
+
+    # ----- optional capabilities: defaults for a plant that lacks them ----------------------
+    def check_step(self, dt: float) -> None:
+        """Raise :class:`nhmm.errors.NhmmError` if the plant cannot advance by ``dt`` [s].
+
+        Default: any dt (the continuous plants); the mujoco plant needs a whole number of
+        physics steps."""
+        return None
+
+    def torques(self) -> dict[str, float]:
+        """Motor torques [N m] of the last step by actuator name; {} for a plant without
+        motors (the kinematic plant)."""
+        return {}
+
+    def slip_summary(self) -> dict[str, float] | None:
+        """The run's slip metrics (summary.json ``slip``); None for a plant without contacts."""
+        return None
+
+    def slip_now(self) -> dict[str, float]:
+        """The latest slip sample by name (for recordings); {} without contacts."""
+        return {}
+
+    @property
+    def robot_model(self) -> RobotModel | None:
+        """The MuJoCo model (and its MJCF) the plant simulates or evaluates; None: none."""
+        return None
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Body poses (xpos (nbody−1, 3), xquat (nbody−1, 4) wxyz, world excluded) of the
+        current state, for viewers; None for a plant without bodies (the recorder then
+        poses a model of its own)."""
+        return None

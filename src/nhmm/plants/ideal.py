@@ -23,9 +23,9 @@ from nhmm.control.base import RobotController
 from nhmm.control.dynamic import ExactLinearization, starred_terms
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
-from nhmm.model import Parts
+from nhmm.model import Parts, RobotModel
 from nhmm.plants.base import Plant
-from nhmm.plants.mujoco_plant import MujocoPlant
+from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.state import NZETA
 
 
@@ -62,9 +62,9 @@ class IdealPlant(Plant):
             G (nv, 4) and Ġζ (nv,) at q.
         """
         m, d = self.model, self.mp.data
-        self.mp._set_qpos(q)
+        self.mp.set_qpos(q)
         mujoco.mj_kinematics(m, d)
-        G, gdz = self.mp._G_and_Gdot(zeta)
+        G, gdz = self.mp.G_and_Gdot(zeta)
         d.qvel[:] = G @ zeta
         mujoco.mj_comPos(m, d)
         mujoco.mj_tendon(m, d)
@@ -80,7 +80,8 @@ class IdealPlant(Plant):
         """(q̇, ζ̇, τ) of the closed loop at (t, q, ζ)."""
         G, gdz = self._load(q, zeta)
         a = self.active
-        s = starred_terms(self.model, self.mp.data, G[:, a], gdz, self.mp._acts, self.mp._B)
+        acts = self.mp.motors.actuators
+        s = starred_terms(self.model, self.mp.data, G[:, a], gdz, acts, self.mp.B)
         zr, zrd = controller.reference(t, q, zeta)
         tau = self.dynamic.torque(s, zeta[a], zr[a], zrd[a])
         zdot = np.zeros(NZETA)
@@ -101,12 +102,16 @@ class IdealPlant(Plant):
         self._t = self._k * dt
 
     def torques(self) -> dict[str, float]:
-        m = self.model
-        acts = [a for a, _, _, _ in self.mp._motors]
-        return {m.actuator(a).name: float(u) for a, u in zip(acts, self._tau, strict=True)}
+        """The exact linearization's torques [N m] of the last step, by motor name."""
+        return dict(zip(self.mp.motors.names, self._tau.tolist(), strict=True))
 
-    def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self.mp.pose(q)
+    @property
+    def robot_model(self) -> RobotModel:
+        return self.mp.robot
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses of the current q, from the model this plant evaluates."""
+        return self.mp.pose(self._q)
 
     @property
     def t(self) -> float:

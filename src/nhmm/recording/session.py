@@ -14,14 +14,13 @@ import numpy as np
 
 from nhmm import __version__
 from nhmm.control.base import RobotController
-from nhmm.control.zhang_hirschorn import wrap_angle
 from nhmm.errors import ScenarioError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.base import Plant
 from nhmm.recording.frames import Frame, scene_geometry
 from nhmm.scenario import Scenario
-from nhmm.state import Q
+from nhmm.targets import errors as target_errors
 
 
 class Recorder(Protocol):
@@ -77,17 +76,16 @@ class RecordingSession:
         self.paths: list[Path] = []
         if not (want_mcap or want_rrd):
             return
-        from nhmm.plants.mujoco_plant import MujocoPlant
-
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
-        if isinstance(plant, MujocoPlant):
-            self.poser = plant
-        elif isinstance(getattr(plant, "mp", None), MujocoPlant):  # the ideal plant's model
-            self.poser = plant.mp  # type: ignore[attr-defined]
-        else:  # a model only to pose the bodies of a kinematic run
+        self.poser: Any = None
+        robot = plant.robot_model
+        if robot is None:  # a model only to pose the bodies of a kinematic run
+            from nhmm.plants.mujoco.plant import MujocoPlant
+
             self.poser = MujocoPlant(GearRatios(sc.robot.a2, sc.robot.a3), parts)
-        scene = scene_geometry(self.poser.model)
-        xml = self.poser.robot.xml
+            robot = self.poser.robot
+        scene = scene_geometry(robot.model)
+        xml = robot.xml
         meta = {
             "scenario": {"name": sc.name, "json": sc.model_dump_json()},
             "versions": {
@@ -131,33 +129,12 @@ class RecordingSession:
     def frame(
         self, t: float, q: np.ndarray, zeta: np.ndarray, zr: np.ndarray, zrd: np.ndarray
     ) -> Frame:
-        from nhmm.plants.mujoco_plant import MujocoPlant
-
-        if self.poser is self.plant:
-            xpos, xquat = self.poser.body_poses()
-        else:
-            xpos, xquat = self.poser.pose(q)
         plant = self.plant
-        torques = getattr(plant, "torques", None)
-        torque = torques() if torques is not None else {}
-        slip = dict(plant.slip.last) if isinstance(plant, MujocoPlant) else {}
-        return Frame(t, q, zeta, zr, zrd, xpos, xquat, torque, self.errors(t, q), slip)
-
-    def errors(self, t: float, q: np.ndarray) -> dict[str, float]:
-        sc = self.sc
-        out: dict[str, float] = {}
-        if sc.platform is not None:
-            from nhmm.metrics import platform_target
-
-            tgt = platform_target(sc, self.controller.platform, t)
-            out["platform_position_m"] = float(np.hypot(q[Q.X] - tgt[0], q[Q.Y] - tgt[1]))
-            out["platform_heading_rad"] = abs(wrap_angle(q[Q.THETA] - tgt[2]))
-        if sc.arm is not None:
-            err = q[Q.THETA1 : Q.THETA3 + 1] - np.asarray(sc.arm.target_rad)
-            for i in range(3):
-                out[f"theta{i + 1}_rad"] = float(err[i])
-            out["arm_max_joint_rad"] = float(np.max(np.abs(err)))
-        return out
+        poses = plant.body_poses() if self.poser is None else None
+        xpos, xquat = poses if poses is not None else self.poser.pose(q)
+        err = target_errors(self.sc, self.controller.platform, np.array([t]), q)
+        errors = {k: float(v[0]) for k, v in err.items()}
+        return Frame(t, q, zeta, zr, zrd, xpos, xquat, plant.torques(), errors, plant.slip_now())
 
     def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:
         if not self.recorders or i_log % self.every:

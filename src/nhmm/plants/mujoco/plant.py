@@ -1,0 +1,271 @@
+r"""The ``mujoco`` plant: full MuJoCo physics, rolling enforced by contacts only.
+
+Wheels roll on the floor and the gear balls roll on their wheels through
+frictional contacts (elliptic cones, impratio 10, NoSlip); the gear trains
+are joint equalities. Nothing assumes rolling: slip and constraint violation
+are measured once per control step (:mod:`.slip`).
+
+A control step of ``dt`` is k = dt / h physics steps with the command held.
+The motors are driven by the exact-linearization controller (paper §6, the
+torque computed on the first physics step from the starred terms) or, with
+``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr
+asks for (:mod:`.servo`). Each physics step restores the J̇q̇ term of the
+rolling contacts between ``mj_step1`` and ``mj_step2`` (:mod:`.rolling`).
+The parts: named indices (:mod:`.index`), (q, ζ) in and out (:mod:`.configuration`),
+G and Ġζ (:mod:`.admissible`), divergence (:mod:`.divergence`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from nhmm.control.base import RobotController
+from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments, starred_terms
+from nhmm.errors import NhmmError
+from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.model import Parts, RobotModel, build_model
+from nhmm.plants.base import Plant
+from nhmm.plants.mujoco.admissible import AdmissibleVelocities
+from nhmm.plants.mujoco.configuration import Configuration
+from nhmm.plants.mujoco.divergence import diverged, unstable_count
+from nhmm.plants.mujoco.index import ModelIndex
+from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
+from nhmm.plants.mujoco.servo import Motors
+from nhmm.plants.mujoco.settings import ARM_FEEDBACK, MAX_TIMESTEP, MIN_TIMESTEP, ServoGains
+from nhmm.plants.mujoco.slip import SlipMeter
+from nhmm.state import NZETA, Z
+
+
+class MujocoPlant(Plant):
+    """Full MuJoCo simulation of the robot (or of one part).
+
+    Args:
+        ratios: Gear ratios a2, a3 of the arm's trains.
+        parts: Which parts the model holds.
+        servo: PI gains of the velocity servo (used when ``dynamic`` is None).
+        compensate: Restore the J̇q̇ term of the rolling contacts.
+        dynamic: The exact-linearization controller; None drives the motors by the servo.
+        arm_feedback: Where the arm's controller reads θ2, θ3 (:data:`ARM_FEEDBACK`).
+        timestep: Physics step [s]; None keeps the model's 0.5 ms.
+    """
+
+    name = "mujoco"
+
+    def __init__(
+        self,
+        ratios: GearRatios,
+        parts: Parts = Parts.BOTH,
+        *,
+        servo: ServoGains | None = None,
+        compensate: bool = True,
+        dynamic: ExactLinearization | None = None,
+        arm_feedback: str = "joints",
+        timestep: float | None = None,
+    ) -> None:
+        if arm_feedback not in ARM_FEEDBACK:
+            raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
+        self.arm_feedback = arm_feedback
+        self.ratios = ratios
+        self.robot = build_model(parts, ratios)
+        self.model = self.robot.model
+        if timestep is not None:
+            if not (MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
+                raise NhmmError(
+                    f"timestep {timestep!r} s: allowed is {MIN_TIMESTEP} <= timestep <= "
+                    f"{MAX_TIMESTEP} s (two steps per 2 ms solref time constant of the contacts "
+                    "and gear trains)"
+                )
+            self.model.opt.timestep = timestep
+        self.data = mujoco.MjData(self.model)
+        self.n = ModelIndex(self.robot)
+        self.compensate = compensate
+        self.dynamic = dynamic
+        self.active = ([Z.V, Z.OMEGA] if self.n.has_platform else []) + (
+            [Z.ETA1, Z.ETA2] if self.n.has_arm else []
+        )
+        """The auxiliary velocities this model has, in the order of its motors."""
+        self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self.slip = SlipMeter(self.n, self._elliptic)
+        self.motors = Motors(self.model, self.n, servo or ServoGains())
+        self.admissible = AdmissibleVelocities(self.model, self.n, ratios)
+        self.configuration = Configuration(self.model, self.n, ratios, self.data)
+        self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
+        self.B = actuator_moments(self.model, self.data, self.motors.actuators)
+        """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
+        self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
+        self._unstable = unstable_count(self.data)
+
+    # ----- state ---------------------------------------------------------------------------
+    def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        self.set_state(q0, np.zeros(NZETA) if zeta0 is None else np.asarray(zeta0, dtype=float))
+        self.reset_slip()
+        self._compensator.reset()
+        self.motors.reset()
+
+    def reset_slip(self) -> None:
+        """Start the slip metrics afresh (e.g. after a transient a test ignores)."""
+        self.slip = SlipMeter(self.n, self._elliptic)
+
+    def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
+        """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        self.set_qpos(q)
+        mujoco.mj_kinematics(m, d)
+        d.qvel[:] = self.G() @ zeta
+        mujoco.mj_forward(m, d)
+        self._unstable = unstable_count(d)
+
+    def set_qpos(self, q: np.ndarray) -> None:
+        """Write configuration q (8,) into qpos (:meth:`Configuration.write_qpos`)."""
+        self.configuration.write_qpos(self.data, q)
+
+    def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (xpos, xquat without the world body) of configuration q (for viewers).
+
+        Overwrites the state: for a model used only to pose bodies."""
+        self.set_qpos(q)
+        return self.body_poses()
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Body poses (xpos, xquat without the world body) of the current qpos."""
+        mujoco.mj_kinematics(self.model, self.data)
+        return self.data.xpos[1:].copy(), self.data.xquat[1:].copy()
+
+    @property
+    def robot_model(self) -> RobotModel:
+        return self.robot
+
+    def torques(self) -> dict[str, float]:
+        """Motor torques [N m] applied over the last step, by actuator name."""
+        return dict(zip(self._actuator_names, self.data.actuator_force.tolist(), strict=True))
+
+    def slip_summary(self) -> dict[str, float]:
+        return self.slip.summary()
+
+    def slip_now(self) -> dict[str, float]:
+        return dict(self.slip.last)
+
+    def read_q(self) -> np.ndarray:
+        """Configuration q (8,) of the current state."""
+        return self.configuration.read_q(self.data)
+
+    @property
+    def q_feedback(self) -> np.ndarray:
+        """What the kinematic controller is given: q, with θ2, θ3 read at the joints
+        (``arm_feedback = "joints"``) or at the gear wheels that drive them through the
+        trains, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
+        (``"gear_wheels"``; they differ by the trains' deflection)."""
+        return self.configuration.q_feedback(self.data, self.arm_feedback)
+
+    def read_zeta(self) -> np.ndarray:
+        """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
+        return self.configuration.read_zeta(self.data)
+
+    # ----- admissible velocities -----------------------------------------------------------
+    def rolling_radius(self) -> float:
+        """Platform wheel radius at the contact point [m] (:mod:`.admissible`)."""
+        return self.admissible.rolling_radius(self.data)
+
+    def G(self) -> np.ndarray:
+        """Admissible velocity basis at the current state, shape (nv, 4): q̇ = G ζ."""
+        return self.admissible.G_and_Gdot(self.data, None)[0]
+
+    def Gdot_zeta(self, zeta: np.ndarray) -> np.ndarray:
+        """Ġ ζ at the current state along q̇ = G ζ, shape (nv,)."""
+        return self.admissible.G_and_Gdot(self.data, zeta)[1]
+
+    def G_and_Gdot(self, zeta: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """(G, Ġζ) at the current state in one pass."""
+        return self.admissible.G_and_Gdot(self.data, zeta)
+
+    def starred(self, zeta: np.ndarray) -> Starred:
+        """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
+        G, gdz = self.G_and_Gdot(zeta)
+        acts = self.motors.actuators
+        return starred_terms(self.model, self.data, G[:, self.active], gdz, acts, self.B)
+
+    # ----- stepping ------------------------------------------------------------------------
+    def substeps(self, dt: float) -> int:
+        """Physics steps per control step ``dt`` [s]; refuses a dt that is no whole multiple."""
+        h = self.model.opt.timestep
+        k = round(dt / h)
+        if k < 1 or abs(k * h - dt) > 1e-9 * dt:
+            raise NhmmError(
+                f"the mujoco plant needs its control step {dt} s to be a whole multiple of the "
+                f"model timestep {h} s"
+            )
+        return k
+
+    def check_step(self, dt: float) -> None:
+        self.substeps(dt)
+
+    def physics_step(self, rate_ref: np.ndarray, *, measure: bool = True) -> None:
+        """One MuJoCo step under the PI servo on motor rates ``rate_ref``."""
+        h = self.model.opt.timestep
+        self.advance(lambda: self.motors.servo(self.data, rate_ref, h), measure)
+
+    def advance(self, control: Callable[[], None] | None, measure: bool = True) -> None:
+        """One MuJoCo step: J̇q̇ compensation and ``control`` (which sets ``ctrl``) between
+        mj_step1 and mj_step2; then, if ``measure``, the slip metrics of the step.
+
+        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a
+        bad value raises :class:`~nhmm.errors.SimulationError`; the flags are read on
+        measured and controlled steps, the clock on every step."""
+        m, d = self.model, self.data
+        t0 = d.time
+        mujoco.mj_step1(m, d)
+        c = Contacts.of(d) if (measure or self.compensate) else None
+        if self.compensate:
+            self._compensator(m, d, c)
+        if control is not None:
+            control()
+        mujoco.mj_step2(m, d)
+        if d.time <= t0 or (
+            (measure or control is not None) and unstable_count(d) > self._unstable
+        ):
+            err = diverged(d, t0, self._unstable)
+            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
+            raise err
+        if measure:
+            assert c is not None
+            self.slip.measure(d, c)
+
+    def step(self, controller: RobotController, dt: float) -> None:
+        """One control step of ``dt``: k = dt / h physics steps with the command held; the
+        slip metrics are sampled on the first of them (so at the control rate)."""
+        k = self.substeps(dt)
+        if self.dynamic is None:
+            zr = controller.zeta_ref(self.t, self.q_feedback)
+            r = self.rolling_radius() if self.n.has_platform else None
+            rates = self.motors.rates(np.asarray(zr), r)
+            for i in range(k):
+                self.physics_step(rates, measure=i == 0)
+            return
+
+        def torque() -> None:  # the control step: torque held over the k physics steps
+            assert self.dynamic is not None
+            z = self.read_zeta()
+            ref, ref_dot = controller.reference(self.t, self.q_feedback, z)
+            a = self.active
+            tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
+            self.data.ctrl[self.motors.actuators] = tau
+
+        self.advance(torque, True)
+        for _ in range(k - 1):
+            self.advance(None, False)
+
+    @property
+    def t(self) -> float:
+        return float(self.data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.read_q()
+
+    @property
+    def zeta(self) -> np.ndarray:
+        return self.read_zeta()

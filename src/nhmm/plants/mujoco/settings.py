@@ -1,0 +1,41 @@
+"""Settings and limits of the mujoco plant, one definition each (no MuJoCo import).
+
+The scenario validator (:mod:`nhmm.scenario`) reads them for its ``[mujoco]``
+section, so they live apart from the plant that needs MuJoCo.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, get_args
+
+MAX_TIMESTEP = 0.001
+"""Largest physics step [s]: MuJoCo wants ≥ 2 steps per solref time constant (2 ms here)."""
+MIN_TIMESTEP = 1e-5
+"""Smallest physics step [s]: below it the 0.3 s settling alone takes > 3e4 steps per run."""
+
+ArmFeedback = Literal["joints", "gear_wheels"]
+"""Where the arm's kinematic controller reads θ2 and θ3 (``[mujoco] arm_feedback``)."""
+ARM_FEEDBACK: dict[str, str] = {
+    "joints": "θ2, θ3 from the joint angles (encoders on the links)",
+    "gear_wheels": "θ2, θ3 from the gear sin-wheels that drive them (before the trains)",
+}
+"""Each :data:`ArmFeedback` with what it means."""
+assert tuple(ARM_FEEDBACK) == get_args(ArmFeedback)
+
+
+@dataclass(frozen=True)
+class ServoGains:
+    """PI velocity servo per motor: τ = kp (q̇r − q̇) + ki ∫(q̇r − q̇) dt.
+
+    Units: kp [N m s/rad], ki [N m/rad]. Defaults keep kp·h/I well below 1 for the
+    model's inertias at h = 0.5 ms (explicit torque control of small inertias is
+    unstable otherwise); ``[mujoco.servo]`` takes its defaults from here.
+    """
+
+    wheel_kp: float = 5.0
+    wheel_ki: float = 50.0
+    joint1_kp: float = 2.0
+    joint1_ki: float = 20.0
+    input_kp: float = 0.2
+    input_ki: float = 2.0
