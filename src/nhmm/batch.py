@@ -1,7 +1,9 @@
 r"""The kinematic plant batched over many initial conditions (numpy, one array op per term).
 
 For sweeps: N platforms under Astolfi's law (eq. 20, any target) stepped together
-with the same RK4 as :class:`nhmm.plants.kinematic.KinematicPlant`, so each
+with the same RK4 as :class:`nhmm.plants.kinematic.KinematicPlant`, and the same
+chart (:class:`~nhmm.kinematics.unicycle.PlatformChart`) and law
+(:class:`~nhmm.control.astolfi.AstolfiLaw`) evaluated on arrays, so each
 trajectory equals the single-run one to rounding (``tests/test_batch.py``).
 """
 
@@ -12,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from nhmm.control.astolfi import AstolfiLaw
+from nhmm.kinematics.unicycle import PlatformChart
 
 
 @dataclass(frozen=True)
@@ -22,25 +25,13 @@ class BatchResult:
     trajectory: np.ndarray | None
 
 
-def _zeta(q: np.ndarray, law: AstolfiLaw, target: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(v, ω) of Astolfi's law for poses q (N, 3), via the chained chart about ``target``."""
-    xt, yt, tht = target
-    dx, dy = q[:, 0] - xt, q[:, 1] - yt
-    ct, st = np.cos(tht), np.sin(tht)
-    xr, yr, thr = ct * dx + st * dy, -st * dx + ct * dy, q[:, 2] - tht
-    c, s = np.cos(thr), np.sin(thr)
-    z1, z2, z3 = thr, -xr * c - yr * s, -xr * s + yr * c
-    p2, p3 = law.p
-    live = np.abs(z1) > law.x1_deadband
-    safe = np.where(live, z1, 1.0)
-    u1 = np.where(live, -law.k * z1, 0.0)
-    u2 = np.where(live, p2 * z2 + p3 * z3 / safe, 0.0)
-    return -u2 - u1 * z3, u1
-
-
-def _rhs(q: np.ndarray, law: AstolfiLaw, target: np.ndarray) -> np.ndarray:
-    v, w = _zeta(q, law, target)
-    return np.column_stack((v * np.cos(q[:, 2]), v * np.sin(q[:, 2]), w))
+def _rhs(q: np.ndarray, law: AstolfiLaw, chart: PlatformChart) -> np.ndarray:
+    """q̇ (N, 3) of N platforms q (N, 3) under Astolfi's law through the chained chart:
+    the single-run chart and law, evaluated on arrays (``xp=numpy``)."""
+    qt = q.T
+    w = law.inputs(chart.to_chained(qt, xp=np))
+    zeta = chart.zeta_from_inputs(qt, w, xp=np)
+    return np.column_stack(chart.qdot(qt, zeta, xp=np))
 
 
 def simulate_platform_astolfi(
@@ -58,16 +49,16 @@ def simulate_platform_astolfi(
     q = np.array(starts, dtype=float)
     if q.ndim != 2 or q.shape[1] != 3:
         raise ValueError(f"starts must have shape (N, 3), got {q.shape}")
-    tgt = np.asarray(target, dtype=float)
+    chart = PlatformChart(tuple(float(v) for v in target))  # type: ignore[arg-type]
     traj = np.empty((steps + 1, *q.shape)) if keep_trajectory else None
     if traj is not None:
         traj[0] = q
     h2, h6 = 0.5 * dt, dt / 6.0
     for k in range(steps):
-        k1 = _rhs(q, law, tgt)
-        k2 = _rhs(q + h2 * k1, law, tgt)
-        k3 = _rhs(q + h2 * k2, law, tgt)
-        k4 = _rhs(q + dt * k3, law, tgt)
+        k1 = _rhs(q, law, chart)
+        k2 = _rhs(q + h2 * k1, law, chart)
+        k3 = _rhs(q + h2 * k2, law, chart)
+        k4 = _rhs(q + dt * k3, law, chart)
         q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         if traj is not None:
             traj[k + 1] = q

@@ -10,7 +10,8 @@ from typing import Any
 
 import numpy as np
 
-from nhmm.control.astolfi import Astolfi, AstolfiLaw, RestartingAstolfi
+from nhmm.control.astolfi import Astolfi, AstolfiLaw
+from nhmm.control.astolfi_restarts import RestartingAstolfi
 from nhmm.control.base import Hold, PartController, RobotController
 from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial

@@ -5,7 +5,8 @@ One convention for angles: wrapped to (−π, π].
 
 from __future__ import annotations
 
-from math import atan2, cos, pi, sin
+import math
+from math import atan2, pi
 from typing import Any
 
 import numpy as np
@@ -25,13 +26,14 @@ def wrap_angles(a: np.ndarray) -> np.ndarray:
     return np.where(w == -pi, pi, w)
 
 
-def relative_pose(q: Any, target: Any) -> tuple[float, float, float]:
+def relative_pose(q: Any, target: Any, *, xp: Any = math) -> tuple[Any, Any, Any]:
     """Pose ``q`` = (x, y, θ) in the frame of the pose ``target``: (x_r, y_r, θ − θ_t).
 
-    The heading difference is not wrapped (the chained charts use it as it is)."""
+    The heading difference is not wrapped (the chained charts use it as it is). With
+    ``xp=numpy``, ``q`` may hold arrays (q[0] all x's, ...) for batches."""
     xt, yt, tht = target
     dx, dy = q[0] - xt, q[1] - yt
-    ct, st = cos(tht), sin(tht)
+    ct, st = xp.cos(tht), xp.sin(tht)
     return ct * dx + st * dy, -st * dx + ct * dy, q[2] - tht
 
 

@@ -6,6 +6,11 @@ plant, the duration and the integration step. Every key is checked: an
 unknown key, a wrong type or an out-of-range value raises
 :class:`nhmm.errors.ScenarioError` naming the file, the key, the value and
 what is allowed. See ``scenarios/README.md`` for the keys.
+
+Longer than 300 lines because it is the whole file format in one place: one
+pydantic model per section, each field with its type, range, default and
+description, and the loader that names the file and key of every error.
+Split, a reader would have to assemble the format from several files.
 """
 
 from __future__ import annotations
@@ -28,7 +33,10 @@ from pydantic import (
     model_validator,
 )
 
+from nhmm.control.ncs_polynomial import Timing
 from nhmm.errors import ScenarioError
+from nhmm.plants import PlantName
+from nhmm.plants.mujoco.settings import MAX_TIMESTEP, MIN_TIMESTEP, ArmFeedback, ServoGains
 
 StrictNum = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 """A strict finite float: an int is taken, a bool or a string is not."""
@@ -83,7 +91,7 @@ class AstolfiConfig(_Strict):
 class NCSPolynomialConfig(_Strict):
     kind: Literal["ncs_polynomial"]
     T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon [s]")
-    timing: Literal["constant", "smooth"] = Field(
+    timing: Timing = Field(
         default="constant",
         description="the paper's constant w1 (ζr jumps to 0 at T), or the same path on a "
         "quintic clock (ζr starts and ends at 0)",
@@ -101,9 +109,7 @@ class NCSIterativeConfig(_Strict):
     tolerance: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
         default=1e-6, description="no new plan once max |θ − θ*| <= tolerance [rad]"
     )
-    timing: Literal["constant", "smooth"] = Field(
-        default="smooth", description="clock of the plans (see ncs_polynomial)"
-    )
+    timing: Timing = Field(default="smooth", description="clock of the plans (see ncs_polynomial)")
 
 
 class ZhangHirschornConfig(_Strict):
@@ -209,14 +215,16 @@ class IntegrationConfig(_Strict):
 
 
 class ServoConfig(_Strict):
-    """PI velocity servo of the mujoco plant: τ = kp e + ki ∫e, e the motor-rate error."""
+    """PI velocity servo of the mujoco plant: τ = kp e + ki ∫e, e the motor-rate error.
 
-    wheel_kp: GAIN = Field(default=5.0, description="[N m s/rad]")
-    wheel_ki: GAIN = Field(default=50.0, description="[N m/rad]")
-    joint1_kp: GAIN = Field(default=2.0, description="[N m s/rad]")
-    joint1_ki: GAIN = Field(default=20.0, description="[N m/rad]")
-    input_kp: GAIN = Field(default=0.2, description="[N m s/rad]")
-    input_ki: GAIN = Field(default=2.0, description="[N m/rad]")
+    Defaults from :class:`nhmm.plants.mujoco.settings.ServoGains`."""
+
+    wheel_kp: GAIN = Field(default=ServoGains.wheel_kp, description="[N m s/rad]")
+    wheel_ki: GAIN = Field(default=ServoGains.wheel_ki, description="[N m/rad]")
+    joint1_kp: GAIN = Field(default=ServoGains.joint1_kp, description="[N m s/rad]")
+    joint1_ki: GAIN = Field(default=ServoGains.joint1_ki, description="[N m/rad]")
+    input_kp: GAIN = Field(default=ServoGains.input_kp, description="[N m s/rad]")
+    input_ki: GAIN = Field(default=ServoGains.input_ki, description="[N m/rad]")
 
 
 class MujocoConfig(_Strict):
@@ -225,13 +233,13 @@ class MujocoConfig(_Strict):
     compensate_rolling: StrictBool = Field(
         default=True, description="restore the J̇q̇ term MuJoCo omits in contact rows"
     )
-    timestep: Annotated[StrictNum, Rng(1e-5, 0.001)] | None = Field(
+    timestep: Annotated[StrictNum, Rng(MIN_TIMESTEP, MAX_TIMESTEP)] | None = Field(
         default=None,
         description="physics step [s]; default the model's 0.5 ms. At most 1 ms: the contacts' "
         "and gear trains' solref time constant is 2 ms and MuJoCo needs two steps per time "
         "constant",
     )
-    arm_feedback: Literal["joints", "gear_wheels"] = Field(
+    arm_feedback: ArmFeedback = Field(
         default="joints",
         description="where the arm's controller reads θ2, θ3: at the joints, or at the gear "
         "sin-wheels before the (compliant) gear trains",
@@ -270,7 +278,7 @@ class Scenario(_Strict):
         str, Strict(), Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=100)
     ]
     description: Annotated[str, Strict(), Field(max_length=1000)] = ""
-    plant: Literal["kinematic", "ideal", "mujoco"] = "kinematic"
+    plant: PlantName = "kinematic"
     duration: Annotated[StrictNum, Rng(1e-3, 1e5)] = Field(description="simulated time [s]")
     robot: RobotConfig
     integration: IntegrationConfig

@@ -32,7 +32,7 @@ the absolute coordinates (ε s) sets it: a smaller band would let noise, not
 the law, steer. Measured on the kinematic plant (``tests/test_astolfi.py``):
 k = 0.25 … 4 end within 6e-6 rad (arm) and 1e-11 m (platform).
 
-Restarts (:class:`RestartingAstolfi`). The band is entered after
+Restarts (:class:`nhmm.control.astolfi_restarts.RestartingAstolfi`). The band is entered after
 t_δ = ln(|x1(0)|/δ)/k; if k is fast against Λ (k = 4 with Λ at −2: t_δ ≈ 2.8 s
 for the arm), ξ has not converged by then and the state freezes far from the
 target (the platform 4.4e-4 m off, the arm 71° in θ1). The theorem's own
@@ -50,6 +50,7 @@ max_{i≥2} |x_i| > δ (more than the band itself leaves); at most ``restarts`` 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.polynomial import polynomial as P
@@ -178,10 +179,18 @@ class AstolfiLaw:
         p = tuple(float(v) for v in place_poles(n, k, eigenvalues))
         return cls(n, k, p, -1.0 if x1_deadband is None else x1_deadband)
 
-    def inputs(self, x: Vec) -> tuple[float, float]:
+    def inputs(self, x: Any) -> tuple[Any, Any]:
+        """(u1, u2) at the chained state x; x's entries may be arrays (a batch of states)."""
         x1 = x[0]
+        if isinstance(x1, np.ndarray):
+            live = np.abs(x1) > self.x1_deadband
+            u1, u2 = self._outside_band(x, np.where(live, x1, 1.0))
+            return np.where(live, u1, 0.0), np.where(live, u2, 0.0)
         if abs(x1) <= self.x1_deadband:
             return 0.0, 0.0
+        return self._outside_band(x, x1)
+
+    def _outside_band(self, x: Any, x1: Any) -> tuple[Any, Any]:
         u2 = 0.0
         inv = 1.0
         for i, pi in enumerate(self.p):  # i = 0 -> p2 x2
@@ -230,120 +239,5 @@ class Astolfi:
         za = zr if zeta is None else zeta
         xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
         wdot = self.law.inputs_dot(x, xdot)
-        zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
-        return zr, zrd
-
-
-RESTART_RATIO = 0.8
-"""Restarted laws try k_r = k·0.8^j, j = 1, 2, ... (see module doc)."""
-RESTART_STEPS = 40
-"""How many of those k_r are tried (down to k·0.8^40 ≈ 1.3e-4 k)."""
-
-
-@dataclass
-class RestartingAstolfi:
-    """Astolfi's law that restarts when x1 reaches its band before ξ has converged.
-
-    See the module doc. The mode (law or move) changes only in :meth:`at_step`, which
-    the run loop calls with the measured part configuration before each step, so
-    between steps ζr is a pure function of (t, q) as for :class:`Astolfi`.
-
-    Args:
-        chart: The part's chained chart.
-        law: The law in chained coordinates (the scenario's k and Λ).
-        restarts: How many restarts at most (0: the paper's law with its band).
-        restart_x1: |x1| to move out to before a restart [chart unit of x1]; default
-            |x1(0)| clipped to [0.1, 1].
-        eigenvalues: Λ's spectrum, kept by the restarted laws (None: the default).
-    """
-
-    chart: ChainedChart
-    law: AstolfiLaw
-    restarts: int = 8
-    restart_x1: float | None = None
-    eigenvalues: Vec | None = None
-    restarted: int = field(default=0, init=False)
-    """Restarts made so far."""
-    _active: AstolfiLaw = field(init=False, repr=False)
-    _move: float = field(default=0.0, init=False, repr=False)
-    """x1 to move out to (signed) while moving, else 0."""
-    _started: bool = field(default=False, init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        if self.law.n != self.chart.n:
-            raise ControllerSetupError(
-                f"Astolfi law has n = {self.law.n} but the chart has n = {self.chart.n}"
-            )
-        self._active = self.law
-
-    @property
-    def active_law(self) -> AstolfiLaw:
-        """The law in force (the scenario's, or a restarted one with a slower k)."""
-        return self._active
-
-    def at_step(self, t: float, q: Vec) -> bool:
-        """Switch between the law and the move out of the band; True when the mode changed."""
-        x = self.chart.to_chained(q)
-        if not self._started:
-            self._started = True
-            if self.restart_x1 is None:
-                mag = min(max(abs(x[0]), 0.1), 1.0)
-                self.restart_x1 = mag if x[0] >= 0 else -mag
-        if self._move:
-            if x[0] * self._move >= self._move * self._move:  # out at |x1| >= |restart_x1|
-                self._active = self._restarted_law(x)
-                self._move = 0.0
-                return True
-            return False
-        band = self._active.x1_deadband
-        if (
-            abs(x[0]) <= band
-            and self.restarted < self.restarts
-            and max(abs(v) for v in x[1:]) > band
-        ):
-            self.restarted += 1
-            assert self.restart_x1 is not None
-            self._move = float(self.restart_x1)
-            return True
-        return False
-
-    def _restarted_law(self, x: Vec) -> AstolfiLaw:
-        """The fastest k_r whose ξ is predicted within δ/10 of the target at band entry."""
-        from scipy.linalg import expm
-
-        n, x1 = self.law.n, x[0]
-        xi0 = np.array([x[i] / x1 ** (i - 1) for i in range(1, n)])
-        candidate = self.law
-        for j in range(1, RESTART_STEPS + 1):
-            k = self.law.k * RESTART_RATIO**j
-            candidate = AstolfiLaw.from_poles(n, k, self.eigenvalues)
-            delta = candidate.x1_deadband
-            t_band = np.log(abs(x1) / delta) / k
-            xi = expm(lambda_matrix(k, candidate.p) * t_band) @ xi0
-            x_band = np.abs(xi) * delta ** np.arange(n - 1)
-            if x_band.max() <= 0.1 * delta:
-                break
-        return candidate
-
-    def _inputs(self, x: Vec) -> tuple[float, float]:
-        if self._move:
-            return self._move * self.law.k, 0.0
-        return self._active.inputs(x)
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        return self.chart.zeta_from_inputs(q, self._inputs(self.chart.to_chained(q)))
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        x = self.chart.to_chained(q)
-        w = self._inputs(x)
-        zr = self.chart.zeta_from_inputs(q, w)
-        za = zr if zeta is None else zeta
-        if self._move:
-            wdot: tuple[float, float] = (0.0, 0.0)
-        else:
-            xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
-            wdot = self._active.inputs_dot(x, xdot)
         zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
         return zr, zrd

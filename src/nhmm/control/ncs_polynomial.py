@@ -34,6 +34,7 @@ inputs peak at σ'(1/2) = 15/8 of the constant-timing ones.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal, get_args
 
 import numpy as np
 from numpy.polynomial import Polynomial
@@ -41,7 +42,9 @@ from numpy.polynomial import Polynomial
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import ChainedChart, Vec
 
-TIMINGS = ("constant", "smooth")
+Timing = Literal["constant", "smooth"]
+"""The plan's clock: the paper's constant w1, or the same path on a quintic clock."""
+TIMINGS = get_args(Timing)
 """Clocks of the plan: the paper's constant w1, or the same path on a quintic clock."""
 
 

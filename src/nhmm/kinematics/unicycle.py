@@ -12,13 +12,17 @@ Global chained form, taken in the target's frame: with
     u_1 = \omega,\quad u_2 = -v - \omega z_3 .
 
 It is a global diffeomorphism R² × R → R³ (θ is not wrapped), so no chart
-errors arise on the platform.
+errors arise on the platform. The maps take ``xp=numpy`` to act on batches
+(``q[0]`` an array of x's, ...): one definition serves the single-run plants
+and :mod:`nhmm.batch`.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from math import cos, sin
+from typing import Any
 
 import numpy as np
 
@@ -46,9 +50,9 @@ class PlatformChart:
         """Pose of ``q`` in the target's frame."""
         return relative_pose(q, self.target)
 
-    def to_chained(self, q: Vec) -> list[float]:
-        xr, yr, thr = self.relative_pose(q)
-        c, s = cos(thr), sin(thr)
+    def to_chained(self, q: Any, *, xp: Any = math) -> list[Any]:
+        xr, yr, thr = relative_pose(q, self.target, xp=xp)
+        c, s = xp.cos(thr), xp.sin(thr)
         return [thr, -xr * c - yr * s, -xr * s + yr * c]
 
     def from_chained(self, x: Vec) -> list[float]:
@@ -60,18 +64,18 @@ class PlatformChart:
         ct, st = cos(tht), sin(tht)
         return [xt + ct * xr - st * yr, yt + st * xr + ct * yr, thr + tht]
 
-    def qdot(self, q: Vec, zeta: Vec) -> list[float]:
+    def qdot(self, q: Any, zeta: Any, *, xp: Any = math) -> list[Any]:
         v, w = zeta
-        return [v * cos(q[2]), v * sin(q[2]), w]
+        return [v * xp.cos(q[2]), v * xp.sin(q[2]), w]
 
     def inputs_from_zeta(self, q: Vec, zeta: Vec) -> tuple[float, float]:
         v, w = zeta
         z3 = self.to_chained(q)[2]
         return w, -v - w * z3
 
-    def zeta_from_inputs(self, q: Vec, w: Vec) -> tuple[float, float]:
+    def zeta_from_inputs(self, q: Any, w: Any, *, xp: Any = math) -> tuple[Any, Any]:
         u1, u2 = w
-        z3 = self.to_chained(q)[2]
+        z3 = self.to_chained(q, xp=xp)[2]
         return -u2 - u1 * z3, u1
 
     def zeta_from_inputs_dot(self, q: Vec, qdot: Vec, w: Vec, wdot: Vec) -> tuple[float, float]:

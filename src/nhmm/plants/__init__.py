@@ -13,7 +13,7 @@ All share
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, get_args
 
 from nhmm.errors import ScenarioError
 from nhmm.kinematics.ncs_arm import GearRatios
@@ -64,11 +64,12 @@ def _ideal(sc: Scenario) -> Plant:
     )
 
 
-PLANTS: dict[str, Callable[[Scenario], Plant]] = {
-    "kinematic": _kinematic,
-    "ideal": _ideal,
-    "mujoco": _mujoco,
-}
+PlantName = Literal["kinematic", "ideal", "mujoco"]
+"""The plants a scenario's ``plant`` key and ``--plant`` take."""
+PLANTS: dict[str, Callable[[Scenario], Plant]] = dict(
+    zip(get_args(PlantName), (_kinematic, _ideal, _mujoco), strict=True)
+)
+"""Each plant's factory, by :data:`PlantName`."""
 
 
 def make_plant(name: str, sc: Scenario) -> Plant:
@@ -78,4 +79,4 @@ def make_plant(name: str, sc: Scenario) -> Plant:
     return PLANTS[name](sc)
 
 
-__all__ = ["PLANTS", "KinematicPlant", "Plant", "make_plant"]
+__all__ = ["PLANTS", "KinematicPlant", "Plant", "PlantName", "make_plant"]

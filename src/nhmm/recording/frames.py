@@ -35,7 +35,6 @@ class SceneGeometry:
     """Bodies (by name, world excluded) and their geoms."""
 
     bodies: tuple[str, ...]
-    body_ids: tuple[int, ...]
     geoms: dict[str, tuple[GeomShape, ...]]
 
 
@@ -82,7 +81,6 @@ def scene_geometry(m: mujoco.MjModel, *, max_group: int = 3) -> SceneGeometry:
         )
     return SceneGeometry(
         bodies=tuple(body_name(m, b) for b in bodies),
-        body_ids=bodies,
         geoms={k: tuple(v) for k, v in geoms.items()},
     )
 

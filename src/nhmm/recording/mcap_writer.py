@@ -27,95 +27,14 @@ from typing import Any
 from mcap.writer import Writer
 
 from nhmm.recording.frames import Frame, SceneGeometry
-
-_VEC3 = {
-    "type": "object",
-    "properties": {k: {"type": "number"} for k in "xyz"},
-}
-_QUAT = {
-    "type": "object",
-    "properties": {k: {"type": "number"} for k in "xyzw"},
-}
-_TIME = {
-    "type": "object",
-    "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
-}
-_COLOR = {"type": "object", "properties": {k: {"type": "number"} for k in "rgba"}}
-_POSE = {"type": "object", "properties": {"position": _VEC3, "orientation": _QUAT}}
-_PRIM: dict[str, Any] = {
-    "type": "object",
-    "properties": {"pose": _POSE, "size": _VEC3, "color": _COLOR},
-}
-
-FRAME_TRANSFORMS_SCHEMA = {
-    "title": "foxglove.FrameTransforms",
-    "type": "object",
-    "properties": {
-        "transforms": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "timestamp": _TIME,
-                    "parent_frame_id": {"type": "string"},
-                    "child_frame_id": {"type": "string"},
-                    "translation": _VEC3,
-                    "rotation": _QUAT,
-                },
-            },
-        }
-    },
-}
-
-SCENE_UPDATE_SCHEMA = {
-    "title": "foxglove.SceneUpdate",
-    "type": "object",
-    "properties": {
-        "deletions": {"type": "array", "items": {"type": "object"}},
-        "entities": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "timestamp": _TIME,
-                    "frame_id": {"type": "string"},
-                    "id": {"type": "string"},
-                    "lifetime": _TIME,
-                    "frame_locked": {"type": "boolean"},
-                    "cubes": {"type": "array", "items": _PRIM},
-                    "spheres": {"type": "array", "items": _PRIM},
-                    "cylinders": {
-                        "type": "array",
-                        "items": {
-                            "type": "object",
-                            "properties": {
-                                **_PRIM["properties"],
-                                "bottom_scale": {"type": "number"},
-                                "top_scale": {"type": "number"},
-                            },
-                        },
-                    },
-                },
-            },
-        },
-    },
-}
-
-
-def _numbers_schema(title: str, keys: list[str], units: dict[str, str]) -> dict[str, Any]:
-    return {
-        "title": title,
-        "type": "object",
-        "properties": {
-            "t": {"type": "number", "description": "simulation time [s]"},
-            **{k: {"type": "number", "description": units.get(k, "")} for k in keys},
-        },
-    }
-
-
-ZETA_KEYS = ["v", "omega", "eta1", "eta2"]
-ZETA_UNITS = {"v": "[m/s]", "omega": "[rad/s]", "eta1": "[rad/s]", "eta2": "[rad/s]"}
-ZETA_DOT_UNITS = {"v": "[m/s^2]", "omega": "[rad/s^2]", "eta1": "[rad/s^2]", "eta2": "[rad/s^2]"}
+from nhmm.recording.mcap_schemas import (
+    FRAME_TRANSFORMS_SCHEMA,
+    SCENE_UPDATE_SCHEMA,
+    ZETA_DOT_UNITS,
+    ZETA_UNITS,
+    numbers_schema,
+)
+from nhmm.state import ZETA_NAMES
 
 
 def _ns(t: float) -> int:
@@ -233,17 +152,17 @@ class McapRecorder:
         if has_platform:
             channel(
                 "/platform/pose",
-                _numbers_schema("nhmm.PlatformPose", ["x", "y", "theta"], {"theta": "[rad]"}),
+                numbers_schema("nhmm.PlatformPose", ["x", "y", "theta"], {"theta": "[rad]"}),
             )
         if has_arm:
             channel(
                 "/arm/joints",
-                _numbers_schema("nhmm.ArmJoints", ["theta1", "theta2", "theta3", "phi", "rho"], {}),
+                numbers_schema("nhmm.ArmJoints", ["theta1", "theta2", "theta3", "phi", "rho"], {}),
             )
-        channel("/state/zeta", _numbers_schema("nhmm.Zeta", ZETA_KEYS, ZETA_UNITS))
-        channel("/control/zeta_ref", _numbers_schema("nhmm.ZetaRef", ZETA_KEYS, ZETA_UNITS))
+        channel("/state/zeta", numbers_schema("nhmm.Zeta", ZETA_NAMES, ZETA_UNITS))
+        channel("/control/zeta_ref", numbers_schema("nhmm.ZetaRef", ZETA_NAMES, ZETA_UNITS))
         channel(
-            "/control/zeta_ref_dot", _numbers_schema("nhmm.ZetaRefDot", ZETA_KEYS, ZETA_DOT_UNITS)
+            "/control/zeta_ref_dot", numbers_schema("nhmm.ZetaRefDot", ZETA_NAMES, ZETA_DOT_UNITS)
         )
         channel("/control/torque", {"title": "nhmm.Torque", "type": "object"})
         channel("/errors", {"title": "nhmm.Errors", "type": "object"})
@@ -279,7 +198,7 @@ class McapRecorder:
             ("/control/zeta_ref_dot", f.zeta_ref_dot),
         ):
             self._put(
-                topic, t, {"t": t, **{k: float(v) for k, v in zip(ZETA_KEYS, vec, strict=True)}}
+                topic, t, {"t": t, **{k: float(v) for k, v in zip(ZETA_NAMES, vec, strict=True)}}
             )
         self._put("/control/torque", t, {"t": t, **f.torque})
         self._put("/errors", t, {"t": t, **f.errors})

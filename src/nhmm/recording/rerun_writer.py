@@ -21,8 +21,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.recording.frames import Frame, SceneGeometry
-
-ZETA_KEYS = ("v", "omega", "eta1", "eta2")
+from nhmm.state import ZETA_NAMES
 
 
 def _rgba(rgba: tuple[float, ...]) -> list[int]:
@@ -147,7 +146,7 @@ class RerunRecorder:
         if self.has_arm:
             for i, k in enumerate(("theta1", "theta2", "theta3", "phi")):
                 put(f"signals/joints/{k}", q[3 + i])
-        for i, k in enumerate(ZETA_KEYS):
+        for i, k in enumerate(ZETA_NAMES):
             put(f"signals/zeta/{k}/actual", f.zeta[i])
             put(f"signals/zeta/{k}/reference", f.zeta_ref[i])
         for k, v in f.errors.items():

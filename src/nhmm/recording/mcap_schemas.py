@@ -1,0 +1,98 @@
+"""The JSON Schemas nhmm registers in its MCAP files (Foxglove's well-known names, and nhmm's).
+
+``foxglove.FrameTransforms`` and ``foxglove.SceneUpdate`` carry the fields
+Foxglove's 3D panel reads; the messages follow the official schemas (tested
+against the vendored copies in ``tests/foxglove_schemas/``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+_VEC3 = {
+    "type": "object",
+    "properties": {k: {"type": "number"} for k in "xyz"},
+}
+_QUAT = {
+    "type": "object",
+    "properties": {k: {"type": "number"} for k in "xyzw"},
+}
+_TIME = {
+    "type": "object",
+    "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}},
+}
+_COLOR = {"type": "object", "properties": {k: {"type": "number"} for k in "rgba"}}
+_POSE = {"type": "object", "properties": {"position": _VEC3, "orientation": _QUAT}}
+_PRIM: dict[str, Any] = {
+    "type": "object",
+    "properties": {"pose": _POSE, "size": _VEC3, "color": _COLOR},
+}
+
+FRAME_TRANSFORMS_SCHEMA = {
+    "title": "foxglove.FrameTransforms",
+    "type": "object",
+    "properties": {
+        "transforms": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "timestamp": _TIME,
+                    "parent_frame_id": {"type": "string"},
+                    "child_frame_id": {"type": "string"},
+                    "translation": _VEC3,
+                    "rotation": _QUAT,
+                },
+            },
+        }
+    },
+}
+
+SCENE_UPDATE_SCHEMA = {
+    "title": "foxglove.SceneUpdate",
+    "type": "object",
+    "properties": {
+        "deletions": {"type": "array", "items": {"type": "object"}},
+        "entities": {
+            "type": "array",
+            "items": {
+                "type": "object",
+                "properties": {
+                    "timestamp": _TIME,
+                    "frame_id": {"type": "string"},
+                    "id": {"type": "string"},
+                    "lifetime": _TIME,
+                    "frame_locked": {"type": "boolean"},
+                    "cubes": {"type": "array", "items": _PRIM},
+                    "spheres": {"type": "array", "items": _PRIM},
+                    "cylinders": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "properties": {
+                                **_PRIM["properties"],
+                                "bottom_scale": {"type": "number"},
+                                "top_scale": {"type": "number"},
+                            },
+                        },
+                    },
+                },
+            },
+        },
+    },
+}
+
+
+def numbers_schema(title: str, keys: list[str], units: dict[str, str]) -> dict[str, Any]:
+    return {
+        "title": title,
+        "type": "object",
+        "properties": {
+            "t": {"type": "number", "description": "simulation time [s]"},
+            **{k: {"type": "number", "description": units.get(k, "")} for k in keys},
+        },
+    }
+
+
+ZETA_UNITS = {"v": "[m/s]", "omega": "[rad/s]", "eta1": "[rad/s]", "eta2": "[rad/s]"}
+ZETA_DOT_UNITS = {"v": "[m/s^2]", "omega": "[rad/s^2]", "eta1": "[rad/s^2]", "eta2": "[rad/s^2]"}
