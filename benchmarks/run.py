@@ -146,7 +146,7 @@ def closed_loop_breakdown() -> dict[str, float]:
     z = plant.read_zeta()
 
     def law() -> None:
-        ctrl._last[0] = None  # no memo: the law itself
+        ctrl.forget()  # no memo: the law itself
         ctrl.reference(plant.t, plant.q_feedback, z)
 
     return {

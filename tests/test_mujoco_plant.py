@@ -227,9 +227,10 @@ def test_diverged_step_stops_with_simulation_error():
     p.reset(np.zeros(8))
     p.model.actuator_ctrllimited[:] = 0
     p.advance(None)
-    with pytest.raises(SimulationError, match=r"from t = 0.0005 s"):
+    with pytest.raises(SimulationError, match=r"from t = 0.0005 s") as info:
         p.advance(_hold_torques(p, [1e9, -1e9]))
     assert p.t == pytest.approx(0.0005)
+    assert "acceleration (qacc)" in str(info.value)  # names what MuJoCo found, not "above"
 
 
 def test_gear_wheel_feedback_differs_from_the_joints_by_the_train_deflection():

@@ -75,7 +75,7 @@ def test_replanning_forgets_the_reference_memo():
     q[3:7] = [*TARGET, 2.0]
     q[4] += 1e-3
     assert np.all(ctl.reference(10.0, q, np.zeros(4))[0][2:] == 0.0)  # memo now holds it
-    assert ctl._last[0] is not None
+    assert ctl.memoized
     ctl.at_step(10.0, q)
-    assert ctl._last[0] is None
+    assert not ctl.memoized
     assert np.any(ctl.reference(15.0, q, np.zeros(4))[0][2:] != 0.0)  # mid-way in plan 2

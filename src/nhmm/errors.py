@@ -20,7 +20,8 @@ class ScenarioError(NhmmError, ValueError):
 
 
 class SimulationError(NhmmError, RuntimeError):
-    """The physics engine reports a diverged state (MuJoCo's bad-acceleration warning)."""
+    """A run's state went bad: MuJoCo flagged a non-finite or huge qpos, qvel, qacc or ctrl
+    (the message names which), or the logged state turned non-finite."""
 
 
 class NhmmWarning(UserWarning):

@@ -68,7 +68,16 @@ class RobotController:
             if hook is not None and hook(t, q[sl]):
                 changed = True
         if changed:
-            self._last[0] = None
+            self.forget()
+
+    @property
+    def memoized(self) -> bool:
+        """Whether a :meth:`reference` result is held for reuse (dropped on a re-plan)."""
+        return self._last[0] is not None
+
+    def forget(self) -> None:
+        """Drop the memo (the next :meth:`reference` evaluates the laws)."""
+        self._last[0] = None
 
     def zeta_ref(self, t: float, q: Vec) -> list[float]:
         """ζr of the whole robot, shape (4,), as a list."""
