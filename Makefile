@@ -3,7 +3,6 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
-DEMO ?= paper_7_1_arm_astolfi
 
 export MPLBACKEND := Agg
 export RERUN_TELEMETRY_ENABLED := false
@@ -16,15 +15,20 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
+# the main job: the 7.1 arm on the MuJoCo plant, open loop (smooth NCS) vs feedback (iterative
+# steering), each recorded (MCAP, .rrd), then compared (table, errors on a log scale)
 demo: $(STAMP)
-	$(BIN)/nhmm run $(DEMO)
+	$(BIN)/nhmm run smooth_7_1_arm_ncs --plant mujoco
+	$(BIN)/nhmm run iterative_7_1_arm_ncs --plant mujoco
+	$(BIN)/nhmm compare recordings/smooth_7_1_arm_ncs_mujoco \
+	  recordings/iterative_7_1_arm_ncs_mujoco --out recordings/demo_compare
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
-	$(BIN)/ruff format --check src tests benchmarks
+	$(BIN)/ruff check src tests benchmarks examples
+	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy
 
 PEER := .venv-peer
@@ -41,8 +45,8 @@ profile: $(STAMP)
 	$(BIN)/python benchmarks/profile_closed_loop.py
 
 format: $(STAMP)
-	$(BIN)/ruff format src tests benchmarks
-	$(BIN)/ruff check --fix src tests benchmarks
+	$(BIN)/ruff format src tests benchmarks examples
+	$(BIN)/ruff check --fix src tests benchmarks examples
 
 clean:
 	rm -rf $(VENV) $(PEER) .pytest_cache .mypy_cache .ruff_cache

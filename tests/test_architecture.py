@@ -103,7 +103,7 @@ LAYERS = {
     "nhmm.kinematics": ("nhmm.control", "nhmm.plants", "nhmm.recording", "nhmm.scenario"),
     "nhmm.control": ("nhmm.plants", "nhmm.recording", "nhmm.scenario", "nhmm.run"),
     "nhmm.plants": ("nhmm.recording", "nhmm.run", "nhmm.cli", "nhmm.scenario", "nhmm.metrics"),
-    "nhmm.recording": ("nhmm.run", "nhmm.cli", "nhmm.metrics", "nhmm.compare"),
+    "nhmm.recording": ("nhmm.run", "nhmm.cli", "nhmm.metrics", "nhmm.comparison", "nhmm.outputs"),
     "nhmm.scenario": ("nhmm.run", "nhmm.controllers", "nhmm.recording", "nhmm.metrics"),
     "nhmm.metrics": ("nhmm.run", "nhmm.recording", "nhmm.plants", "nhmm.cli"),
     "nhmm.targets": ("nhmm.run", "nhmm.recording", "nhmm.plants", "nhmm.metrics"),

@@ -31,7 +31,7 @@ def test_settle_time():
 
 def test_compare_tags_runs_of_the_same_scenario_and_plant(tmp_path):
     """Two runs of one scenario on one plant (other settings) get their folder as a tag."""
-    from nhmm.compare import Run, table
+    from nhmm.comparison import Run, table
 
     def run(folder, plant):
         s = {"name": "s", "plant": plant, "status": "ok", "errors": {}, "final": {}}

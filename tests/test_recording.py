@@ -339,3 +339,55 @@ def test_inspect_refuses_files_that_are_not_recordings(tmp_path, capsys):
     fake_rrd.write_bytes(b"\x00" * 64)
     assert main(["inspect", str(fake_rrd)]) == 2
     assert main(["recover", str(tmp_path / "nowhere")]) == 2
+
+
+def test_every_message_validates_against_its_registered_schema(tmp_path):
+    """nhmm.Torque, nhmm.Errors, nhmm.Slip (and every other channel) carry real JSON Schemas
+    (fields with units, no undeclared field); each message of a mujoco run validates."""
+    import jsonschema
+    from mcap.reader import make_reader
+
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    simulate(sc, plant="mujoco", duration=0.3, progress=False, record_dir=tmp_path)
+    counts: dict[str, int] = {}
+    with (tmp_path / "run.mcap").open("rb") as fh:
+        for schema, channel, msg in make_reader(fh).iter_messages():
+            spec = json.loads(schema.data)
+            jsonschema.validate(json.loads(msg.data), spec)
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if schema.name in ("nhmm.Torque", "nhmm.Errors", "nhmm.Slip"):
+                assert all(p.get("description") for p in spec["properties"].values())
+    assert counts["/control/torque"] == counts["/slip"] == 31
+
+
+def test_foxglove_layout_plots_fields_nhmm_writes(tmp_path):
+    """docs/foxglove_layout.json: every plotted path names a topic and a field of the
+    topic's schema, on a full-robot mujoco run; the 3D panel follows a frame /tf has."""
+    import re
+
+    from mcap.reader import make_reader
+
+    layout = json.loads((Path(__file__).parents[1] / "docs" / "foxglove_layout.json").read_text())
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    simulate(sc, plant="mujoco", duration=0.05, progress=False, record_dir=tmp_path)
+    with (tmp_path / "run.mcap").open("rb") as fh:
+        summary = make_reader(fh).get_summary()
+    fields = {
+        c.topic: set(json.loads(summary.schemas[c.schema_id].data).get("properties", {}))
+        for c in summary.channels.values()
+    }
+    paths = [
+        p["value"]
+        for k, v in layout["configById"].items()
+        if k.startswith("Plot!")
+        for p in v["paths"]
+    ]
+    assert len(paths) >= 20
+    for path in paths:
+        m = re.fullmatch(r'(/[\w/]+)(?:\.(\w+)|\["([^"]+)"\])', path)
+        assert m, path
+        topic, field = m.group(1), m.group(2) or m.group(3)
+        assert field in fields[topic], path
+    _, msgs = read_mcap(tmp_path / "run.mcap")
+    frames = {t["child_frame_id"] for t in msgs["/tf"][0][1]["transforms"]}
+    assert layout["configById"]["3D!robot"]["followTf"] in frames

@@ -7,13 +7,24 @@ from pathlib import Path
 from nhmm.errors import NhmmError, ScenarioError
 
 
+def package_data(name: str, marker: str = "") -> Path:
+    """The folder ``name`` (``scenarios`` or ``models``) that ships with nhmm.
+
+    In an installed wheel it sits inside the package (``importlib.resources``); in a
+    source checkout (editable install) at the repository's top level. ``marker`` is a
+    file that must exist in it."""
+    from importlib.resources import files
+
+    here = Path(str(files("nhmm")))
+    for cand in (here / name, here.parents[1] / name):
+        if cand.is_dir() and (not marker or (cand / marker).is_file()):
+            return cand
+    raise NhmmError(f"nhmm's {name}/ not found (looked in the package {here} and the source tree)")
+
+
 def bundled_scenario_dir() -> Path:
     """Where the bundled scenarios live: in the wheel, or in the source tree."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "scenarios", here.parents[1] / "scenarios"):
-        if cand.is_dir():
-            return cand
-    raise NhmmError("bundled scenarios not found (looked in the package and the source tree)")
+    return package_data("scenarios")
 
 
 def bundled_scenarios() -> list[Path]:

@@ -12,7 +12,7 @@ from typing import Any
 from nhmm import __version__
 from nhmm.bundled import bundled_scenarios, resolve_scenario
 from nhmm.errors import NhmmError, ScenarioError
-from nhmm.outputs import make_out_dir, print_table, save_arrays, write_json_atomic
+from nhmm.outputs import print_table
 from nhmm.plants import PLANTS
 
 EXAMPLES = """examples:
@@ -24,51 +24,61 @@ EXAMPLES = """examples:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from nhmm.metrics import summarize
-    from nhmm.plots import plot_run
-    from nhmm.run import simulate
-    from nhmm.scenario import load_scenario
-
-    path = resolve_scenario(args.scenario)
-    sc = load_scenario(path)
-    plant = sc.plant if args.plant is None else args.plant
-    out_dir = Path(args.out) if args.out is not None else Path("recordings") / f"{sc.name}_{plant}"
-    make_out_dir(out_dir)
+    from nhmm.outputs import run_to_folder
     from nhmm.recording.session import RecordOptions
 
+    path = resolve_scenario(args.scenario)
     opts = RecordOptions(
         mcap=False if args.no_mcap or args.no_record else None,
         rrd=False if args.no_rrd or args.no_record else None,
         rate_hz=args.record_rate,
+        view=args.view,
+        connect=args.connect,
     )
-    try:
-        res = simulate(sc, plant=plant, duration=args.duration, record_dir=out_dir, record=opts)
-    except ScenarioError as err:  # checks that need the plant: name the file too
-        raise ScenarioError(f"{path}: {err}") from None
-    summary = summarize(res)
-    if res.plant != "kinematic":
-        from nhmm.metrics import drift
-
-        try:
-            kin = simulate(sc, plant="kinematic", duration=args.duration, progress=False)
-        except ScenarioError as err:  # e.g. a step the continuous law cannot be resolved with
-            summary["drift_skipped"] = f"no kinematic twin: {err}"
-        else:
-            summary["drift"] = drift(res, kin)
-    save_arrays(out_dir / "arrays.npz", res)
-    summary["scenario_file"] = str(path)
-    summary["nhmm_version"] = __version__
-    write_json_atomic(out_dir / "summary.json", summary)
-    plots = plot_run(res, out_dir)
-    summary["plots"] = [p.name for p in plots]
-    write_json_atomic(out_dir / "summary.json", summary)
-    print_table(summary, out_dir)
-    if res.status != "ok":
-        print(f"nhmm: run stopped early: {res.status}", file=sys.stderr)
+    if args.connect and not args.view:
+        raise ScenarioError("--connect URL goes with --view (rerun)")
+    run = run_to_folder(
+        path,
+        plant=args.plant,
+        duration=args.duration,
+        out_dir=Path(args.out) if args.out is not None else None,
+        record=opts,
+        overrides=parse_sets(args.set),
+        progress=progress_mode(args),
+    )
+    if not args.quiet:
+        print_table(run.summary, run.out_dir)
+    if run.stopped_early:
+        print(f"nhmm: run stopped early: {run.summary['status']}", file=sys.stderr)
         return 1
-    if summary["status"] != "ok":
-        print(f"nhmm: {summary['status']}", file=sys.stderr)
+    if run.summary["status"] != "ok":
+        print(f"nhmm: {run.summary['status']}", file=sys.stderr)
     return 0
+
+
+def parse_sets(items: list[str] | None) -> dict[str, Any]:
+    """``--set KEY=VALUE`` items as overrides; VALUE is read as a TOML value (a number,
+    true/false, a quoted string, an array), or taken as a plain string if it is none."""
+    import tomllib
+
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ScenarioError(f"--set {item!r}: expected KEY=VALUE, e.g. arm.controller.k=2")
+        try:
+            value: Any = tomllib.loads(f"v = {text}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text
+        out[key.strip()] = value
+    return out
+
+
+def progress_mode(args: argparse.Namespace) -> bool | str:
+    """--quiet: none; a terminal: the bar; otherwise a line every few seconds."""
+    if args.quiet:
+        return False
+    return True if sys.stderr.isatty() else "lines"
 
 
 def cmd_list(args: argparse.Namespace) -> int:
@@ -81,48 +91,50 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from nhmm.compare import PLANT_ORDER, format_table, load_run, plot, table
+    from nhmm.comparison import PLANT_ORDER, compare
+    from nhmm.outputs import run_to_folder
+    from nhmm.recording.session import RecordOptions
 
-    run_dirs: list[Path] = []
+    items: list[Path] = []
     names = []
     for item in args.items:
         p = Path(item)
         if p.is_dir():
-            run_dirs.append(p)
+            items.append(p)
             continue
         scen = resolve_scenario(item)
         names.append(scen.stem)
         for plant in args.plants or PLANT_ORDER:
             out = Path("recordings") / f"{scen.stem}_{plant}"
             print(f"nhmm compare: running {scen.stem} on {plant} -> {out}", file=sys.stderr)
-            rc = main(
-                ["run", str(scen), "--plant", plant, "--out", str(out), "--no-record"]
-                + (["--duration", str(args.duration)] if args.duration else [])
+            run_to_folder(
+                scen,
+                plant=plant,
+                duration=args.duration,
+                out_dir=out,
+                record=RecordOptions(mcap=False, rrd=False),
+                progress=False,
             )
-            if rc == 2:
-                return 2
-            run_dirs.append(out)
-    runs = [load_run(d) for d in run_dirs]
-    rows = table(runs)
+            items.append(out)
     out_dir = (
         Path(args.out)
         if args.out
         else Path("recordings") / ("compare_" + ("_".join(names) if names else "runs"))
     )
-    out_dir.mkdir(parents=True, exist_ok=True)
-    plots = plot(runs, out_dir)
-    write_json_atomic(out_dir / "compare.json", {"runs": [str(d) for d in run_dirs], "table": rows})
-    print(format_table(rows))
-    print(f"  plots: {', '.join(str(p) for p in plots)}")
+    result = compare(items, out_dir=out_dir)
+    print(result.text)
+    print(f"  plots: {', '.join(str(p) for p in result.plots)}")
     return 0
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
     from nhmm.recording.inspect import format_report, inspect_file
 
-    for f in args.files:
-        info = inspect_file(Path(f))
-        print(json.dumps(info, indent=2) if args.json else format_report(info))
+    infos = [inspect_file(Path(f)) for f in args.files]
+    if args.json:  # one JSON document: an object for one file, an array for several
+        print(json.dumps(infos[0] if len(infos) == 1 else infos, indent=2))
+    else:
+        print("\n".join(format_report(info) for info in infos))
     return 0
 
 
@@ -189,6 +201,30 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-rrd", action="store_true", help="do not write run.rrd")
     run.add_argument("--no-record", action="store_true", help="write neither recording")
     run.add_argument("--record-rate", metavar="HZ", type=positive_float, help="record rate [Hz]")
+    run.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="override a scenario key (dotted, validated like the file; repeatable), "
+        "e.g. --set arm.controller.k=2 --set mujoco.arm_feedback=gear_wheels",
+    )
+    run.add_argument(
+        "--quiet", action="store_true", help="no table and no progress (summary.json only)"
+    )
+    run.add_argument(
+        "--view",
+        nargs="?",
+        const="rerun",
+        choices=["rerun", "mujoco"],
+        help="watch the run live: 'rerun' (default) streams to a Rerun viewer (spawned, or "
+        "--connect URL), 'mujoco' opens MuJoCo's passive viewer (mujoco plant)",
+    )
+    run.add_argument(
+        "--connect",
+        metavar="URL",
+        help="with --view: a running Rerun viewer's gRPC URL "
+        "(e.g. rerun+http://127.0.0.1:9876/proxy)",
+    )
     command(
         "list",
         cmd_list,

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import mujoco
 
+from nhmm.bundled import package_data
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
 
@@ -42,11 +43,7 @@ ARM_PREFIX = "ncs_arm/"
 
 def models_dir() -> Path:
     """Where the MJCF files live: in the wheel, or in the source tree."""
-    here = Path(__file__).resolve().parent
-    for cand in (here / "models", here.parents[1] / "models"):
-        if (cand / "unicycle" / "unicycle.xml").is_file():
-            return cand
-    raise NhmmError("MJCF models not found (looked in the package and the source tree)")
+    return package_data("models", "unicycle/unicycle.xml")
 
 
 @dataclass(frozen=True)

@@ -8,10 +8,21 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from nhmm.errors import NhmmError
+import numpy as np
+
+from nhmm import __version__
+from nhmm.bundled import resolve_scenario
+from nhmm.errors import NhmmError, ScenarioError
+from nhmm.result import RunResult
+from nhmm.scenario import Scenario, load_scenario
+from nhmm.state import Q_NAMES, ZETA_NAMES
+
+if TYPE_CHECKING:
+    from nhmm.recording.session import RecordOptions
 
 
 def make_out_dir(out_dir: Path) -> None:
@@ -37,22 +48,35 @@ def write_json_atomic(path: Path, data: Any) -> None:
     os.replace(tmp, path)
 
 
-def save_arrays(path: Path, res: Any) -> None:
-    """The run's logged arrays (for ``nhmm compare`` and your own analysis), written atomically."""
-    import numpy as np
-
+def save_arrays(path: Path, res: RunResult) -> None:
+    """The run's logged arrays (for ``nhmm compare`` and your own analysis), written atomically:
+    ``t``, ``q`` (columns named by ``q_names``), ``zeta``, ``zeta_ref``, ``zeta_ref_dot``
+    (``zeta_names``), ``torque`` (``torque_names``), ``error_<name>`` per part."""
     tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez_compressed(
-        tmp,
-        t=res.t,
-        q=res.q,
-        zeta=res.zeta,
-        zeta_ref=res.zeta_ref,
-        zeta_ref_dot=res.zeta_ref_dot,
-        torque=res.torque,
-        torque_names=np.array(res.torque_names, dtype=str),
-    )
+    arrays: dict[str, np.ndarray] = {
+        "t": res.t,
+        "q": res.q,
+        "zeta": res.zeta,
+        "zeta_ref": res.zeta_ref,
+        "zeta_ref_dot": res.zeta_ref_dot,
+        "torque": res.torque,
+        "torque_names": np.array(res.torque_names, dtype=str),
+        "q_names": np.array(Q_NAMES, dtype=str),
+        "zeta_names": np.array(ZETA_NAMES, dtype=str),
+    }
+    arrays.update({f"error_{k}": v for k, v in run_errors(res).items()})
+    np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
     os.replace(tmp, path)
+
+
+def run_errors(res: RunResult) -> dict[str, np.ndarray]:
+    """Each part's error to its target at every logged instant (:func:`nhmm.targets.errors`)."""
+    from nhmm.controllers import build_platform
+    from nhmm.targets import errors
+
+    if not len(res.t):
+        return {}
+    return errors(res.scenario, build_platform(res.scenario), res.t, res.q)
 
 
 def _fmt(v: Any) -> str:
@@ -101,3 +125,87 @@ def print_table(summary: dict[str, Any], out_dir: Path) -> None:
     width = max(len(r[0]) for r in rows)
     for k, v in rows:
         print(f"  {k.ljust(width)}  {v}")
+
+
+@dataclass
+class FolderRun:
+    """A run written to its folder: the summary (as in summary.json), the folder, the result."""
+
+    summary: dict[str, Any]
+    out_dir: Path
+    result: RunResult
+
+    @property
+    def stopped_early(self) -> bool:
+        """The run did not reach its duration (an error in the run or Ctrl-C)."""
+        return self.result.status != "ok"
+
+
+def run_to_folder(
+    scenario: Scenario | str | Path,
+    *,
+    plant: str | None = None,
+    duration: float | None = None,
+    out_dir: Path | None = None,
+    record: RecordOptions | None = None,
+    overrides: dict[str, Any] | None = None,
+    progress: bool | str | None = False,
+) -> FolderRun:
+    """Run a scenario and write its folder: summary.json, arrays.npz, PNG plots, recordings.
+
+    What ``nhmm run`` does, as a library call (``nhmm compare`` and studies use it too).
+    On a dynamic plant the kinematic twin is run as well, for ``drift``.
+
+    Args:
+        scenario: A validated scenario, a scenario file, or the name of a bundled one.
+        plant: Plant name overriding the scenario's.
+        duration: Simulated time [s] overriding the scenario's.
+        out_dir: The run's folder; default ``recordings/<name>_<plant>``.
+        record: Recording options (None: the scenario's ``[record]``).
+        overrides: Dotted scenario keys to replace (:meth:`Scenario.with_overrides`).
+        progress: As for :func:`nhmm.run.simulate`.
+
+    Raises:
+        ScenarioError: Bad input (a key, a value, a step the plant cannot take), naming
+            the file.
+    """
+    from nhmm.metrics import drift, summarize
+    from nhmm.plots import plot_run
+    from nhmm.run import simulate
+
+    if isinstance(scenario, Scenario):
+        sc, path = scenario, None
+    else:
+        path = resolve_scenario(str(scenario))
+        sc = load_scenario(path)
+    where = str(path) if path is not None else f"scenario '{sc.name}'"
+    if overrides:
+        sc = sc.with_overrides(overrides, source=f"{where} with --set")
+    plant = sc.plant if plant is None else plant
+    out = out_dir if out_dir is not None else Path("recordings") / f"{sc.name}_{plant}"
+    make_out_dir(out)
+    try:
+        res = simulate(
+            sc, plant=plant, duration=duration, record_dir=out, record=record, progress=progress
+        )
+    except ScenarioError as err:  # checks that need the plant: name the file too
+        raise ScenarioError(f"{where}: {err}" if path is not None else str(err)) from None
+    summary = summarize(res)
+    if res.plant != "kinematic":
+        try:
+            kin = simulate(sc, plant="kinematic", duration=duration, progress=False)
+        except ScenarioError as err:  # e.g. a step the continuous law cannot be resolved with
+            summary["drift_skipped"] = f"no kinematic twin: {err}"
+        else:
+            summary["drift"] = drift(res, kin)
+    save_arrays(out / "arrays.npz", res)
+    if path is not None:
+        summary["scenario_file"] = str(path)
+    if overrides:
+        summary["overrides"] = overrides
+    summary["nhmm_version"] = __version__
+    write_json_atomic(out / "summary.json", summary)
+    plots = plot_run(res, out)
+    summary["plots"] = [p.name for p in plots]
+    write_json_atomic(out / "summary.json", summary)
+    return FolderRun(summary, out, res)

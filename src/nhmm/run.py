@@ -79,6 +79,37 @@ def check_plant_step(plant: Plant, dt: float, sc: Scenario | None = None) -> Non
         raise ScenarioError(f"{where}key '{key}' = {dt}: {err}") from None
 
 
+class LineProgress:
+    """Progress for a stderr that is not a terminal: a plain line every ``every_s`` of wall
+    time (and at the end), e.g. ``paper_7_1_arm_ncs: 3.2 / 20 s simulated (16%), 1.0 s wall``.
+    """
+
+    def __init__(self, name: str, steps: int, dt: float, every_s: float = 5.0) -> None:
+        self.name, self.steps, self.dt, self.every_s = name, steps, dt, every_s
+        self.n = 0
+        self.t0 = self.last = time.perf_counter()
+
+    def update(self, n: int) -> None:
+        self.n += n
+        now = time.perf_counter()
+        if now - self.last >= self.every_s:
+            self.last = now
+            self._line(now)
+
+    def _line(self, now: float) -> None:
+        done, total = self.n * self.dt, self.steps * self.dt
+        pct = 100.0 * self.n / max(self.steps, 1)
+        print(
+            f"{self.name}: {done:.4g} / {total:.4g} s simulated ({pct:.0f}%), "
+            f"{now - self.t0:.1f} s wall",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def close(self) -> None:
+        self._line(time.perf_counter())
+
+
 def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> None:
     """Stop a run whose state is non-finite, or whose arm left its chart (θ1, θ2 ∉ (−π/2, π/2)).
 
@@ -100,7 +131,7 @@ def simulate(
     *,
     plant: str | None = None,
     duration: float | None = None,
-    progress: bool | None = None,
+    progress: bool | str | None = None,
     record_dir: Path | None = None,
     record: RecordOptions | None = None,
 ) -> RunResult:
@@ -110,7 +141,8 @@ def simulate(
         sc: The validated scenario.
         plant: Plant name overriding the file's (``nhmm.plants.PLANTS``).
         duration: Simulated time [s] overriding the file's.
-        progress: Show a progress bar on stderr (default: when stderr is a terminal).
+        progress: Show a progress bar on stderr (default: when stderr is a terminal);
+            ``"lines"``: a line every 5 s of wall time (for logs and pipes).
         record_dir: Write the scenario's recordings (MCAP, Rerun) here; None records nothing.
         record: Overrides of the scenario's ``[record]`` section.
 
@@ -156,7 +188,7 @@ def simulate(
             f"({type(err).__name__}: {err})"
         ) from None
     session = None
-    if record_dir is not None:
+    if record_dir is not None or (record is not None and record.view):
         from nhmm.recording.session import RecordingSession
 
         session = RecordingSession(
@@ -172,8 +204,10 @@ def simulate(
     tau_log = np.full((n_log, len(tau_names)), np.nan)
     status = "ok"
     show = sys.stderr.isatty() if progress is None else progress
-    bar = None
-    if show:
+    bar: Any = None
+    if show == "lines":
+        bar = LineProgress(sc.name, steps, dt)
+    elif show:
         from tqdm import tqdm
 
         bar = tqdm(total=steps, unit="step", desc=sc.name, file=sys.stderr, mininterval=0.5)

@@ -294,6 +294,33 @@ class Scenario(_Strict):
             raise ValueError("a scenario needs at least one of [platform] and [arm]")
         return self
 
+    def with_overrides(self, overrides: dict[str, Any], source: str | None = None) -> Scenario:
+        """A copy with dotted keys replaced, validated like a file (same messages).
+
+        Example: ``sc.with_overrides({"arm.controller.k": 2.0, "duration": 5})``. A key
+        whose table the scenario lacks creates it (``{"mujoco.timestep": 0.001}``); a
+        whole table may be given as a dict. Raises :class:`ScenarioError` naming the key.
+
+        Args:
+            overrides: Dotted key -> value (TOML types: numbers, strings, bools, lists).
+            source: What to call the result in errors; default ``<name> with overrides``.
+        """
+        data = self.model_dump(mode="python", exclude_none=True)
+        for key, value in overrides.items():
+            parts = key.split(".")
+            if not all(parts):
+                raise ScenarioError(f"override key {key!r}: empty part in a dotted key")
+            node = data
+            for part in parts[:-1]:
+                child = node.get(part)
+                if child is None:
+                    child = node[part] = {}
+                if not isinstance(child, dict):
+                    raise ScenarioError(f"override key {key!r}: '{part}' is a value, not a table")
+                node = child
+            node[parts[-1]] = _plain(value)
+        return parse_scenario(data, source or f"scenario '{self.name}' with overrides")
+
 
 def _format_errors(source: str, err: ValidationError, data: dict[str, Any]) -> str:
     lines = [f"{source}: invalid scenario ({err.error_count()} problem(s)):"]
@@ -328,6 +355,15 @@ def _kind_tags(*unions: Any) -> frozenset[str]:
 
 
 _KIND_TAGS = _kind_tags(PlatformControllerConfig, ArmControllerConfig)
+
+
+def _plain(value: Any) -> Any:
+    """Tuples as lists (what a TOML file gives), recursively."""
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
 
 
 def parse_scenario(data: dict[str, Any], source: str = "<scenario>") -> Scenario:

@@ -10,6 +10,8 @@ import numpy as np
 from nhmm.control.base import RobotController
 
 if TYPE_CHECKING:
+    import mujoco
+
     from nhmm.model import RobotModel
 
 
@@ -76,6 +78,11 @@ class Plant(ABC):
     @property
     def robot_model(self) -> RobotModel | None:
         """The MuJoCo model (and its MJCF) the plant simulates or evaluates; None: none."""
+        return None
+
+    def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData] | None:
+        """The MuJoCo model and data that hold the current state (for MuJoCo's viewer);
+        None for a plant that keeps its state elsewhere."""
         return None
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray] | None:

@@ -109,6 +109,11 @@ class IdealPlant(Plant):
     def robot_model(self) -> RobotModel:
         return self.mp.robot
 
+    def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """The evaluated model posed at the current q."""
+        self.mp.pose(self._q)
+        return self.mp.model, self.mp.data
+
     def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
         """Body poses of the current q, from the model this plant evaluates."""
         return self.mp.pose(self._q)

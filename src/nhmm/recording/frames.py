@@ -101,3 +101,5 @@ class Frame:
     torque: dict[str, float] = field(default_factory=dict)
     errors: dict[str, float] = field(default_factory=dict)
     slip: dict[str, float] = field(default_factory=dict)
+    platform_target: tuple[float, ...] | None = None
+    """The platform's target pose (x, y, θ) at t (None without a platform)."""

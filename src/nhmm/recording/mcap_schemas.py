@@ -96,3 +96,50 @@ def numbers_schema(title: str, keys: list[str], units: dict[str, str]) -> dict[s
 
 ZETA_UNITS = {"v": "[m/s]", "omega": "[rad/s]", "eta1": "[rad/s]", "eta2": "[rad/s]"}
 ZETA_DOT_UNITS = {"v": "[m/s^2]", "omega": "[rad/s^2]", "eta1": "[rad/s^2]", "eta2": "[rad/s^2]"}
+
+
+ERROR_UNITS = {
+    "platform_position_m": "distance of the platform to its target [m]",
+    "platform_heading_rad": "|heading − target heading|, wrapped [rad]",
+    "theta1_rad": "θ1 − θ1* [rad]",
+    "theta2_rad": "θ2 − θ2* [rad]",
+    "theta3_rad": "θ3 − θ3* [rad]",
+    "arm_max_joint_rad": "max |θi − θi*| over the three joints [rad]",
+}
+"""The ``/errors`` fields (:func:`nhmm.targets.errors`)."""
+
+SLIP_UNITS = {
+    "platform_lateral_mps": "largest lateral slip speed of a drive wheel [m/s]",
+    "platform_longitudinal_mps": "largest longitudinal slip speed of a drive wheel [m/s]",
+    "gear_tangential_mps": "largest tangential slip speed of a gear ball contact [m/s]",
+    "wheel_friction_use": "largest |f_t| / (μ f_n) of a drive wheel contact [-] (1: slides)",
+    "gear_friction_use": "largest |f_t| / (μ f_n) of a gear contact [-] (1: slides)",
+    "train_deflection_rad": "largest gear-train equality violation [rad]",
+    "constraint_residual": "‖J q̇‖ over the equality and rolling-contact rows [m/s, rad/s]",
+}
+"""The ``/slip`` fields (:class:`nhmm.plants.mujoco.slip.SlipMeter`; empty on plants without
+contacts and at t = 0)."""
+
+
+def described_schema(title: str, fields: dict[str, str], description: str) -> dict[str, Any]:
+    """A JSON Schema of an object of numbers: ``t`` [s] and the named fields."""
+    return {
+        "title": title,
+        "description": description,
+        "type": "object",
+        "properties": {
+            "t": {"type": "number", "description": "simulation time [s]"},
+            **{k: {"type": "number", "description": d} for k, d in fields.items()},
+        },
+        "required": ["t"],
+        "additionalProperties": False,
+    }
+
+
+def torque_schema(motors: list[str]) -> dict[str, Any]:
+    """``nhmm.Torque``: one field per motor of the plant (actuator name) [N m]."""
+    return described_schema(
+        "nhmm.Torque",
+        {m: f"torque of motor {m} over the last step [N m]" for m in motors},
+        "Motor torques (none on the kinematic plant).",
+    )

@@ -28,11 +28,15 @@ from mcap.writer import Writer
 
 from nhmm.recording.frames import Frame, SceneGeometry
 from nhmm.recording.mcap_schemas import (
+    ERROR_UNITS,
     FRAME_TRANSFORMS_SCHEMA,
     SCENE_UPDATE_SCHEMA,
+    SLIP_UNITS,
     ZETA_DOT_UNITS,
     ZETA_UNITS,
+    described_schema,
     numbers_schema,
+    torque_schema,
 )
 from nhmm.state import ZETA_NAMES
 
@@ -125,6 +129,7 @@ class McapRecorder:
         *,
         has_platform: bool,
         has_arm: bool,
+        motors: list[str] | None = None,
         chunk_size: int = 256 * 1024,
         flush_s: float = 0.5,
     ) -> None:
@@ -133,6 +138,7 @@ class McapRecorder:
         self._w = Writer(self._fh, chunk_size=chunk_size)
         self._w.start(profile="", library="nhmm")
         self._scene = scene
+        motors = motors or []
         self._channels: dict[str, int] = {}
         self._seq = 0
         self._flush_s = flush_s
@@ -164,9 +170,17 @@ class McapRecorder:
         channel(
             "/control/zeta_ref_dot", numbers_schema("nhmm.ZetaRefDot", ZETA_NAMES, ZETA_DOT_UNITS)
         )
-        channel("/control/torque", {"title": "nhmm.Torque", "type": "object"})
-        channel("/errors", {"title": "nhmm.Errors", "type": "object"})
-        channel("/slip", {"title": "nhmm.Slip", "type": "object"})
+        channel("/control/torque", torque_schema(motors))
+        channel(
+            "/errors",
+            described_schema("nhmm.Errors", ERROR_UNITS, "Each part's error to its target."),
+        )
+        channel(
+            "/slip",
+            described_schema(
+                "nhmm.Slip", SLIP_UNITS, "How well the contacts enforce rolling (mujoco plant)."
+            ),
+        )
         channel("/tf", FRAME_TRANSFORMS_SCHEMA)
         channel("/scene", SCENE_UPDATE_SCHEMA)
         self._put("/scene", 0.0, scene_update(scene))

@@ -33,8 +33,22 @@ def _xyzw(wxyz: Any) -> list[float]:
     return [x, y, z, w]
 
 
-def blueprint(has_platform: bool, has_arm: bool) -> Any:
-    """The default layout: the robot beside the paper's plots."""
+ZETA_COLORS = {
+    "v": (31, 119, 180),
+    "omega": (255, 127, 14),
+    "eta1": (44, 160, 44),
+    "eta2": (214, 39, 40),
+}
+"""One colour per auxiliary velocity: actual drawn full and wide, reference pale and thin."""
+
+
+def blueprint(has_platform: bool, has_arm: bool, start: Any = (0.0, 0.0)) -> Any:
+    """The default layout: the robot (camera on it, following the chassis) beside the
+    paper's plots, ζ actual vs reference, errors, torques and slip.
+
+    Args:
+        start: The platform's start (x, y) [m]: where the camera looks first.
+    """
     import rerun.blueprint as rrb
 
     plots = []
@@ -46,13 +60,24 @@ def blueprint(has_platform: bool, has_arm: bool) -> Any:
         plots.append(
             rrb.TimeSeriesView(origin="signals/platform", name="platform x, y, θ (Figs 6-7)")
         )
-    plots.append(rrb.TimeSeriesView(origin="signals/zeta", name="ζ (actual) vs ζr (reference)"))
-    plots.append(rrb.TimeSeriesView(origin="signals/errors", name="errors"))
+    plots.append(
+        rrb.TimeSeriesView(origin="signals/zeta", name="ζ actual (wide) vs ζr reference (pale)")
+    )
+    plots.append(rrb.TimeSeriesView(origin="signals/errors", name="errors to target"))
+    plots.append(rrb.TimeSeriesView(origin="signals/torque", name="motor torque [N m]"))
+    plots.append(rrb.TimeSeriesView(origin="signals/slip", name="slip, friction use"))
+    x0, y0 = float(start[0]), float(start[1])
+    eye = rrb.EyeControls3D(
+        position=(x0 - 1.1, y0 - 1.3, 0.9),
+        look_target=(x0, y0, 0.25),
+        eye_up=(0.0, 0.0, 1.0),
+        tracking_entity="world/chassis" if has_platform else None,
+    )
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(origin="world", name="robot"),
-            rrb.Vertical(*plots),
-            column_shares=[3, 2],
+            rrb.Spatial3DView(origin="world", name="robot", eye_controls=eye),
+            rrb.Grid(*plots),
+            column_shares=[1, 1],
         ),
         collapse_panels=True,
     )
@@ -63,7 +88,7 @@ class RerunRecorder:
 
     def __init__(
         self,
-        path: Path,
+        path: Path | None,
         scene: SceneGeometry,
         *,
         name: str,
@@ -71,7 +96,12 @@ class RerunRecorder:
         has_platform: bool,
         has_arm: bool,
         flush_s: float = 0.5,
+        live: str | None = None,
+        start: Any = (0.0, 0.0),
     ) -> None:
+        """Args: path: the ``.rrd`` to write (None: none); live: also stream the run as it
+        goes to a Rerun viewer, ``"spawn"`` (start one) or its gRPC URL
+        (``rerun+http://127.0.0.1:9876/proxy``); start: the platform's start (x, y) [m]."""
         os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "false")
         import rerun as rr
 
@@ -81,17 +111,46 @@ class RerunRecorder:
         self.has_platform, self.has_arm = has_platform, has_arm
         self.flush_s = flush_s
         self.rec = rr.RecordingStream("nhmm", recording_id=name)
-        self.rec.save(str(path), default_blueprint=blueprint(has_platform, has_arm))
+        bp = blueprint(has_platform, has_arm, start)
+        sinks: list[Any] = [rr.FileSink(str(path))] if path is not None else []
+        if live is not None:
+            url = live
+            if live == "spawn":
+                port = free_port()
+                self.rec.spawn(port=port, connect=False)
+                url = f"rerun+http://127.0.0.1:{port}/proxy"
+            sinks.append(rr.GrpcSink(url))
+        self.rec.set_sinks(*sinks, default_blueprint=bp)
         self.rec.send_recording_name(name)
         for k, v in properties.items():
             self.rec.send_property(k, rr.AnyValues(value=v))
         self.rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         self._log_geometry()
+        self._log_styles()
+        self._trail: list[list[float]] = []
+        """The chassis' path so far (x, y, z) [m], drawn as a line strip."""
+        self._target: Any = None
         self._t: list[float] = []
         self._pos: list[np.ndarray] = []
         self._quat: list[np.ndarray] = []
         self._sig: dict[str, tuple[list[float], list[float]]] = {}
         """Per signal entity: (times [s], values) since the last flush."""
+
+    def _log_styles(self) -> None:
+        """Series styles, once: ζ actual wide and full colour, reference thin and pale."""
+        rr = self.rr
+        for k, (r, g, b) in ZETA_COLORS.items():
+            pale = (int(r + (255 - r) * 0.55), int(g + (255 - g) * 0.55), int(b + (255 - b) * 0.55))
+            self.rec.log(
+                f"signals/zeta/{k}/actual",
+                rr.SeriesLines(colors=[(r, g, b)], widths=[2.5], names=[k]),
+                static=True,
+            )
+            self.rec.log(
+                f"signals/zeta/{k}/reference",
+                rr.SeriesLines(colors=[pale], widths=[1.0], names=[f"{k} ref"]),
+                static=True,
+            )
 
     def _log_geometry(self) -> None:
         rr = self.rr
@@ -154,7 +213,10 @@ class RerunRecorder:
         for k, v in f.slip.items():
             put(f"signals/slip/{k}", v)
         for k, v in f.torque.items():
-            put(f"signals/torque/{k}", v)
+            put(f"signals/torque/{k.replace('/', '.')}", v)
+        if self.has_platform:
+            self._trail.append([float(q[0]), float(q[1]), 0.01])
+            self._target = f.platform_target
         if self._t[-1] - self._t[0] >= self.flush_s:
             self.flush()
 
@@ -177,6 +239,17 @@ class RerunRecorder:
                 indexes=[rr.TimeColumn("sim_time", duration=np.asarray(ts))],
                 columns=rr.Scalars.columns(scalars=np.asarray(values)),
             )
+        if self._trail:  # the path so far, and the target, at the last buffered time
+            self.rec.set_time("sim_time", duration=self._t[-1])
+            self.rec.log(
+                "world/path", rr.LineStrips3D([self._trail], colors=[(30, 90, 200)], radii=[0.008])
+            )
+            if self._target is not None:
+                x, y, _ = self._target
+                self.rec.log(
+                    "world/target",
+                    rr.Points3D([[x, y, 0.02]], colors=[(220, 30, 30)], radii=[0.05]),
+                )
         self._t, self._pos, self._quat = [], [], []
         self._sig = {}
 
@@ -186,6 +259,15 @@ class RerunRecorder:
         finally:
             self.rec.flush()
             self.rec.disconnect()
+
+
+def free_port() -> int:
+    """A TCP port on the loopback interface that nothing listens on now."""
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
 
 
 def entity_of(body: str) -> str:

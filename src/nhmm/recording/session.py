@@ -21,6 +21,7 @@ from nhmm.plants.base import Plant
 from nhmm.recording.frames import Frame, scene_geometry
 from nhmm.scenario import Scenario
 from nhmm.targets import errors as target_errors
+from nhmm.targets import platform_target
 
 
 class Recorder(Protocol):
@@ -36,6 +37,10 @@ class RecordOptions:
     mcap: bool | None = None
     rrd: bool | None = None
     rate_hz: float | None = None
+    view: str | None = None
+    """Watch live: ``"rerun"`` (a Rerun viewer) or ``"mujoco"`` (MuJoCo's passive viewer)."""
+    connect: str | None = None
+    """With ``view="rerun"``: a running viewer's gRPC URL; None spawns one."""
 
 
 def record_every(sc: Scenario, rate_hz: float, log_dt: float) -> int:
@@ -58,7 +63,7 @@ class RecordingSession:
         sc: Scenario,
         plant: Plant,
         controller: RobotController,
-        out_dir: Path,
+        out_dir: Path | None,
         options: RecordOptions | None = None,
         *,
         log_dt: float | None = None,
@@ -70,11 +75,11 @@ class RecordingSession:
         self.controller = controller
         log = log_dt or sc.integration.log_dt or sc.integration.dt
         self.every = record_every(sc, opts.rate_hz or cfg.rate_hz, log)
-        want_mcap = cfg.mcap if opts.mcap is None else opts.mcap
-        want_rrd = cfg.rrd if opts.rrd is None else opts.rrd
+        want_mcap = (cfg.mcap if opts.mcap is None else opts.mcap) and out_dir is not None
+        want_rrd = (cfg.rrd if opts.rrd is None else opts.rrd) and out_dir is not None
         self.recorders: list[Recorder] = []
         self.paths: list[Path] = []
-        if not (want_mcap or want_rrd):
+        if not (want_mcap or want_rrd or opts.view):
             return
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
         self.poser: Any = None
@@ -97,31 +102,44 @@ class RecordingSession:
             "model": {"sha256": hashlib.sha256(xml.encode()).hexdigest(), "parts": parts.value},
             "run": {"plant": plant.name, "record_rate_hz": str(opts.rate_hz or cfg.rate_hz)},
         }
-        out_dir.mkdir(parents=True, exist_ok=True)
+        if out_dir is not None:
+            out_dir.mkdir(parents=True, exist_ok=True)
         hp, ha = sc.platform is not None, sc.arm is not None
         try:
             if want_mcap:
                 from nhmm.recording.mcap_writer import McapRecorder
 
+                assert out_dir is not None
                 p = out_dir / "run.mcap"
-                self.recorders.append(McapRecorder(p, scene, meta, has_platform=hp, has_arm=ha))
+                motors = list(plant.torques())
+                self.recorders.append(
+                    McapRecorder(p, scene, meta, has_platform=hp, has_arm=ha, motors=motors)
+                )
                 self.paths.append(p)
-            if want_rrd:
+            live = (opts.connect or "spawn") if opts.view == "rerun" else None
+            if want_rrd or live:
                 from nhmm.recording.rerun_writer import RerunRecorder
 
-                p = out_dir / "run.rrd"
+                rrd = out_dir / "run.rrd" if want_rrd and out_dir is not None else None
                 props = {f"{k}.{kk}": vv for k, v in meta.items() for kk, vv in v.items()}
                 self.recorders.append(
                     RerunRecorder(
-                        p,
+                        rrd,
                         scene,
                         name=f"{sc.name}_{plant.name}",
                         properties=props,
                         has_platform=hp,
                         has_arm=ha,
+                        live=live,
+                        start=sc.platform.start[:2] if sc.platform is not None else (0.0, 0.0),
                     )
                 )
-                self.paths.append(p)
+                if rrd is not None:
+                    self.paths.append(rrd)
+            if opts.view == "mujoco":
+                from nhmm.recording.mujoco_view import MujocoView
+
+                self.recorders.append(MujocoView(plant, self.poser))
         except BaseException:
             self.close()
             raise
@@ -134,7 +152,14 @@ class RecordingSession:
         xpos, xquat = poses if poses is not None else self.poser.pose(q)
         err = target_errors(self.sc, self.controller.platform, np.array([t]), q)
         errors = {k: float(v[0]) for k, v in err.items()}
-        return Frame(t, q, zeta, zr, zrd, xpos, xquat, plant.torques(), errors, plant.slip_now())
+        target = (
+            platform_target(self.sc, self.controller.platform, t)
+            if self.sc.platform is not None
+            else None
+        )
+        return Frame(
+            t, q, zeta, zr, zrd, xpos, xquat, plant.torques(), errors, plant.slip_now(), target
+        )
 
     def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:
         if not self.recorders or i_log % self.every:

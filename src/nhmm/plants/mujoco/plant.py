@@ -139,6 +139,10 @@ class MujocoPlant(Plant):
     def robot_model(self) -> RobotModel:
         return self.robot
 
+    def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        mujoco.mj_kinematics(self.model, self.data)
+        return self.model, self.data
+
     def torques(self) -> dict[str, float]:
         """Motor torques [N m] applied over the last step, by actuator name."""
         return dict(zip(self._actuator_names, self.data.actuator_force.tolist(), strict=True))

@@ -1,8 +1,12 @@
-"""``nhmm compare``: the same work on several plants, side by side (table, Fig 4/5 plots)."""
+"""``nhmm compare``: runs side by side — table, Fig 4/5-style plots, errors on a log scale.
+
+:func:`compare` is the library call (``nhmm.compare``); the CLI uses it.
+"""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,6 +14,8 @@ from typing import Any
 import numpy as np
 
 from nhmm.errors import NhmmError
+from nhmm.outputs import write_json_atomic
+from nhmm.result import RunResult
 from nhmm.state import Q
 
 PLANT_ORDER = ("kinematic", "ideal", "mujoco")
@@ -44,6 +50,82 @@ def tag_duplicates(runs: list[Run]) -> None:
     for r in runs:
         if seen[(r.summary["name"], r.summary["plant"])] > 1:
             r.tag = r.path.name
+
+
+def run_of(res: RunResult) -> Run:
+    """A run held in memory (not yet on disk) as a :class:`Run`."""
+    from nhmm.metrics import summarize
+    from nhmm.outputs import run_errors
+
+    arrays = {"t": res.t, "q": res.q, "zeta": res.zeta, "zeta_ref": res.zeta_ref}
+    arrays.update({f"error_{k}": v for k, v in run_errors(res).items()})
+    return Run(Path(f"{res.scenario.name}_{res.plant}"), summarize(res), arrays)
+
+
+@dataclass
+class Comparison:
+    """What :func:`compare` found: the table rows, the table as text, the plots written."""
+
+    rows: list[dict[str, Any]]
+    text: str
+    plots: list[Path]
+
+
+def compare(items: Sequence[RunResult | Path | str], out_dir: Path | None = None) -> Comparison:
+    """Compare runs: run folders (``nhmm run`` outputs) or :class:`RunResult` objects.
+
+    Args:
+        items: The runs.
+        out_dir: Where to write ``compare.json`` and the plots (joints, paths, errors on a
+            log scale over time); None writes nothing.
+    """
+    runs = [run_of(i) if isinstance(i, RunResult) else load_run(Path(i)) for i in items]
+    rows = table(runs)
+    plots: list[Path] = []
+    if out_dir is not None:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        plots = plot(runs, out_dir) + plot_errors(runs, out_dir)
+        listed = [str(r.path) for r in runs]
+        write_json_atomic(out_dir / "compare.json", {"runs": listed, "table": rows})
+    return Comparison(rows, format_table(rows), plots)
+
+
+ERROR_PLOTS = {
+    "arm": ("error_arm_max_joint_rad", "max joint error |θ − θ*| [rad]"),
+    "platform": ("error_platform_position_m", "position error [m]"),
+}
+
+
+def plot_errors(runs: list[Run], out_dir: Path) -> list[Path]:
+    """Each part's error to its target over time, log scale, every run on one figure
+    (kinematic dotted): the 1e-3 rad differences open loop vs feedback are about."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tag_duplicates(runs)
+    written = []
+    for part, (key, ylabel) in ERROR_PLOTS.items():
+        have = [r for r in runs if key in r.arrays]
+        if not have:
+            continue
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for r in have:
+            kin = r.summary["plant"] == "kinematic"
+            err = np.maximum(np.abs(r.arrays[key]), 1e-16)  # log scale: rounding floor
+            ax.semilogy(r.arrays["t"], err, ":" if kin else "-", lw=1.2, label=r.label)
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        ax.set_title(f"{part}: error to the target (kinematic dotted)", fontsize=9)
+        fig.tight_layout()
+        p = out_dir / f"errors_{part}.png"
+        fig.savefig(p, dpi=110)
+        plt.close(fig)
+        written.append(p)
+    return written
 
 
 def load_run(path: Path) -> Run:

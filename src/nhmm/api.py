@@ -1,0 +1,69 @@
+"""The Python API in one place: load a scenario, simulate it, summarize and compare runs.
+
+Three lines from a bundled scenario to a DataFrame::
+
+    import nhmm
+    res = nhmm.simulate(nhmm.load_scenario("paper_7_1_arm_ncs"), plant="mujoco", duration=2.0)
+    df = res.to_pandas()
+
+Everything here is also exported from :mod:`nhmm` itself.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from nhmm.bundled import bundled_scenarios, resolve_scenario
+from nhmm.result import RunResult
+from nhmm.scenario import Scenario
+from nhmm.scenario import load_scenario as load_scenario_file
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """A bundled scenario by name (``"paper_7_1_arm_ncs"``), or a scenario file by path.
+
+    Raises:
+        ScenarioError: No such file or bundled scenario (the bundled ones are listed), or
+            the file does not validate (the message names the file and the key).
+    """
+    return load_scenario_file(resolve_scenario(str(name_or_path)))
+
+
+def scenario_names() -> list[str]:
+    """The names of the bundled scenarios."""
+    return [p.stem for p in bundled_scenarios()]
+
+
+def simulate(
+    scenario: Scenario | str | Path,
+    *,
+    plant: str | None = None,
+    duration: float | None = None,
+    overrides: dict[str, Any] | None = None,
+    progress: bool | str | None = False,
+    record_dir: Path | None = None,
+) -> RunResult:
+    """Run a scenario headless and return its logged arrays (nothing is written unless
+    ``record_dir`` is given: then the MCAP and Rerun recordings go there).
+
+    Args:
+        scenario: A :class:`Scenario`, or a bundled scenario's name or a file's path.
+        plant: ``"kinematic"``, ``"ideal"`` or ``"mujoco"`` (default: the scenario's).
+        duration: Simulated time [s] (default: the scenario's).
+        overrides: Dotted keys to replace, validated (:meth:`Scenario.with_overrides`).
+        progress: A progress bar on stderr (``"lines"``: a line every 5 s).
+        record_dir: Where to write ``run.mcap`` and ``run.rrd``; None writes nothing.
+
+    Returns:
+        The run; ``status`` is not ``"ok"`` when it stopped early. ``columns()`` and
+        ``to_pandas()`` label the arrays; :func:`summarize` gives summary.json's figures.
+    """
+    from nhmm.run import simulate as run_simulate
+
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    if overrides:
+        sc = sc.with_overrides(overrides)
+    return run_simulate(
+        sc, plant=plant, duration=duration, progress=progress, record_dir=record_dir
+    )
