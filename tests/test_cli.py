@@ -159,3 +159,54 @@ def test_control_dt_not_a_multiple_of_the_physics_step(tmp_path, capsys):
     assert "integration.control_dt" in err
     assert "whole multiple of the model timestep 0.0005" in err
     assert str(bad) in err  # the file, not only the scenario's name
+
+
+def test_set_overrides_are_validated_and_recorded(tmp_path, capsys):
+    out = tmp_path / "s"
+    args = ["run", "paper_7_1_arm_astolfi", "--duration", "0.05", "--no-record", "--out", str(out)]
+    assert (
+        main([*args, "--set", "arm.controller.k=2", "--set", "mujoco.arm_feedback=gear_wheels"])
+        == 0
+    )
+    s = json.loads((out / "summary.json").read_text())
+    assert s["overrides"] == {"arm.controller.k": 2, "mujoco.arm_feedback": "gear_wheels"}
+    capsys.readouterr()
+    assert main([*args, "--set", "arm.controller.k=fast"]) == 2
+    err = capsys.readouterr().err
+    assert "paper_7_1_arm_astolfi.toml with --set" in err
+    assert "key 'arm.controller.k' = 'fast'" in err
+    assert main([*args, "--set", "no_equals_sign"]) == 2
+    assert "expected KEY=VALUE" in capsys.readouterr().err
+
+
+def test_quiet_and_line_progress(tmp_path):
+    """Off a terminal the run prints plain progress lines (every 5 s of wall time, and one at
+    the end: the one this short run shows);
+    --quiet prints nothing on stdout and no progress."""
+    import subprocess
+    import sys
+
+    base = [sys.executable, "-m", "nhmm.cli", "run", "paper_7_2_platform_astolfi", "--no-record"]
+    loud = subprocess.run(
+        [*base, "--duration", "0.5", "--out", str(tmp_path / "a")], capture_output=True, text=True
+    )
+    assert loud.returncode == 0, loud.stderr
+    assert "paper_7_2_platform_astolfi: 0.5 / 0.5 s simulated (100%)" in loud.stderr
+    assert "final error" in loud.stdout
+    quiet = subprocess.run(
+        [*base, "--duration", "0.5", "--quiet", "--out", str(tmp_path / "b")],
+        capture_output=True,
+        text=True,
+    )
+    assert quiet.returncode == 0 and quiet.stdout == "" and "simulated" not in quiet.stderr
+
+
+def test_inspect_json_of_several_files_is_one_document(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["run", "paper_7_1_arm_ncs", "--duration", "0.1", "--out", str(out)]) == 0
+    capsys.readouterr()
+    assert main(["inspect", "--json", str(out / "run.mcap"), str(out / "run.rrd")]) == 0
+    docs = json.loads(capsys.readouterr().out)
+    assert [d["format"] for d in docs] == ["mcap", "rrd"]
+    assert main(["inspect", "--json", str(out / "run.mcap")]) == 0
+    assert json.loads(capsys.readouterr().out)["format"] == "mcap"
