@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 # steering), each recorded (MCAP, .rrd), then compared (table, errors on a log scale)
 demo: $(STAMP)
 	$(BIN)/nhmm run smooth_7_1_arm_ncs --plant mujoco
-	$(BIN)/nhmm run iterative_7_1_arm_ncs --plant mujoco
+	$(BIN)/nhmm run iterative_7_1_arm_ncs --plant mujoco --duration 20
 	$(BIN)/nhmm compare recordings/smooth_7_1_arm_ncs_mujoco \
 	  recordings/iterative_7_1_arm_ncs_mujoco --out recordings/demo_compare
 

@@ -99,10 +99,7 @@ ERROR_PLOTS = {
 def plot_errors(runs: list[Run], out_dir: Path) -> list[Path]:
     """Each part's error to its target over time, log scale, every run on one figure
     (kinematic dotted): the 1e-3 rad differences open loop vs feedback are about."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from nhmm.plots import plt, save_figure
 
     tag_duplicates(runs)
     written = []
@@ -120,11 +117,7 @@ def plot_errors(runs: list[Run], out_dir: Path) -> list[Path]:
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
         ax.set_title(f"{part}: error to the target (kinematic dotted)", fontsize=9)
-        fig.tight_layout()
-        p = out_dir / f"errors_{part}.png"
-        fig.savefig(p, dpi=110)
-        plt.close(fig)
-        written.append(p)
+        written.append(save_figure(fig, out_dir / f"errors_{part}.png"))
     return written
 
 
@@ -183,10 +176,7 @@ def format_table(rows: list[dict[str, Any]]) -> str:
 
 def plot(runs: list[Run], out_dir: Path) -> list[Path]:
     """Fig 4/5 style: per joint, the kinematic run dotted, every other plant solid; x-y paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from nhmm.plots import plt, save_figure
 
     out_dir.mkdir(parents=True, exist_ok=True)
     tag_duplicates(runs)
@@ -220,11 +210,7 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
             axes[0].legend(fontsize=8)
             axes[0].set_title(f"{name}: kinematic (dotted) vs real (solid)", fontsize=9)
             axes[-1].set_xlabel("t [s]")
-            fig.tight_layout()
-            p = out_dir / f"{name}_joints.png"
-            fig.savefig(p, dpi=110)
-            plt.close(fig)
-            written.append(p)
+            written.append(save_figure(fig, out_dir / f"{name}_joints.png"))
         if has_platform:
             fig, ax = plt.subplots(figsize=(5.5, 5))
             for r in group:
@@ -243,9 +229,5 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=8)
             ax.set_title(f"{name}: platform paths", fontsize=9)
-            fig.tight_layout()
-            p = out_dir / f"{name}_xy.png"
-            fig.savefig(p, dpi=110)
-            plt.close(fig)
-            written.append(p)
+            written.append(save_figure(fig, out_dir / f"{name}_xy.png"))
     return written

@@ -36,7 +36,7 @@ def plot_run(res: RunResult, out_dir: Path) -> list[Path]:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
         ax.set_title(f"platform path: {label}", fontsize=9)
-        written.append(_save(fig, out_dir / "xy.png"))
+        written.append(save_figure(fig, out_dir / "xy.png"))
 
         fig, ax = plt.subplots(figsize=(6, 3.2))
         ax.plot(t, q[:, Q.THETA], lw=1.5)
@@ -44,7 +44,7 @@ def plot_run(res: RunResult, out_dir: Path) -> list[Path]:
         ax.set_ylabel("θ [rad]")
         ax.grid(True, alpha=0.3)
         ax.set_title(f"platform heading: {label}", fontsize=9)
-        written.append(_save(fig, out_dir / "theta.png"))
+        written.append(save_figure(fig, out_dir / "theta.png"))
     if sc.arm is not None:
         tgt = np.degrees(sc.arm.target_rad)
         fig, axes = plt.subplots(3, 1, figsize=(6, 6.5), sharex=True)
@@ -55,11 +55,12 @@ def plot_run(res: RunResult, out_dir: Path) -> list[Path]:
             ax.grid(True, alpha=0.3)
         axes[-1].set_xlabel("t [s]")
         axes[0].set_title(f"joint angles: {label}", fontsize=9)
-        written.append(_save(fig, out_dir / "joints.png"))
+        written.append(save_figure(fig, out_dir / "joints.png"))
     return written
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def save_figure(fig: plt.Figure, path: Path) -> Path:
+    """Lay out, write (PNG, 110 dpi) and close a figure; returns ``path``."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
