@@ -29,8 +29,8 @@ def _rhs(q: np.ndarray, law: AstolfiLaw, chart: PlatformChart) -> np.ndarray:
     """q̇ (N, 3) of N platforms q (N, 3) under Astolfi's law through the chained chart:
     the single-run chart and law, evaluated on arrays (``xp=numpy``)."""
     qt = q.T
-    w = law.inputs(chart.to_chained(qt, xp=np))
-    zeta = chart.zeta_from_inputs(qt, w, xp=np)
+    z = chart.to_chained(qt, xp=np)
+    zeta = chart.zeta_from_chained(z, law.inputs(z))
     return np.column_stack(chart.qdot(qt, zeta, xp=np))
 
 

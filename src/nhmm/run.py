@@ -150,7 +150,7 @@ def simulate(
         The run's logged arrays; ``status`` is not "ok" when the run stopped
         early (an error in the run or Ctrl-C); the arrays then hold what was done.
     """
-    plant_name = plant or sc.plant
+    plant_name = sc.plant if plant is None else plant
     T = sc.duration if duration is None else duration
     if not (T > 0 and math.isfinite(T)):
         raise ScenarioError(f"duration {T!r}: must be a finite number > 0")

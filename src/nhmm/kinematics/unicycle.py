@@ -74,9 +74,13 @@ class PlatformChart:
         return w, -v - w * z3
 
     def zeta_from_inputs(self, q: Any, w: Any, *, xp: Any = math) -> tuple[Any, Any]:
+        return self.zeta_from_chained(self.to_chained(q, xp=xp), w)
+
+    @staticmethod
+    def zeta_from_chained(z: Any, w: Any) -> tuple[Any, Any]:
+        """(v, ω) that produce the chained inputs w at the chained state z (u2 = −v − ω z3)."""
         u1, u2 = w
-        z3 = self.to_chained(q, xp=xp)[2]
-        return -u2 - u1 * z3, u1
+        return -u2 - u1 * z[2], u1
 
     def zeta_from_inputs_dot(self, q: Vec, qdot: Vec, w: Vec, wdot: Vec) -> tuple[float, float]:
         # v = -u2 - u1 z3  =>  v̇ = -u̇2 - u̇1 z3 - u1 ż3, with ż3 = z2 θ̇ (chained form).

@@ -79,10 +79,11 @@ class RecordingSession:
         want_rrd = (cfg.rrd if opts.rrd is None else opts.rrd) and out_dir is not None
         self.recorders: list[Recorder] = []
         self.paths: list[Path] = []
+        self.poser: Any = None
+        """A model to pose a kinematic run's bodies (None: the plant has its own)."""
         if not (want_mcap or want_rrd or opts.view):
             return
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
-        self.poser: Any = None
         robot = plant.robot_model
         if robot is None:  # a model only to pose the bodies of a kinematic run
             from nhmm.plants.mujoco.plant import MujocoPlant
