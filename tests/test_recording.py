@@ -101,6 +101,9 @@ def test_rrd_verifies_and_reads_back(recorded):
     assert info["scenario"] == "paper_7_1_arm_ncs"
     assert info["entities"]["/world/chassis"] == n
     assert info["entities"]["/signals/joints/theta2"] == n
+    # ζ: one entity of four series for actual, one for reference (+1 row: their static style)
+    assert info["entities"]["/signals/zeta/actual"] == info["entities"]["/signals/zeta/reference"]
+    assert info["entities"]["/signals/zeta/actual"] == n + 1
     assert info["entities"]["/world/chassis/chassis_box"] == 1  # static geometry
     assert info["time_span_s"] == pytest.approx([0.0, res.t[-1]])
     from rerun.chunk import RrdReader

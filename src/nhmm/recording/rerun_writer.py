@@ -135,22 +135,28 @@ class RerunRecorder:
         self._quat: list[np.ndarray] = []
         self._sig: dict[str, tuple[list[float], list[float]]] = {}
         """Per signal entity: (times [s], values) since the last flush."""
+        self._zeta: list[np.ndarray] = []
+        self._zeta_ref: list[np.ndarray] = []
 
     def _log_styles(self) -> None:
-        """Series styles, once: ζ actual wide and full colour, reference thin and pale."""
+        """Series styles, once. ζ is two multi-series entities, ``signals/zeta/actual`` and
+        ``signals/zeta/reference`` (v, ω, η1, η2 each): actual wide in full colour, the
+        reference thin and pale in the same hue, so each pair reads at a glance."""
         rr = self.rr
-        for k, (r, g, b) in ZETA_COLORS.items():
-            pale = (int(r + (255 - r) * 0.55), int(g + (255 - g) * 0.55), int(b + (255 - b) * 0.55))
-            self.rec.log(
-                f"signals/zeta/{k}/actual",
-                rr.SeriesLines(colors=[(r, g, b)], widths=[2.5], names=[k]),
-                static=True,
-            )
-            self.rec.log(
-                f"signals/zeta/{k}/reference",
-                rr.SeriesLines(colors=[pale], widths=[1.0], names=[f"{k} ref"]),
-                static=True,
-            )
+        full = list(ZETA_COLORS.values())
+        pale = [tuple(int(c + (255 - c) * 0.55) for c in rgb) for rgb in full]
+        self.rec.log(
+            "signals/zeta/actual",
+            rr.SeriesLines(colors=full, widths=[2.5] * len(full), names=list(ZETA_COLORS)),
+            static=True,
+        )
+        self.rec.log(
+            "signals/zeta/reference",
+            rr.SeriesLines(
+                colors=pale, widths=[1.0] * len(pale), names=[f"{k} ref" for k in ZETA_COLORS]
+            ),
+            static=True,
+        )
 
     def _log_geometry(self) -> None:
         rr = self.rr
@@ -205,9 +211,8 @@ class RerunRecorder:
         if self.has_arm:
             for i, k in enumerate(("theta1", "theta2", "theta3", "phi")):
                 put(f"signals/joints/{k}", q[3 + i])
-        for i, k in enumerate(ZETA_NAMES):
-            put(f"signals/zeta/{k}/actual", f.zeta[i])
-            put(f"signals/zeta/{k}/reference", f.zeta_ref[i])
+        self._zeta.append(f.zeta)
+        self._zeta_ref.append(f.zeta_ref)
         for k, v in f.errors.items():
             put(f"signals/errors/{k}", v)
         for k, v in f.slip.items():
@@ -233,6 +238,17 @@ class RerunRecorder:
                 indexes=[times],
                 columns=rr.Transform3D.columns(translation=pos[:, i], quaternion=quat[:, i]),
             )
+        for key, rows in (
+            ("signals/zeta/actual", self._zeta),
+            ("signals/zeta/reference", self._zeta_ref),
+        ):
+            self.rec.send_columns(
+                key,
+                indexes=[times],
+                columns=rr.Scalars.columns(scalars=np.ravel(rows)).partition(
+                    [len(ZETA_NAMES)] * len(rows)
+                ),
+            )
         for key, (ts, values) in self._sig.items():
             self.rec.send_columns(
                 key,
@@ -252,6 +268,7 @@ class RerunRecorder:
                 )
         self._t, self._pos, self._quat = [], [], []
         self._sig = {}
+        self._zeta, self._zeta_ref = [], []
 
     def close(self) -> None:
         try:
