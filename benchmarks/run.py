@@ -201,6 +201,15 @@ def peak_memory_mib() -> float:
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
 
 
+def mcap_encodings() -> dict[str, float]:
+    """nhmm's JSON MCAP writer against the Foxglove SDK's on the same frames
+    (``benchmarks/mcap_encoding.py``)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from mcap_encoding import measure
+
+    return measure()
+
+
 def main() -> None:
     mj = mujoco_rates()
     kin = kinematic_rates()
@@ -226,6 +235,7 @@ def main() -> None:
         **kin,
         **peer,
         "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
+        **mcap_encodings(),
         "goals": {
             "closed_loop_ratio_to_raw": "<= 1.5",
             "recording_overhead_ratio": "<= 1.2",

@@ -1,0 +1,169 @@
+"""MCAP encodings measured on the same frames: nhmm's JSON writer vs the Foxglove SDK's.
+
+Records the frames of a 5 s run of 7.1 NCS on the mujoco plant (100 Hz, 501
+frames, 22 bodies) once, then writes them (a) with nhmm's ``McapRecorder``
+(JSON + JSON Schema, the ``mcap`` package's writer) and (b) with
+``foxglove-sdk`` (``open_mcap``: protobuf ``foxglove.FrameTransforms`` for
+/tf, JSON channels for the numeric topics), alternating REPEATS times. Prints
+µs per frame (median), the ratio, and the file sizes.
+
+    .venv/bin/pip install foxglove-sdk && .venv/bin/python benchmarks/mcap_encoding.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from nhmm.recording.frames import Frame
+from nhmm.recording.mcap_writer import McapRecorder
+from nhmm.recording.session import RecordingSession, RecordOptions
+from nhmm.run import simulate
+from nhmm.scenario import load_scenario
+from nhmm.state import ZETA_NAMES
+
+REPEATS = 5
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def frames_of_a_run() -> list[Frame]:
+    """The frames a 5 s recorded 7.1 NCS mujoco run hands its recorders."""
+    got: list[Frame] = []
+    sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
+    orig = RecordingSession.write
+
+    def capture(self, i_log, t, q, zeta, zr, zrd):  # type: ignore[no-untyped-def]
+        if self.recorders and not i_log % self.every:
+            got.append(self.frame(t, q, zeta, zr, zrd))
+
+    RecordingSession.write = capture  # type: ignore[method-assign]
+    try:
+        with tempfile.TemporaryDirectory() as d:
+            simulate(
+                sc,
+                plant="mujoco",
+                duration=5.0,
+                progress=False,
+                record_dir=Path(d),
+                record=RecordOptions(rrd=False),
+            )
+    finally:
+        RecordingSession.write = orig  # type: ignore[method-assign]
+    return got
+
+
+def write_json(frames: list[Frame], path: Path, scene, meta) -> float:
+    t0 = time.perf_counter()
+    rec = McapRecorder(
+        path, scene, meta, has_platform=True, has_arm=True, motors=list(frames[0].torque)
+    )
+    for f in frames:
+        rec.write(f)
+    rec.close()
+    return (time.perf_counter() - t0) / len(frames) * 1e6
+
+
+def write_sdk(frames: list[Frame], path: Path, bodies: tuple[str, ...]) -> float:
+    import foxglove
+    from foxglove.channels import FrameTransformsChannel
+    from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, Timestamp, Vector3
+
+    t0 = time.perf_counter()
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=ctx)
+    tf = FrameTransformsChannel("/tf", context=ctx)
+    num = {
+        topic: foxglove.Channel(topic, schema={"type": "object"}, context=ctx)
+        for topic in (
+            "/platform/pose",
+            "/arm/joints",
+            "/state/zeta",
+            "/control/zeta_ref",
+            "/control/zeta_ref_dot",
+            "/control/torque",
+            "/errors",
+            "/slip",
+        )
+    }
+    for f in frames:
+        ns = round(f.t * 1e9)
+        q = f.q
+        num["/platform/pose"].log({"t": f.t, "x": q[0], "y": q[1], "theta": q[2]}, log_time=ns)
+        num["/arm/joints"].log(
+            {
+                "t": f.t,
+                **{
+                    k: float(q[3 + i])
+                    for i, k in enumerate(("theta1", "theta2", "theta3", "phi", "rho"))
+                },
+            },
+            log_time=ns,
+        )
+        for topic, vec in (
+            ("/state/zeta", f.zeta),
+            ("/control/zeta_ref", f.zeta_ref),
+            ("/control/zeta_ref_dot", f.zeta_ref_dot),
+        ):
+            num[topic].log(
+                {"t": f.t, **dict(zip(ZETA_NAMES, vec.tolist(), strict=True))}, log_time=ns
+            )
+        num["/control/torque"].log({"t": f.t, **f.torque}, log_time=ns)
+        num["/errors"].log({"t": f.t, **f.errors}, log_time=ns)
+        num["/slip"].log({"t": f.t, **f.slip}, log_time=ns)
+        stamp = Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+        tf.log(
+            FrameTransforms(
+                transforms=[
+                    FrameTransform(
+                        timestamp=stamp,
+                        parent_frame_id="world",
+                        child_frame_id=name,
+                        translation=Vector3(x=p[0], y=p[1], z=p[2]),
+                        rotation=Quaternion(x=r[1], y=r[2], z=r[3], w=r[0]),
+                    )
+                    for name, p, r in zip(bodies, f.xpos.tolist(), f.xquat.tolist(), strict=True)
+                ]
+            ),
+            log_time=ns,
+        )
+    writer.close()
+    return (time.perf_counter() - t0) / len(frames) * 1e6
+
+
+def measure() -> dict[str, float]:
+    """The two writers on the same frames: µs per frame (medians), file sizes, the ratio."""
+    from nhmm.kinematics.ncs_arm import GearRatios
+    from nhmm.model import Parts
+    from nhmm.plants.mujoco.plant import MujocoPlant
+    from nhmm.recording.frames import scene_geometry
+
+    frames = frames_of_a_run()
+    scene = scene_geometry(MujocoPlant(GearRatios(1.0, 1.0), Parts.BOTH).model)
+    meta = {"scenario": {"name": "paper_7_1_arm_ncs"}}
+    json_us, sdk_us = [], []
+    with tempfile.TemporaryDirectory() as d:
+        pj, ps = Path(d) / "json.mcap", Path(d) / "sdk.mcap"
+        for _ in range(REPEATS):
+            json_us.append(write_json(frames, pj, scene, meta))
+            sdk_us.append(write_sdk(frames, ps, scene.bodies))
+        sj, ss = pj.stat().st_size, ps.stat().st_size
+    mj, ms = statistics.median(json_us), statistics.median(sdk_us)
+    return {
+        "mcap_frames": float(len(frames)),
+        "mcap_json_writer_us_per_frame": mj,
+        "mcap_sdk_writer_us_per_frame": ms,
+        "mcap_sdk_over_json_time_ratio": ms / mj,
+        "mcap_json_file_kib": sj / 1024,
+        "mcap_sdk_file_kib": ss / 1024,
+    }
+
+
+def main() -> None:
+    for k, v in measure().items():
+        print(f"{k:34s} {v:10.4g}")
+
+
+if __name__ == "__main__":
+    main()
