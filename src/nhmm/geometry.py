@@ -6,6 +6,7 @@ One convention for angles: wrapped to (−π, π].
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from math import atan2, pi
 from typing import Any
 
@@ -26,15 +27,35 @@ def wrap_angles(a: np.ndarray) -> np.ndarray:
     return np.where(w == -pi, pi, w)
 
 
-def relative_pose(q: Any, target: Any, *, xp: Any = math) -> tuple[Any, Any, Any]:
-    """Pose ``q`` = (x, y, θ) in the frame of the pose ``target``: (x_r, y_r, θ − θ_t).
+@dataclass(frozen=True)
+class PoseFrame:
+    """The planar frame of a pose (x [m], y [m], θ [rad]), its cos θ and sin θ kept.
 
-    The heading difference is not wrapped (the chained charts use it as it is). With
-    ``xp=numpy``, ``q`` may hold arrays (q[0] all x's, ...) for batches."""
-    xt, yt, tht = target
-    dx, dy = q[0] - xt, q[1] - yt
-    ct, st = xp.cos(tht), xp.sin(tht)
-    return ct * dx + st * dy, -st * dx + ct * dy, q[2] - tht
+    Args:
+        pose: (x, y, θ) of the frame in the world.
+    """
+
+    pose: tuple[float, float, float]
+    c: float = field(init=False, repr=False)
+    s: float = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "c", math.cos(self.pose[2]))
+        object.__setattr__(self, "s", math.sin(self.pose[2]))
+
+    def relative(self, q: Any) -> tuple[Any, Any, Any]:
+        """Pose ``q`` = (x, y, θ) in this frame: (x_r, y_r, θ − θ_frame), θ not wrapped.
+
+        ``q``'s entries may be arrays (q[0] all x's, ...) for batches."""
+        xt, yt, tht = self.pose
+        dx, dy = q[0] - xt, q[1] - yt
+        ct, st = self.c, self.s
+        return ct * dx + st * dy, -st * dx + ct * dy, q[2] - tht
+
+
+def relative_pose(q: Any, target: Any) -> tuple[Any, Any, Any]:
+    """Pose ``q`` = (x, y, θ) in the frame of the pose ``target`` (:meth:`PoseFrame.relative`)."""
+    return PoseFrame(tuple(target)).relative(q)
 
 
 def yaw_of(quat: Any) -> float:

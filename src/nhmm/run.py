@@ -115,15 +115,12 @@ def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> Non
 
     Every plant is checked the same way at each logged instant, so a mujoco arm that falls
     over stops the run as the kinematic plant's chart does (not status "ok")."""
-    if not (np.isfinite(q).all() and np.isfinite(zeta).all()):
-        bad = [
-            n
-            for n, v in zip(Q_NAMES + ZETA_NAMES, [*q, *zeta], strict=True)
-            if not math.isfinite(v)
-        ]
+    values = q.tolist() + zeta.tolist()  # a dozen numbers: plain floats beat numpy here
+    if not all(map(math.isfinite, values)):
+        bad = [n for n, v in zip(Q_NAMES + ZETA_NAMES, values, strict=True) if not math.isfinite(v)]
         raise SimulationError(f"the state turned non-finite ({', '.join(bad)})")
     if has_arm:
-        check_in_chart(float(q[Q.THETA1]), float(q[Q.THETA2]))
+        check_in_chart(values[Q.THETA1], values[Q.THETA2])
 
 
 def simulate(

@@ -19,6 +19,8 @@ from nhmm.kinematics.chart import ChainedChart, Vec
 
 RESTART_RATIO = 0.8
 """Restarted laws try k_r = k·0.8^j, j = 1, 2, ... (see module doc)."""
+CHECK_EVERY_S = 0.005
+"""How often [s of simulated time] :meth:`RestartingAstolfi.at_step` looks at the state."""
 RESTART_STEPS = 40
 """How many of those k_r are tried (down to k·0.8^40 ≈ 1.3e-4 k)."""
 
@@ -51,6 +53,7 @@ class RestartingAstolfi:
     _move: float = field(default=0.0, init=False, repr=False)
     """x1 to move out to (signed) while moving, else 0."""
     _started: bool = field(default=False, init=False, repr=False)
+    _next_check: float = field(default=0.0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.law.n != self.chart.n:
@@ -65,7 +68,14 @@ class RestartingAstolfi:
         return self._active
 
     def at_step(self, t: float, q: Vec) -> bool:
-        """Switch between the law and the move out of the band; True when the mode changed."""
+        """Switch between the law and the move out of the band; True when the mode changed.
+
+        Looks every :data:`CHECK_EVERY_S` of simulated time: in the band the law is at rest
+        (u = 0) and the move's exit may overshoot by that long at its constant rate, and
+        the restarted law starts from wherever x1 then is."""
+        if self._started and t < self._next_check:
+            return False
+        self._next_check = t + CHECK_EVERY_S
         x = self.chart.to_chained(q)
         if not self._started:
             self._started = True

@@ -9,7 +9,7 @@ along the actual motion, which is what the dynamic controller needs).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -53,19 +53,28 @@ class RobotController:
     _last: list[object] = field(default_factory=lambda: [None, None], compare=False, repr=False)
     """The last :meth:`reference` call's arguments and result (the laws are pure functions of
     them, and a run asks twice at each logged instant: to log and to control)."""
+    _hooks: list[tuple[Any, slice]] = field(init=False, compare=False, repr=False)
+    """The parts' ``at_step`` hooks with their slice of q, looked up once."""
+
+    def __post_init__(self) -> None:
+        hooks = [
+            (part.at_step, sl)
+            for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q))
+            if hasattr(part, "at_step")
+        ]
+        object.__setattr__(self, "_hooks", hooks)
 
     @property
     def replans(self) -> bool:
         """Whether a part re-plans from measurements (has ``at_step``)."""
-        return any(hasattr(part, "at_step") for part in (self.platform, self.arm))
+        return bool(self._hooks)
 
     def at_step(self, t: float, q: Vec) -> None:
         """Before each step, with the measured configuration: lets parts that re-plan from
         measurements (``at_step(t, q_part) -> bool``) do so; forgets the memo if one did."""
         changed = False
-        for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q)):
-            hook = getattr(part, "at_step", None)
-            if hook is not None and hook(t, q[sl]):
+        for hook, sl in self._hooks:
+            if hook(t, q[sl]):
                 changed = True
         if changed:
             self.forget()

@@ -33,11 +33,11 @@ refuses larger steps.
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import atan, cos, pi, sin
 
 from nhmm.errors import ControllerSetupError, NhmmWarning
-from nhmm.geometry import relative_pose, wrap_angle
+from nhmm.geometry import PoseFrame, wrap_angle
 from nhmm.kinematics.chart import Vec
 
 
@@ -66,9 +66,11 @@ class ZhangHirschorn:
     epsilon: float
     start: tuple[float, float, float]
     target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    _frame: PoseFrame = field(init=False, repr=False, compare=False)
     allow_gain_violation: bool = False
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "_frame", PoseFrame(tuple(self.target)))  # type: ignore[arg-type]
         for name in ("k1", "k2", "epsilon"):
             if not (getattr(self, name) > 0):
                 raise ControllerSetupError(
@@ -93,7 +95,7 @@ class ZhangHirschorn:
 
     def relative_pose(self, q: Vec) -> tuple[float, float, float]:
         """Pose of ``q`` in the target's frame."""
-        return relative_pose(q, self.target)
+        return self._frame.relative(q)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         x, y, th = self.relative_pose(q)

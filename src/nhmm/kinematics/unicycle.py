@@ -20,13 +20,13 @@ and :mod:`nhmm.batch`.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import cos, sin
 from typing import Any
 
 import numpy as np
 
-from nhmm.geometry import relative_pose
+from nhmm.geometry import PoseFrame
 from nhmm.kinematics.chart import Vec
 
 
@@ -45,13 +45,18 @@ class PlatformChart:
 
     target: tuple[float, float, float] = (0.0, 0.0, 0.0)
     n: int = 3
+    frame: PoseFrame = field(init=False, repr=False, compare=False)
+    """The target's frame (its cos and sin computed once)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "frame", PoseFrame(tuple(self.target)))  # type: ignore[arg-type]
 
     def relative_pose(self, q: Vec) -> tuple[float, float, float]:
         """Pose of ``q`` in the target's frame."""
-        return relative_pose(q, self.target)
+        return self.frame.relative(q)
 
     def to_chained(self, q: Any, *, xp: Any = math) -> list[Any]:
-        xr, yr, thr = relative_pose(q, self.target, xp=xp)
+        xr, yr, thr = self.frame.relative(q)
         c, s = xp.cos(thr), xp.sin(thr)
         return [thr, -xr * c - yr * s, -xr * s + yr * c]
 
