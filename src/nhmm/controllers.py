@@ -13,6 +13,7 @@ import numpy as np
 from nhmm.control.astolfi import Astolfi, AstolfiLaw
 from nhmm.control.astolfi_restarts import RestartingAstolfi
 from nhmm.control.base import Hold, PartController, RobotController
+from nhmm.control.ncs_correcting import CorrectingNCS
 from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.control.tracking import CircleTracking
@@ -24,6 +25,7 @@ from nhmm.kinematics.unicycle import PlatformChart
 from nhmm.scenario import (
     AstolfiConfig,
     CircleConfig,
+    NCSCorrectingConfig,
     NCSIterativeConfig,
     NCSPolynomialConfig,
     Scenario,
@@ -102,7 +104,19 @@ def build_arm(sc: Scenario) -> PartController:
     if sc.arm is not None:
         a = sc.arm
         ac = a.controller
-        if isinstance(ac, NCSIterativeConfig):
+        if isinstance(ac, NCSCorrectingConfig):
+            arm = CorrectingNCS(
+                ratios,
+                a.target_rad,
+                (*a.start_rad, a.phi_start),
+                a.phi_target,
+                ac.T,
+                ac.T_correct,
+                ac.ki,
+                ac.d_max,
+                ac.tolerance,
+            )
+        elif isinstance(ac, NCSIterativeConfig):
             arm = IterativeNCS(
                 ratios,
                 a.target_rad,

@@ -112,6 +112,25 @@ class NCSIterativeConfig(_Strict):
     timing: Timing = Field(default="smooth", description="clock of the plans (see ncs_polynomial)")
 
 
+class NCSCorrectingConfig(_Strict):
+    """NCS plan, then correcting plans from the measured state (nhmm.control.ncs_correcting)."""
+
+    kind: Literal["ncs_correcting"]
+    T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon of the first plan [s]")
+    T_correct: Annotated[StrictNum, Rng(1e-3, 100.0)] = Field(
+        default=0.5, description="duration of each correction [s]"
+    )
+    ki: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
+        default=0.5, description="integral gain of the corrections' aim on θ2, θ3 [-]"
+    )
+    d_max: Annotated[StrictNum, Rng(0.0, 3.0)] = Field(
+        default=0.3, description="largest pre-move of φ a correction considers [rad]"
+    )
+    tolerance: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
+        default=0.0, description="no correction while max |θ − θ*| <= tolerance [rad]"
+    )
+
+
 class ZhangHirschornConfig(_Strict):
     kind: Literal["zhang_hirschorn"]
     k1: GAIN
@@ -137,7 +156,8 @@ PlatformControllerConfig = Annotated[
     Field(discriminator="kind"),
 ]
 ArmControllerConfig = Annotated[
-    AstolfiConfig | NCSPolynomialConfig | NCSIterativeConfig, Field(discriminator="kind")
+    AstolfiConfig | NCSPolynomialConfig | NCSIterativeConfig | NCSCorrectingConfig,
+    Field(discriminator="kind"),
 ]
 
 

@@ -1,0 +1,220 @@
+r"""NCS steering with correcting plans about the target: feedback that reaches θ* and holds it.
+
+The first plan is the NCS polynomial plan to θ* (smooth clock). After it, the
+arm is corrected from the measured state, again and again, by short plans in
+the arm's *unshifted* chained coordinates z (paper eq. 9), in which
+
+.. math:: \dot z_1 = u_1,\quad \dot z_2 = u_2,\quad \dot z_3 = z_2 u_1,\quad \dot z_4 = z_3 u_1,
+
+z1 = φ is free (not part of the target) and z2, z3, z4 encode θ1, θ2, θ3. Why
+not a polynomial plan for a small correction: its path is fixed by geometry,
+not by its horizon, and from an error ε = 1.4e-3 rad the best of 72 φ moves
+swings the joints by 0.24 rad (measured; the ill-conditioning det M ∝ b0³ is
+the same fact). At the target, though, z3* = a3 tan θ2* ≠ 0 and z2* ≠ 0, so a
+φ move at fixed z2 shifts z3 and z4 at first order. A correction is a sequence
+of segments, each moving one input on a quintic clock (so ζr starts and ends
+at 0):
+
+1. (optional) u1 only, φ += d0 at z2 = z2(0): z3 += z2 d0, z4 += z3 d0 + z2 d0²/2;
+2. u2 only: z2 → w;
+3. u1 only, φ += Δ at z2 = w: z3 += w Δ, z4 += z3 Δ + w Δ²/2;
+4. u2 only: z2 → z2*.
+
+With e3, e4 the errors after step 1, steps 3 and 4 land exactly on
+(z2*, z3*, z4*) for
+
+.. math:: \Delta = \frac{e_4}{z_3 + e_3/2},\qquad w = \frac{e_3}{\Delta},
+
+well conditioned because z3 ≈ z3* ≠ 0. d0 is chosen on a grid in [−d_max, d_max]
+to keep |w − z2*| (the θ1 swing) small; the swing cannot go below
+≈ sqrt(z3* e3), the price of moving z3 through the bracket of the two inputs.
+
+Holding. Under its gravity load the mujoco arm creeps (θ2 ≈ 1.6e-5 rad/s, the
+loaded gear-1 contact), so a correction that lands exactly still leaves
+creep × its duration. Integral action on the correction's aim removes that
+steady bias: the k-th correction aims at z* + b_k with
+b_{k+1} = b_k + k_i (z* − z_k) on z3 and z4 (θ2, θ3: the creeping ones; z2 is set
+by the directly driven joint 1 and gets no bias).
+
+Measured on the mujoco plant, 7.1 (full robot, platform on its circle),
+corrections of 0.5 s, k_i = 0.5: max joint error 7.1e-7 rad at 20 s and at 60 s
+(the smooth NCS open loop: 1.46e-3 at 20 s); without the integral action it
+settles at the creep's 7.8e-6. Mid-correction the error swings to ≈ 1.8e-3 rad
+(the sqrt law above, at ε ≈ 1.5e-5), and is back below 1e-5 at each end.
+
+After Lucibello & Oriolo's iterative steering (CDC 1996: open-loop plans
+re-applied from the measured state) with piecewise-constant-direction
+steering of chained systems (Murray & Sastry, IEEE TAC 1993, §3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nhmm.control.ncs_polynomial import NCSPolynomial
+from nhmm.errors import ControllerSetupError
+from nhmm.kinematics.chart import Vec
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint
+
+D0_STEPS = 40
+"""Magnitudes of the pre-move d0 tried, log-spaced from 1e-6 rad to d_max (both signs): the
+swing a correction needs shrinks like sqrt(error), so small errors want small moves."""
+PHI_WEIGHT = 0.05
+"""Weight of the φ moves against the z2 swing when choosing d0 (both in chained units)."""
+
+
+def _clock(tau: float) -> tuple[float, float]:
+    """σ'(τ) and σ''(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵."""
+    return 30.0 * tau**2 * (1.0 - tau) ** 2, 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+
+
+@dataclass(frozen=True)
+class Correction:
+    """A correction plan: segments (duration [s], Δz1, Δz2), each on a quintic clock."""
+
+    segments: tuple[tuple[float, float, float], ...]
+
+    @property
+    def T(self) -> float:
+        return sum(s[0] for s in self.segments)
+
+    def inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Chained inputs (u1, u2) and their rates at time t [s] into the plan."""
+        t0 = 0.0
+        for T, d1, d2 in self.segments:
+            if t < t0 + T:
+                sp, spp = _clock((t - t0) / T)
+                return (d1 * sp / T, d2 * sp / T), (d1 * spp / T**2, d2 * spp / T**2)
+            t0 += T
+        return (0.0, 0.0), (0.0, 0.0)
+
+    def end(self, z: Vec) -> list[float]:
+        """The chained state the plan ends in from z (the segments' exact effect)."""
+        z1, z2, z3, z4 = (float(v) for v in z)
+        for _, d1, d2 in self.segments:
+            z1, z3, z4 = z1 + d1, z3 + z2 * d1, z4 + z3 * d1 + z2 * d1 * d1 / 2.0
+            z2 += d2
+        return [z1, z2, z3, z4]
+
+
+def correction(z: Vec, aim: Vec, T: float, d_max: float) -> Correction:
+    """The correction from chained state z to (aim[1], aim[2], aim[3]) (module doc)."""
+    z2, z3, z4 = float(z[1]), float(z[2]), float(z[3])
+    best: tuple[float, float, float, float] | None = None
+    mags = np.logspace(-6.0, np.log10(max(d_max, 1e-6)), D0_STEPS) if d_max > 0 else []
+    for d0 in [0.0, *(s * m for m in list(mags) for s in (1.0, -1.0))]:
+        z3b = z3 + z2 * d0
+        z4b = z4 + z3 * d0 + z2 * d0 * d0 / 2.0
+        e3, e4 = aim[2] - z3b, aim[3] - z4b
+        den = z3b + e3 / 2.0
+        if abs(e4) < 1e-15 or abs(den) < 1e-9:
+            continue
+        delta = e4 / den
+        w = e3 / delta
+        cost = abs(w - aim[1]) + PHI_WEIGHT * (abs(d0) + abs(delta))
+        if best is None or cost < best[0]:
+            best = (cost, d0, delta, w)
+    if best is None:  # already there in z3, z4: only z2 to set
+        return Correction(((T, 0.0, aim[1] - z2),))
+    _, d0, delta, w = best
+    segs: list[tuple[float, float, float]] = []
+    parts = 4 if d0 else 3
+    if d0:
+        segs.append((T / parts, d0, 0.0))
+    segs += [(T / parts, 0.0, w - z2), (T / parts, delta, 0.0), (T / parts, 0.0, aim[1] - w)]
+    return Correction(tuple(segs))
+
+
+@dataclass
+class CorrectingNCS:
+    """The NCS plan to θ*, then correcting plans from the measured state (module doc).
+
+    Args:
+        ratios: Gear ratios a2, a3.
+        target: θ* = (θ1*, θ2*, θ3*) [rad].
+        q0: Arm configuration (θ1, θ2, θ3, φ) at t = 0.
+        phi_target: φ at the end of the first plan [rad], ≠ φ(0).
+        T: Horizon of the first plan [s].
+        T_correct: Duration of each correction [s], > 0.
+        ki: Integral gain of the corrections' aim on θ2, θ3 [-], 0 ≤ ki ≤ 1.
+        d_max: Largest pre-move of φ a correction considers [rad].
+        tolerance: No correction while max |θ − θ*| ≤ tolerance [rad] (0: always correct).
+    """
+
+    ratios: GearRatios
+    target: tuple[float, float, float]
+    q0: tuple[float, float, float, float]
+    phi_target: float
+    T: float
+    T_correct: float = 0.5
+    ki: float = 0.5
+    d_max: float = 0.3
+    tolerance: float = 0.0
+    corrections: int = field(init=False, default=0)
+    """Corrections started so far."""
+    _plan: NCSPolynomial = field(init=False, repr=False)
+    _chart: ArmChart = field(init=False, repr=False)
+    _star: list[float] = field(init=False, repr=False)
+    _bias: list[float] = field(init=False, repr=False)
+    _corr: Correction | None = field(init=False, default=None, repr=False)
+    _t_corr: float = field(init=False, default=0.0, repr=False)
+
+    def __post_init__(self) -> None:
+        if not (self.T_correct > 0):
+            raise ControllerSetupError(f"T_correct = {self.T_correct!r}: must be > 0")
+        if not (0.0 <= self.ki <= 1.0):
+            raise ControllerSetupError(f"ki = {self.ki!r}: allowed is 0 <= ki <= 1")
+        self._chart = ArmChart(self.ratios, (*self.target, self.phi_target))
+        self._plan = NCSPolynomial(self._chart, tuple(self.q0), self.T, "smooth")
+        self._star = chained_from_joint((*self.target, 0.0), self.ratios)
+        self._bias = [0.0, 0.0, 0.0, 0.0]
+
+    def _error(self, q: Vec) -> float:
+        return max(abs(float(q[i]) - self.target[i]) for i in range(3))
+
+    def at_step(self, t: float, q: Vec) -> bool:
+        """At the end of the first plan and of each correction: plan the next one from the
+        measured q (or hold within ``tolerance``). True when ζr's law changed."""
+        if t < self.T * (1.0 - 1e-9):
+            return False
+        if self._corr is not None and t < self._t_corr + self._corr.T * (1.0 - 1e-9):
+            return False
+        if self._error(q) <= self.tolerance:
+            changed = self._corr is not None
+            self._corr = None
+            return changed
+        z = chained_from_joint(q, self.ratios)
+        if self.corrections:  # integral action on z3, z4 (θ2, θ3): the creep is a bias
+            for i in (2, 3):
+                self._bias[i] += self.ki * (self._star[i] - z[i])
+        aim = [s + b for s, b in zip(self._star, self._bias, strict=True)]
+        self._corr = correction(z, aim, self.T_correct, self.d_max)
+        self._t_corr = t
+        self.corrections += 1
+        return True
+
+    def _inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
+        assert self._corr is not None
+        return self._corr.inputs(t - self._t_corr)
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        if t < self.T or (self._corr is None and self.corrections == 0):
+            return self._plan.zeta_ref(t, q)
+        if self._corr is None:
+            return 0.0, 0.0
+        return self._chart.zeta_from_inputs(q, self._inputs(t)[0])
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        if t < self.T or (self._corr is None and self.corrections == 0):
+            return self._plan.reference(t, q, zeta)
+        if self._corr is None:
+            return (0.0, 0.0), (0.0, 0.0)
+        w, wdot = self._inputs(t)
+        zr = self._chart.zeta_from_inputs(q, w)
+        za = zr if zeta is None else zeta
+        zrd = self._chart.zeta_from_inputs_dot(q, self._chart.qdot(q, za), w, wdot)
+        return zr, zrd
