@@ -55,7 +55,7 @@ def test_one_correction_is_deadbeat_on_the_kinematic_arm():
     the arm (q̇ = G(q) ζr, fine RK4) ends within 1e-8 rad after one T_correct."""
     law = CorrectingNCS(RATIOS, TARGET, (-0.17, -0.17, -0.17, 0.0), 2.0, 10.0, ki=0.0)
     q = np.zeros(8)
-    q[3:6] = np.array(TARGET) + [1e-3, -1e-3, 2e-3]
+    q[3:6] = np.array(TARGET) + np.array([1e-3, -1e-3, 2e-3])
     q[6] = 2.0
     assert law.at_step(10.0, q[3:7])
     h, t = 1e-4, 10.0

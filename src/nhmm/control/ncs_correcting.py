@@ -103,8 +103,10 @@ def correction(z: Vec, aim: Vec, T: float, d_max: float) -> Correction:
     """The correction from chained state z to (aim[1], aim[2], aim[3]) (module doc)."""
     z2, z3, z4 = float(z[1]), float(z[2]), float(z[3])
     best: tuple[float, float, float, float] | None = None
-    mags = np.logspace(-6.0, np.log10(max(d_max, 1e-6)), D0_STEPS) if d_max > 0 else []
-    for d0 in [0.0, *(s * m for m in list(mags) for s in (1.0, -1.0))]:
+    mags: list[float] = (
+        np.logspace(-6.0, np.log10(max(d_max, 1e-6)), D0_STEPS).tolist() if d_max > 0 else []
+    )
+    for d0 in [0.0, *(sign * m for m in mags for sign in (1.0, -1.0))]:
         z3b = z3 + z2 * d0
         z4b = z4 + z3 * d0 + z2 * d0 * d0 / 2.0
         e3, e4 = aim[2] - z3b, aim[3] - z4b
