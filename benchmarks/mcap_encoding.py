@@ -76,16 +76,8 @@ def write_sdk(frames: list[Frame], path: Path, bodies: tuple[str, ...]) -> float
     tf = FrameTransformsChannel("/tf", context=ctx)
     num = {
         topic: foxglove.Channel(topic, schema={"type": "object"}, context=ctx)
-        for topic in (
-            "/platform/pose",
-            "/arm/joints",
-            "/state/zeta",
-            "/control/zeta_ref",
-            "/control/zeta_ref_dot",
-            "/control/torque",
-            "/errors",
-            "/slip",
-        )
+        for topic in McapRecorder.TOPICS
+        if topic != "/tf"
     }
     for f in frames:
         ns = round(f.t * 1e9)
