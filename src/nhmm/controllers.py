@@ -104,30 +104,15 @@ def build_arm(sc: Scenario) -> PartController:
     if sc.arm is not None:
         a = sc.arm
         ac = a.controller
-        if isinstance(ac, NCSCorrectingConfig):
-            arm = CorrectingNCS(
-                ratios,
-                a.target_rad,
-                (*a.start_rad, a.phi_start),
-                a.phi_target,
-                ac.T,
-                ac.T_correct,
-                ac.ki,
-                ac.d_max,
-                ac.tolerance,
-            )
-        elif isinstance(ac, NCSIterativeConfig):
-            arm = IterativeNCS(
-                ratios,
-                a.target_rad,
-                (*a.start_rad, a.phi_start),
-                a.phi_target,
-                ac.T,
-                ac.plans,
-                ac.tolerance,
-                ac.timing,
-            )
+        q0 = (*a.start_rad, a.phi_start)
+        if isinstance(ac, NCSCorrectingConfig | NCSIterativeConfig):
+            # the plans of both start like the NCS plan: to θ* with φ → phi_target in T
+            plan = (ratios, a.target_rad, q0, a.phi_target, ac.T)
+            if isinstance(ac, NCSCorrectingConfig):
+                arm = CorrectingNCS(*plan, ac.T_correct, ac.ki, ac.d_max, ac.tolerance)
+            else:
+                arm = IterativeNCS(*plan, ac.plans, ac.tolerance, ac.timing)
         else:
             chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
-            arm = _chained(ac, chart, (*a.start_rad, a.phi_start))
+            arm = _chained(ac, chart, q0)
     return arm
