@@ -12,9 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nhmm.control.astolfi import AstolfiLaw, lambda_matrix
+from nhmm.control.astolfi import Astolfi, AstolfiLaw, lambda_matrix
+from nhmm.control.base import inputs_reference
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chained import chained_rhs
 from nhmm.kinematics.chart import ChainedChart, Vec
 
 RESTART_RATIO = 0.8
@@ -49,7 +49,8 @@ class RestartingAstolfi:
     eigenvalues: Vec | None = None
     restarted: int = field(default=0, init=False)
     """Restarts made so far."""
-    _active: AstolfiLaw = field(init=False, repr=False)
+    _active: Astolfi = field(init=False, repr=False)
+    """The law in force, through the chart (the scenario's, or a restarted one)."""
     _move: float = field(default=0.0, init=False, repr=False)
     """x1 to move out to (signed) while moving, else 0."""
     _started: bool = field(default=False, init=False, repr=False)
@@ -60,12 +61,12 @@ class RestartingAstolfi:
             raise ControllerSetupError(
                 f"Astolfi law has n = {self.law.n} but the chart has n = {self.chart.n}"
             )
-        self._active = self.law
+        self._active = Astolfi(self.chart, self.law)
 
     @property
     def active_law(self) -> AstolfiLaw:
         """The law in force (the scenario's, or a restarted one with a slower k)."""
-        return self._active
+        return self._active.law
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Switch between the law and the move out of the band; True when the mode changed.
@@ -84,11 +85,11 @@ class RestartingAstolfi:
                 self.restart_x1 = mag if x[0] >= 0 else -mag
         if self._move:
             if x[0] * self._move >= self._move * self._move:  # out at |x1| >= |restart_x1|
-                self._active = self._restarted_law(x)
+                self._active = Astolfi(self.chart, self._restarted_law(x))
                 self._move = 0.0
                 return True
             return False
-        band = self._active.x1_deadband
+        band = self._active.law.x1_deadband
         if (
             abs(x[0]) <= band
             and self.restarted < self.restarts
@@ -118,25 +119,18 @@ class RestartingAstolfi:
                 break
         return candidate
 
-    def _inputs(self, x: Vec) -> tuple[float, float]:
-        if self._move:
-            return self._move * self.law.k, 0.0
-        return self._active.inputs(x)
+    def _move_inputs(self) -> tuple[float, float]:
+        """The move out of the band: u = (±k |restart_x1|, 0), constant."""
+        return self._move * self.law.k, 0.0
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        return self.chart.zeta_from_inputs(q, self._inputs(self.chart.to_chained(q)))
+        if self._move:
+            return self.chart.zeta_from_inputs(q, self._move_inputs())
+        return self._active.zeta_ref(t, q)
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
-        x = self.chart.to_chained(q)
-        w = self._inputs(x)
-        zr = self.chart.zeta_from_inputs(q, w)
-        za = zr if zeta is None else zeta
         if self._move:
-            wdot: tuple[float, float] = (0.0, 0.0)
-        else:
-            xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
-            wdot = self._active.inputs_dot(x, xdot)
-        zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
-        return zr, zrd
+            return inputs_reference(self.chart, q, self._move_inputs(), (0.0, 0.0), zeta)
+        return self._active.reference(t, q, zeta)

@@ -13,7 +13,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from nhmm.kinematics.chart import Vec
+from nhmm.kinematics.chart import ChainedChart, Vec
 from nhmm.state import ARM_Q, ARM_ZETA, NZETA, PLATFORM_Q, PLATFORM_ZETA
 
 
@@ -29,6 +29,17 @@ class PartController(Protocol):
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         """(ζr, ζ̇r); ζ̇r along the actual part velocities ``zeta`` (ζr itself if None)."""
         ...
+
+
+def inputs_reference(
+    chart: ChainedChart, q: Vec, w: Vec, wdot: Vec, zeta: Vec | None = None
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(ζr, ζ̇r) that realize chained inputs w (and their rate ẇ) at the measured q; ζ̇r along
+    the actual part velocities ``zeta`` (ζr itself if None). For laws that give w as a
+    function of time (open-loop segments)."""
+    zr = chart.zeta_from_inputs(q, w)
+    za = zr if zeta is None else zeta
+    return zr, chart.zeta_from_inputs_dot(q, chart.qdot(q, za), w, wdot)
 
 
 @dataclass(frozen=True)

@@ -53,10 +53,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from nhmm.control.base import inputs_reference
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
-from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint, max_joint_error
 
 D0_STEPS = 40
 """Magnitudes of the pre-move d0 tried, log-spaced from 1e-6 rad to d_max (both signs): the
@@ -173,9 +174,6 @@ class CorrectingNCS:
         self._star = chained_from_joint((*self.target, 0.0), self.ratios)
         self._bias = [0.0, 0.0, 0.0, 0.0]
 
-    def _error(self, q: Vec) -> float:
-        return max(abs(float(q[i]) - self.target[i]) for i in range(3))
-
     def at_step(self, t: float, q: Vec) -> bool:
         """At the end of the first plan and of each correction: plan the next one from the
         measured q (or hold within ``tolerance``). True when ζr's law changed."""
@@ -183,7 +181,7 @@ class CorrectingNCS:
             return False
         if self._corr is not None and t < self._t_corr + self._corr.T * (1.0 - 1e-9):
             return False
-        if self._error(q) <= self.tolerance:
+        if max_joint_error(q, self.target) <= self.tolerance:
             changed = self._corr is not None
             self._corr = None
             return changed
@@ -216,7 +214,4 @@ class CorrectingNCS:
         if self._corr is None:
             return (0.0, 0.0), (0.0, 0.0)
         w, wdot = self._inputs(t)
-        zr = self._chart.zeta_from_inputs(q, w)
-        za = zr if zeta is None else zeta
-        zrd = self._chart.zeta_from_inputs_dot(q, self._chart.qdot(q, za), w, wdot)
-        return zr, zrd
+        return inputs_reference(self._chart, q, w, wdot, zeta)

@@ -34,7 +34,7 @@ import numpy as np
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.errors import ControllerSetupError, NhmmError
 from nhmm.kinematics.chart import Vec
-from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, max_joint_error
 
 DELTAS = np.concatenate([s * np.logspace(-3.0, 0.5, 36) for s in (1.0, -1.0)])
 """Candidate moves Δ of φ for a correcting plan [rad]."""
@@ -91,11 +91,9 @@ class IterativeNCS:
 
     def _excursion(self, plan: NCSPolynomial) -> float:
         return max(
-            self._error(plan.nominal_q(t)) for t in np.linspace(0.0, self.T, SAMPLES).tolist()
+            max_joint_error(plan.nominal_q(t), self.target)
+            for t in np.linspace(0.0, self.T, SAMPLES).tolist()
         )
-
-    def _error(self, q: Vec) -> float:
-        return max(abs(float(q[i]) - self.target[i]) for i in range(3))
 
     def best_plan(self, q: Vec) -> tuple[float, float, NCSPolynomial] | None:
         """(excursion, Δ, plan) of the candidate plan from q with the smallest excursion."""
@@ -114,7 +112,7 @@ class IterativeNCS:
         """Called with the measured arm configuration before each step; True if it re-planned."""
         if self._holding or t < self.t_start + self.T * (1.0 - 1e-9):
             return False
-        eps = self._error(q)
+        eps = max_joint_error(q, self.target)
         best = None if (self.done >= self.plans or eps <= self.tolerance) else self.best_plan(q)
         if best is None or best[0] >= self.excursion:
             self._holding = True

@@ -72,6 +72,11 @@ def check_in_chart(theta1: float, theta2: float) -> None:
             )
 
 
+def max_joint_error(q: Vec, target: Vec) -> float:
+    """max_i |θ_i − θ_i*| over the three joints [rad] (q: (θ1, θ2, θ3, ...))."""
+    return max(abs(float(q[i]) - float(target[i])) for i in range(3))
+
+
 def chained_from_joint(q: Vec, ratios: GearRatios) -> list[float]:
     """Chained coordinates z = (z1..z4) of the arm configuration (θ1, θ2, θ3, φ), eq. 9."""
     check_in_chart(q[0], q[1])
