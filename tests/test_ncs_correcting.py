@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import SCENARIOS
-from nhmm.control.ncs_correcting import CorrectingNCS, Correction, correction
+from nhmm.control.ncs_correcting import CorrectingNCS, Correction, Corrector, correction
 from nhmm.kinematics.ncs_arm import GearRatios, chained_from_joint
 from nhmm.kinematics.robot import qdot
 from nhmm.metrics import summarize
@@ -53,13 +53,13 @@ def test_a_correction_lands_exactly_on_the_aim(err):
 def test_one_correction_is_deadbeat_on_the_kinematic_arm():
     """Its derivation gives convergence in one correction: from θ* + (1e-3, −1e-3, 2e-3) rad
     the arm (q̇ = G(q) ζr, fine RK4) ends within 1e-8 rad after one T_correct."""
-    law = CorrectingNCS(RATIOS, TARGET, (-0.17, -0.17, -0.17, 0.0), 2.0, 10.0, ki=0.0)
+    law = CorrectingNCS((-0.17, -0.17, -0.17, 0.0), 2.0, 10.0, Corrector(RATIOS, TARGET, ki=0.0))
     q = np.zeros(8)
     q[3:6] = np.array(TARGET) + np.array([1e-3, -1e-3, 2e-3])
     q[6] = 2.0
     assert law.at_step(10.0, q[3:7])
     h, t = 1e-4, 10.0
-    for _ in range(round(law.T_correct / h)):
+    for _ in range(round(law.corrector.T_correct / h)):
 
         def f(tt, qq):
             return np.array(qdot(qq, [0.0, 0.0, *law.zeta_ref(tt, qq[3:7])], RATIOS))

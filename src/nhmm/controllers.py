@@ -11,9 +11,10 @@ from typing import Any
 import numpy as np
 
 from nhmm.control.astolfi import Astolfi, AstolfiLaw
+from nhmm.control.astolfi_correcting import AstolfiCorrecting
 from nhmm.control.astolfi_restarts import RestartingAstolfi
 from nhmm.control.base import Hold, PartController, RobotController
-from nhmm.control.ncs_correcting import CorrectingNCS
+from nhmm.control.ncs_correcting import CorrectingNCS, Corrector
 from nhmm.control.ncs_iterative import IterativeNCS
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.control.tracking import CircleTracking
@@ -24,6 +25,7 @@ from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
 from nhmm.kinematics.unicycle import PlatformChart
 from nhmm.scenario import (
     AstolfiConfig,
+    AstolfiCorrectingConfig,
     CircleConfig,
     NCSCorrectingConfig,
     NCSIterativeConfig,
@@ -105,13 +107,20 @@ def build_arm(sc: Scenario) -> PartController:
         a = sc.arm
         ac = a.controller
         q0 = (*a.start_rad, a.phi_start)
-        if isinstance(ac, NCSCorrectingConfig | NCSIterativeConfig):
-            # the plans of both start like the NCS plan: to θ* with φ → phi_target in T
-            plan = (ratios, a.target_rad, q0, a.phi_target, ac.T)
+        if isinstance(ac, NCSCorrectingConfig | AstolfiCorrectingConfig):
+            rate = float("inf") if ac.rate_max is None else ac.rate_max
+            corrector = Corrector(
+                ratios, a.target_rad, ac.T_correct, ac.ki, ac.d_max, ac.tolerance, rate
+            )
             if isinstance(ac, NCSCorrectingConfig):
-                arm = CorrectingNCS(*plan, ac.T_correct, ac.ki, ac.d_max, ac.tolerance)
+                arm = CorrectingNCS(q0, a.phi_target, ac.T, corrector)
             else:
-                arm = IterativeNCS(*plan, ac.plans, ac.tolerance, ac.timing)
+                law = AstolfiLaw.from_poles(4, ac.k, ac.eigenvalues)
+                arm = AstolfiCorrecting(a.phi_target, law, corrector, ac.x1_switch)
+        elif isinstance(ac, NCSIterativeConfig):
+            arm = IterativeNCS(
+                ratios, a.target_rad, q0, a.phi_target, ac.T, ac.plans, ac.tolerance, ac.timing
+            )
         else:
             chart = ArmChart(ratios, (*a.target_rad, a.phi_target))
             arm = _chained(ac, chart, q0)

@@ -64,15 +64,22 @@ class RobotModel:
         return self.parts in (Parts.ARM, Parts.BOTH)
 
 
-def _set_ratios(arm: object, ratios: GearRatios) -> None:
+def _set_trains(arm: object, ratios: GearRatios, stiffness: float) -> None:
+    """The trains' ratios (polycoef slopes) and stiffness: MuJoCo's reference acceleration of a
+    soft constraint is −b v − k r with k = 1/(d_max² τ² ζ²), b = 2/(d_max τ) (solref = (τ, ζ)),
+    so τ / sqrt(s) with ζ kept scales k by s (and b by sqrt(s): the damping ratio stays)."""
     slopes = {"joint2_train": -ratios.a2, "gear2_input_train": 1.0, "joint3_train": -ratios.a3}
     for name, slope in slopes.items():
         eq = arm.find("equality", name)  # type: ignore[attr-defined]
         eq.polycoef = [0.0, slope, 0.0, 0.0, 0.0]
+        if stiffness != 1.0:
+            tau, zeta = eq.solref
+            eq.solref = [tau / stiffness**0.5, zeta]
 
 
-def build_model(parts: Parts, ratios: GearRatios) -> RobotModel:
-    """Compose and compile the model of the given parts with gear ratios a2, a3."""
+def build_model(parts: Parts, ratios: GearRatios, train_stiffness: float = 1.0) -> RobotModel:
+    """Compose and compile the model of the given parts with gear ratios a2, a3 and the gear
+    trains' stiffness scaled by ``train_stiffness`` (1: the MJCF's)."""
     os.environ.setdefault("MUJOCO_GL", "disable")
     from dm_control import mjcf
 
@@ -82,12 +89,12 @@ def build_model(parts: Parts, ratios: GearRatios) -> RobotModel:
         prefix = ""
     elif parts is Parts.ARM:
         root = mjcf.from_path(str(root_dir / "ncs_arm" / "scene.xml"))
-        _set_ratios(root, ratios)
+        _set_trains(root, ratios, train_stiffness)
         prefix = ""
     else:
         root = mjcf.from_path(str(root_dir / "unicycle" / "scene.xml"))
         arm = mjcf.from_path(str(root_dir / "ncs_arm" / "ncs_arm.xml"))
-        _set_ratios(arm, ratios)
+        _set_trains(arm, ratios, train_stiffness)
         root.find("site", "attachment_site").attach(arm)
         root.model = "mobile_manipulator"
         prefix = ARM_PREFIX

@@ -15,7 +15,7 @@ from nhmm.control.zhang_hirschorn import ZhangHirschorn
 from nhmm.controllers import build_controller, initial_q
 from nhmm.errors import NhmmError, ScenarioError, SimulationError
 from nhmm.kinematics.ncs_arm import check_in_chart
-from nhmm.plants import Plant, make_plant
+from nhmm.plants import Plant, applied_perturbation, make_plant
 from nhmm.result import RunResult
 from nhmm.scenario import Scenario
 from nhmm.state import NQ, NZETA, Q_NAMES, ZETA_NAMES, Q
@@ -262,6 +262,9 @@ def simulate(
     slip = the_plant.slip_summary()
     if slip is not None:
         extra["slip"] = slip
+    perturbation = applied_perturbation(sc, plant_name)
+    if perturbation is not None:
+        extra["perturbation"] = perturbation
     if session is not None:
         extra["recordings"] = [p.name for p in session.paths]
     return RunResult(

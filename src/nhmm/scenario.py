@@ -112,11 +112,9 @@ class NCSIterativeConfig(_Strict):
     timing: Timing = Field(default="smooth", description="clock of the plans (see ncs_polynomial)")
 
 
-class NCSCorrectingConfig(_Strict):
-    """NCS plan, then correcting plans from the measured state (nhmm.control.ncs_correcting)."""
+class _CorrectionKeys(_Strict):
+    """The keys of the correcting plans (nhmm.control.ncs_correcting.Corrector)."""
 
-    kind: Literal["ncs_correcting"]
-    T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon of the first plan [s]")
     T_correct: Annotated[StrictNum, Rng(1e-3, 100.0)] = Field(
         default=0.5, description="duration of each correction [s]"
     )
@@ -128,6 +126,37 @@ class NCSCorrectingConfig(_Strict):
     )
     tolerance: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
         default=0.0, description="no correction while max |θ − θ*| <= tolerance [rad]"
+    )
+    rate_max: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
+        default=None,
+        description="largest chained input rate of a correction segment (longer segments "
+        "where needed) [rad/s]; default no limit",
+    )
+
+
+class NCSCorrectingConfig(_CorrectionKeys):
+    """NCS plan, then correcting plans from the measured state (nhmm.control.ncs_correcting)."""
+
+    kind: Literal["ncs_correcting"]
+    T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon of the first plan [s]")
+
+
+class AstolfiCorrectingConfig(_CorrectionKeys):
+    """Astolfi while |x1| > x1_switch, then correcting plans (nhmm.control.astolfi_correcting)."""
+
+    kind: Literal["astolfi_correcting"]
+    k: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gain of u1 = -k x1 [1/s]")
+    eigenvalues: (
+        Annotated[list[Annotated[StrictNum, Rng(-1e3, -1e-6)]], Field(max_length=8)] | None
+    ) = Field(default=None, description="spectrum of Λ; default all -2")
+    x1_switch: Annotated[StrictNum, Rng(1e-4, 10.0)] = Field(
+        default=0.7,
+        description="|x1| = |φ − φ*| at which Astolfi hands over to the corrections [rad]",
+    )
+    rate_max: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
+        default=0.5,
+        description="largest chained input rate of a correction segment [rad/s]: the first "
+        "correction starts far off (none: no limit)",
     )
 
 
@@ -156,7 +185,11 @@ PlatformControllerConfig = Annotated[
     Field(discriminator="kind"),
 ]
 ArmControllerConfig = Annotated[
-    AstolfiConfig | NCSPolynomialConfig | NCSIterativeConfig | NCSCorrectingConfig,
+    AstolfiConfig
+    | NCSPolynomialConfig
+    | NCSIterativeConfig
+    | NCSCorrectingConfig
+    | AstolfiCorrectingConfig,
     Field(discriminator="kind"),
 ]
 
@@ -267,6 +300,32 @@ class MujocoConfig(_Strict):
     servo: ServoConfig = ServoConfig()
 
 
+class PerturbationConfig(_Strict):
+    """The simulated robot off the controllers' model (plant only; the laws keep ``[robot]``).
+
+    Applied by the plants where they apply: the ratios by all three (the kinematic plant
+    integrates with them, the ideal and mujoco plants build their model with them); the
+    trains' stiffness by the mujoco plant only (the others have rigid trains). The
+    exact-linearization controller uses the plant's own M and G (it is computed from the
+    simulated model), so these keys perturb the kinematic laws' model."""
+
+    a2: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
+        default=None, description="the plant's gear ratio to joint 2 [-]; default robot.a2"
+    )
+    a3: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
+        default=None, description="the plant's gear ratio to joint 3 [-]; default robot.a3"
+    )
+    train_stiffness: Annotated[StrictNum, Rng(0.01, 4.0)] = Field(
+        default=1.0,
+        description="scale of the gear trains' stiffness (solref time constant / sqrt(scale), "
+        "damping ratio kept) [-]; mujoco plant only",
+    )
+
+    @property
+    def is_nominal(self) -> bool:
+        return self.a2 is None and self.a3 is None and self.train_stiffness == 1.0
+
+
 class DynamicsConfig(_Strict):
     """The torque-level controller of the dynamic plants (ideal, mujoco)."""
 
@@ -306,6 +365,7 @@ class Scenario(_Strict):
     arm: ArmConfig | None = None
     dynamics: DynamicsConfig = DynamicsConfig()
     mujoco: MujocoConfig = MujocoConfig()
+    perturbation: PerturbationConfig = PerturbationConfig()
     record: RecordConfig = RecordConfig()
 
     @model_validator(mode="after")

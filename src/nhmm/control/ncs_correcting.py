@@ -49,6 +49,7 @@ steering of chained systems (Murray & Sastry, IEEE TAC 1993, §3).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,6 +70,11 @@ PHI_WEIGHT = 0.05
 def _clock(tau: float) -> tuple[float, float]:
     """σ'(τ) and σ''(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵."""
     return 30.0 * tau**2 * (1.0 - tau) ** 2, 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+
+
+def clock(tau: float) -> tuple[float, float]:
+    """σ(τ) and σ'(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵ (0 → 1, at rest at both ends)."""
+    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2), _clock(tau)[0]
 
 
 @dataclass(frozen=True)
@@ -100,8 +106,19 @@ class Correction:
         return [z1, z2, z3, z4]
 
 
-def correction(z: Vec, aim: Vec, T: float, d_max: float) -> Correction:
-    """The correction from chained state z to (aim[1], aim[2], aim[3]) (module doc)."""
+PEAK = 15.0 / 8.0
+"""Peak of the quintic clock's rate σ'(τ) (at τ = 1/2): a segment moving Δ in T peaks at
+15Δ/(8T)."""
+
+
+def correction(
+    z: Vec, aim: Vec, T: float, d_max: float, rate_max: float = float("inf")
+) -> Correction:
+    """The correction from chained state z to (aim[1], aim[2], aim[3]) (module doc).
+
+    Each of its segments lasts T / (number of segments), or longer where that would move
+    a chained input faster than ``rate_max`` (peak 15|Δ|/(8 T_seg)): large corrections
+    (after a first law that left the arm far off) are slowed, small ones are not."""
     z2, z3, z4 = float(z[1]), float(z[2]), float(z[3])
     best: tuple[float, float, float, float] | None = None
     mags: list[float] = (
@@ -119,70 +136,79 @@ def correction(z: Vec, aim: Vec, T: float, d_max: float) -> Correction:
         cost = abs(w - aim[1]) + PHI_WEIGHT * (abs(d0) + abs(delta))
         if best is None or cost < best[0]:
             best = (cost, d0, delta, w)
+    moves: list[tuple[float, float]]
     if best is None:  # already there in z3, z4: only z2 to set
-        return Correction(((T, 0.0, aim[1] - z2),))
-    _, d0, delta, w = best
-    segs: list[tuple[float, float, float]] = []
-    parts = 4 if d0 else 3
-    if d0:
-        segs.append((T / parts, d0, 0.0))
-    segs += [(T / parts, 0.0, w - z2), (T / parts, delta, 0.0), (T / parts, 0.0, aim[1] - w)]
-    return Correction(tuple(segs))
+        moves = [(0.0, aim[1] - z2)]
+    else:
+        _, d0, delta, w = best
+        moves = [(d0, 0.0)] if d0 else []
+        moves += [(0.0, w - z2), (delta, 0.0), (0.0, aim[1] - w)]
+    T_seg = T / len(moves)
+    return Correction(
+        tuple((max(T_seg, PEAK * max(abs(d1), abs(d2)) / rate_max), d1, d2) for d1, d2 in moves)
+    )
 
 
 @dataclass
-class CorrectingNCS:
-    """The NCS plan to θ*, then correcting plans from the measured state (module doc).
+class Corrector:
+    """Correcting plans from the measured state toward θ*, with integral action (module doc).
+
+    The phase that follows a first law (an NCS plan, or Astolfi's feedback): call
+    :meth:`at_step` with the measured arm configuration once the first law is done; it
+    plans the next correction whenever the previous one has ended. Corrections end on a
+    clock of period T_correct from t = 0 (a first correction that would end off it is
+    stretched to the next tick): the arm is at its aim at every tick k·T_correct, and a
+    user reads the held value there; in between it swings (module doc).
 
     Args:
-        ratios: Gear ratios a2, a3.
+        ratios: Gear ratios a2, a3 of the controller's model.
         target: θ* = (θ1*, θ2*, θ3*) [rad].
-        q0: Arm configuration (θ1, θ2, θ3, φ) at t = 0.
-        phi_target: φ at the end of the first plan [rad], ≠ φ(0).
-        T: Horizon of the first plan [s].
         T_correct: Duration of each correction [s], > 0.
         ki: Integral gain of the corrections' aim on θ2, θ3 [-], 0 ≤ ki ≤ 1.
         d_max: Largest pre-move of φ a correction considers [rad].
         tolerance: No correction while max |θ − θ*| ≤ tolerance [rad] (0: always correct).
+        rate_max: Largest chained input rate of a correction segment (:func:`correction`).
     """
 
     ratios: GearRatios
     target: tuple[float, float, float]
-    q0: tuple[float, float, float, float]
-    phi_target: float
-    T: float
     T_correct: float = 0.5
     ki: float = 0.5
     d_max: float = 0.3
     tolerance: float = 0.0
+    rate_max: float = float("inf")
     corrections: int = field(init=False, default=0)
     """Corrections started so far."""
-    _plan: NCSPolynomial = field(init=False, repr=False)
-    _chart: ArmChart = field(init=False, repr=False)
     _star: list[float] = field(init=False, repr=False)
     _bias: list[float] = field(init=False, repr=False)
     _corr: Correction | None = field(init=False, default=None, repr=False)
     _t_corr: float = field(init=False, default=0.0, repr=False)
+    _started: bool = field(init=False, default=False, repr=False)
+    chart: ArmChart = field(init=False, repr=False)
+    """For ζr from the chained inputs (which do not depend on the chart's φ target)."""
 
     def __post_init__(self) -> None:
         if not (self.T_correct > 0):
             raise ControllerSetupError(f"T_correct = {self.T_correct!r}: must be > 0")
         if not (0.0 <= self.ki <= 1.0):
             raise ControllerSetupError(f"ki = {self.ki!r}: allowed is 0 <= ki <= 1")
-        self._chart = ArmChart(self.ratios, (*self.target, self.phi_target))
-        self._plan = NCSPolynomial(self._chart, tuple(self.q0), self.T, "smooth")
         self._star = chained_from_joint((*self.target, 0.0), self.ratios)
         self._bias = [0.0, 0.0, 0.0, 0.0]
+        self.chart = ArmChart(self.ratios, (*self.target, 0.0))
+
+    @property
+    def started(self) -> bool:
+        """Whether :meth:`at_step` has run (the first law is over)."""
+        return self._started
 
     def at_step(self, t: float, q: Vec) -> bool:
-        """At the end of the first plan and of each correction: plan the next one from the
-        measured q (or hold within ``tolerance``). True when ζr's law changed."""
-        if t < self.T * (1.0 - 1e-9):
-            return False
+        """Plan the next correction from the measured q when the last one has ended (or hold
+        within ``tolerance``). True when ζr's law changed."""
         if self._corr is not None and t < self._t_corr + self._corr.T * (1.0 - 1e-9):
             return False
+        first, self._started = not self._started, True
         if max_joint_error(q, self.target) <= self.tolerance:
-            changed = self._corr is not None
+            changed = self._corr is not None or first
             self._corr = None
             return changed
         z = chained_from_joint(q, self.ratios)
@@ -190,28 +216,76 @@ class CorrectingNCS:
             for i in (2, 3):
                 self._bias[i] += self.ki * (self._star[i] - z[i])
         aim = [s + b for s, b in zip(self._star, self._bias, strict=True)]
-        self._corr = correction(z, aim, self.T_correct, self.d_max)
+        corr = correction(z, aim, self.T_correct, self.d_max, self.rate_max)
+        end = math.ceil((t + corr.T) / self.T_correct - 1e-6) * self.T_correct
+        if end - t - corr.T > 1e-6:  # stretched to end on the correction clock (class doc)
+            k = (end - t) / corr.T
+            corr = Correction(tuple((T * k, d1, d2) for T, d1, d2 in corr.segments))
+        self._corr = corr
         self._t_corr = t
         self.corrections += 1
         return True
 
     def _inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
-        assert self._corr is not None
+        if self._corr is None:
+            return (0.0, 0.0), (0.0, 0.0)
         return self._corr.inputs(t - self._t_corr)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        if t < self.T or (self._corr is None and self.corrections == 0):
-            return self._plan.zeta_ref(t, q)
         if self._corr is None:
             return 0.0, 0.0
-        return self._chart.zeta_from_inputs(q, self._inputs(t)[0])
+        return self.chart.zeta_from_inputs(q, self._inputs(t)[0])
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
-        if t < self.T or (self._corr is None and self.corrections == 0):
-            return self._plan.reference(t, q, zeta)
         if self._corr is None:
             return (0.0, 0.0), (0.0, 0.0)
         w, wdot = self._inputs(t)
-        return inputs_reference(self._chart, q, w, wdot, zeta)
+        return inputs_reference(self.chart, q, w, wdot, zeta)
+
+
+@dataclass
+class CorrectingNCS:
+    """The NCS plan to θ*, then correcting plans from the measured state (module doc).
+
+    Args:
+        q0: Arm configuration (θ1, θ2, θ3, φ) at t = 0.
+        phi_target: φ at the end of the first plan [rad], ≠ φ(0).
+        T: Horizon of the first plan [s].
+        corrector: The corrections after it (its ratios and θ* are the plan's too).
+    """
+
+    q0: tuple[float, float, float, float]
+    phi_target: float
+    T: float
+    corrector: Corrector
+    _plan: NCSPolynomial = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        c = self.corrector
+        chart = ArmChart(c.ratios, (*c.target, self.phi_target))
+        self._plan = NCSPolynomial(chart, tuple(self.q0), self.T, "smooth")
+
+    @property
+    def corrections(self) -> int:
+        """Corrections started so far."""
+        return self.corrector.corrections
+
+    def at_step(self, t: float, q: Vec) -> bool:
+        """After the first plan, the corrector's (:meth:`Corrector.at_step`)."""
+        if t < self.T * (1.0 - 1e-9):
+            return False
+        return self.corrector.at_step(t, q)
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        if t < self.T or not self.corrector.started:
+            return self._plan.zeta_ref(t, q)
+        return self.corrector.zeta_ref(t, q)
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        if t < self.T or not self.corrector.started:
+            return self._plan.reference(t, q, zeta)
+        return self.corrector.reference(t, q, zeta)

@@ -24,8 +24,26 @@ if TYPE_CHECKING:
     from nhmm.scenario import Scenario
 
 
+def plant_ratios(sc: Scenario) -> GearRatios:
+    """The gear ratios of the simulated trains: ``[perturbation]``'s, else ``[robot]``'s."""
+    p = sc.perturbation
+    return GearRatios(sc.robot.a2 if p.a2 is None else p.a2, sc.robot.a3 if p.a3 is None else p.a3)
+
+
+def applied_perturbation(sc: Scenario, plant: str) -> dict[str, object] | None:
+    """What of ``[perturbation]`` the plant applies (for summary.json); None when nominal."""
+    p = sc.perturbation
+    if p.is_nominal:
+        return None
+    r = plant_ratios(sc)
+    out: dict[str, object] = {"a2": r.a2, "a3": r.a3, "train_stiffness": p.train_stiffness}
+    if plant != "mujoco" and p.train_stiffness != 1.0:
+        out["not_applied"] = ["train_stiffness"]  # rigid trains
+    return out
+
+
 def _kinematic(sc: Scenario) -> Plant:
-    return KinematicPlant(GearRatios(sc.robot.a2, sc.robot.a3))
+    return KinematicPlant(plant_ratios(sc))
 
 
 def _mujoco(sc: Scenario) -> Plant:
@@ -37,13 +55,14 @@ def _mujoco(sc: Scenario) -> Plant:
     cfg = sc.mujoco
     dyn = sc.dynamics
     return MujocoPlant(
-        GearRatios(sc.robot.a2, sc.robot.a3),
+        plant_ratios(sc),
         Parts.of(sc.platform is not None, sc.arm is not None),
         servo=ServoGains(**cfg.servo.model_dump()),
         compensate=cfg.compensate_rolling,
         dynamic=ExactLinearization(dyn.Km) if dyn.controller == "exact_linearization" else None,
         arm_feedback=cfg.arm_feedback,
         timestep=cfg.timestep,
+        train_stiffness=sc.perturbation.train_stiffness,
     )
 
 
@@ -58,7 +77,7 @@ def _ideal(sc: Scenario) -> Plant:
             "the ideal plant is driven by 'exact_linearization' only"
         )
     return IdealPlant(
-        GearRatios(sc.robot.a2, sc.robot.a3),
+        plant_ratios(sc),
         Parts.of(sc.platform is not None, sc.arm is not None),
         ExactLinearization(sc.dynamics.Km),
     )
@@ -79,4 +98,12 @@ def make_plant(name: str, sc: Scenario) -> Plant:
     return PLANTS[name](sc)
 
 
-__all__ = ["PLANTS", "KinematicPlant", "Plant", "PlantName", "make_plant"]
+__all__ = [
+    "PLANTS",
+    "KinematicPlant",
+    "Plant",
+    "PlantName",
+    "applied_perturbation",
+    "make_plant",
+    "plant_ratios",
+]

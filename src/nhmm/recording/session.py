@@ -15,8 +15,8 @@ import numpy as np
 from nhmm import __version__
 from nhmm.control.base import RobotController
 from nhmm.errors import ScenarioError
-from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
+from nhmm.plants import plant_ratios
 from nhmm.plants.base import Plant
 from nhmm.recording.frames import Frame, scene_geometry
 from nhmm.scenario import Scenario
@@ -88,7 +88,7 @@ class RecordingSession:
         if robot is None:  # a model only to pose the bodies of a kinematic run
             from nhmm.plants.mujoco.plant import MujocoPlant
 
-            self.poser = MujocoPlant(GearRatios(sc.robot.a2, sc.robot.a3), parts)
+            self.poser = MujocoPlant(plant_ratios(sc), parts)
             robot = self.poser.robot
         scene = scene_geometry(robot.model)
         xml = robot.xml

@@ -50,6 +50,7 @@ class MujocoPlant(Plant):
         dynamic: The exact-linearization controller; None drives the motors by the servo.
         arm_feedback: Where the arm's controller reads θ2, θ3 (:data:`ARM_FEEDBACK`).
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
+        train_stiffness: Scale of the gear trains' stiffness (:func:`nhmm.model.build_model`).
     """
 
     name = "mujoco"
@@ -64,12 +65,13 @@ class MujocoPlant(Plant):
         dynamic: ExactLinearization | None = None,
         arm_feedback: str = "joints",
         timestep: float | None = None,
+        train_stiffness: float = 1.0,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
         self.arm_feedback = arm_feedback
         self.ratios = ratios
-        self.robot = build_model(parts, ratios)
+        self.robot = build_model(parts, ratios, train_stiffness)
         self.model = self.robot.model
         if timestep is not None:
             if not (MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
@@ -79,6 +81,14 @@ class MujocoPlant(Plant):
                     "and gear trains)"
                 )
             self.model.opt.timestep = timestep
+        trains = float(self.model.eq_solref[:, 0].min()) if self.model.neq else np.inf
+        h = self.model.opt.timestep
+        if trains < 2.0 * h:
+            raise NhmmError(
+                f"perturbation.train_stiffness = {train_stiffness!r}: the gear trains' solref "
+                f"time constant {trains:.3g} s is below two physics steps ({h:g} s each); "
+                f"allowed is train_stiffness <= {train_stiffness * (trains / (2.0 * h)) ** 2:.3g}"
+            )
         self.data = mujoco.MjData(self.model)
         self.n = ModelIndex(self.robot)
         self.compensate = compensate
