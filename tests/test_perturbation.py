@@ -10,7 +10,7 @@ import pytest
 from nhmm.api import load_scenario
 from nhmm.errors import NhmmError, ScenarioError
 from nhmm.kinematics.ncs_arm import GearRatios
-from nhmm.model import Parts, build_model
+from nhmm.model import ModelScales, Parts, build_model
 from nhmm.plants import make_plant, plant_ratios
 from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.run import simulate
@@ -61,7 +61,7 @@ def test_ratios_and_stiffness_change_the_trains_as_stated():
 def _held_deflection(stiffness: float) -> float:
     q = np.zeros(8)
     q[Q.THETA1 : Q.THETA3 + 1] = np.radians([20.0, 20.0, 20.0])
-    p = MujocoPlant(NOMINAL, Parts.ARM, train_stiffness=stiffness)
+    p = MujocoPlant(NOMINAL, Parts.ARM, scales=ModelScales(train_stiffness=stiffness))
     p.reset(q)
 
     def hold() -> None:
@@ -122,4 +122,38 @@ def test_summary_says_what_the_plant_applied():
     s = summarize(simulate(sc, plant="kinematic", progress=False))
     assert s["perturbation"]["not_applied"] == ["train_stiffness"]
     s = summarize(simulate(sc, plant="mujoco", progress=False))
-    assert s["perturbation"] == {"a2": 1.0, "a3": 1.0, "train_stiffness": 0.5}
+    assert s["perturbation"]["train_stiffness"] == 0.5 and "not_applied" not in s["perturbation"]
+    assert s["perturbation"]["a2"] == 1.0 and s["perturbation"]["link_mass"] == 1.0
+
+
+def test_masses_frictions_and_torque_limits_change_the_compiled_model_as_stated():
+    """link_mass / chassis_mass scale those bodies' mass and inertia (the same shape);
+    floor_friction sets μ of the floor and both wheels (MuJoCo takes the larger of a
+    contact's two geoms), gear_friction μ of every ball–wheel pair; torque_limit scales
+    every motor's range. The default scales give the nominal XML exactly."""
+    nominal = build_model(Parts.BOTH, NOMINAL)
+    assert build_model(Parts.BOTH, NOMINAL, ModelScales()).xml == nominal.xml
+    sc = ModelScales(
+        link_mass=1.1, chassis_mass=0.9, floor_friction=0.6, gear_friction=1.2, torque_limit=0.5
+    )
+    got, ref = build_model(Parts.BOTH, NOMINAL, sc).model, nominal.model
+
+    def body(m, name):
+        return mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+
+    for name, scale in [("ncs_arm/link1", 1.1), ("ncs_arm/link3", 1.1), ("chassis", 0.9)]:
+        b, c = body(got, name), body(ref, name)
+        assert got.body_mass[b] == pytest.approx(scale * ref.body_mass[c], rel=1e-12)
+        assert np.allclose(got.body_inertia[b], scale * ref.body_inertia[c], rtol=1e-12)
+    assert (
+        got.body_mass[body(got, "ncs_arm/gear1_ball")]
+        == ref.body_mass[body(ref, "ncs_arm/gear1_ball")]
+    )
+    for name in ("floor", "left_wheel", "right_wheel"):
+        g = mujoco.mj_name2id(got, mujoco.mjtObj.mjOBJ_GEOM, name)
+        assert got.geom_friction[g, 0] == 0.6
+        assert np.array_equal(got.geom_friction[g, 1:], ref.geom_friction[g, 1:])
+    assert got.npair == ref.npair == 6
+    assert np.all(got.pair_friction[:, :2] == 1.2)
+    assert np.array_equal(got.pair_friction[:, 2:], ref.pair_friction[:, 2:])
+    assert np.allclose(got.actuator_ctrlrange, 0.5 * ref.actuator_ctrlrange, rtol=1e-12)

@@ -12,6 +12,7 @@ import os
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
+from typing import Any
 
 import mujoco
 
@@ -64,6 +65,63 @@ class RobotModel:
         return self.parts in (Parts.ARM, Parts.BOTH)
 
 
+@dataclass(frozen=True)
+class ModelScales:
+    """The simulated robot off the MJCF's nominal values (``[perturbation]``); 1 = nominal.
+
+    ``train_stiffness`` scales the gear trains' stiffness (:func:`_set_trains`);
+    ``link_mass`` the arm links' and ``chassis_mass`` the chassis' mass and inertia together
+    (the same shape, density scaled); ``floor_friction`` and ``gear_friction`` set the
+    sliding μ of the wheel–floor and ball–wheel contacts (None: the MJCF's 1.0);
+    ``torque_limit`` scales every motor's range."""
+
+    train_stiffness: float = 1.0
+    link_mass: float = 1.0
+    chassis_mass: float = 1.0
+    floor_friction: float | None = None
+    gear_friction: float | None = None
+    torque_limit: float = 1.0
+
+
+LINKS = ("link1", "link2", "link3")
+"""The arm's link bodies (``link_mass``)."""
+
+
+def _scale_inertial(root: Any, body: str, s: float) -> None:
+    inertial = root.find("body", body).inertial
+    inertial.mass = inertial.mass * s
+    inertial.diaginertia = [v * s for v in inertial.diaginertia]
+
+
+def _friction(el: Any, tag: str) -> list[float]:
+    """An element's friction: its own, else its default class's (the models set one)."""
+    own = el.friction if el.friction is not None else getattr(el.dclass, tag).friction
+    return [float(v) for v in own]
+
+
+def _apply_scales(root: Any, parts: Parts, prefix: str, sc: ModelScales) -> None:
+    """Edit the composed MJCF in place (before compiling) by ``sc``."""
+    if parts is not Parts.PLATFORM:
+        if sc.link_mass != 1.0:
+            for link in LINKS:
+                _scale_inertial(root, prefix + link, sc.link_mass)
+        if sc.gear_friction is not None:
+            for pair in root.find_all("contact"):
+                if pair.tag == "pair":
+                    mu = _friction(pair, "pair")
+                    pair.friction = [sc.gear_friction, sc.gear_friction, *mu[2:]]
+    if parts is not Parts.ARM:
+        if sc.chassis_mass != 1.0:
+            _scale_inertial(root, "chassis", sc.chassis_mass)
+        if sc.floor_friction is not None:  # MuJoCo takes the larger μ of the two geoms
+            for name in ("floor", "left_wheel", "right_wheel"):
+                geom = root.find("geom", name)
+                geom.friction = [sc.floor_friction, *_friction(geom, "geom")[1:]]
+    if sc.torque_limit != 1.0:
+        for act in root.find_all("actuator"):
+            act.ctrlrange = [float(v) * sc.torque_limit for v in act.ctrlrange]
+
+
 def _set_trains(arm: object, ratios: GearRatios, stiffness: float) -> None:
     """The trains' ratios (polycoef slopes) and stiffness: MuJoCo's reference acceleration of a
     soft constraint is −b v − k r with k = 1/(d_max² τ² ζ²), b = 2/(d_max τ) (solref = (τ, ζ)),
@@ -77,9 +135,10 @@ def _set_trains(arm: object, ratios: GearRatios, stiffness: float) -> None:
             eq.solref = [tau / stiffness**0.5, zeta]
 
 
-def build_model(parts: Parts, ratios: GearRatios, train_stiffness: float = 1.0) -> RobotModel:
-    """Compose and compile the model of the given parts with gear ratios a2, a3 and the gear
-    trains' stiffness scaled by ``train_stiffness`` (1: the MJCF's)."""
+def build_model(parts: Parts, ratios: GearRatios, scales: ModelScales | None = None) -> RobotModel:
+    """Compose and compile the model of the given parts with gear ratios a2, a3, off the
+    MJCF's nominal values by ``scales`` (None: nominal)."""
+    sc = scales or ModelScales()
     os.environ.setdefault("MUJOCO_GL", "disable")
     from dm_control import mjcf
 
@@ -89,15 +148,16 @@ def build_model(parts: Parts, ratios: GearRatios, train_stiffness: float = 1.0) 
         prefix = ""
     elif parts is Parts.ARM:
         root = mjcf.from_path(str(root_dir / "ncs_arm" / "scene.xml"))
-        _set_trains(root, ratios, train_stiffness)
+        _set_trains(root, ratios, sc.train_stiffness)
         prefix = ""
     else:
         root = mjcf.from_path(str(root_dir / "unicycle" / "scene.xml"))
         arm = mjcf.from_path(str(root_dir / "ncs_arm" / "ncs_arm.xml"))
-        _set_trains(arm, ratios, train_stiffness)
+        _set_trains(arm, ratios, sc.train_stiffness)
         root.find("site", "attachment_site").attach(arm)
         root.model = "mobile_manipulator"
         prefix = ARM_PREFIX
+    _apply_scales(root, parts, prefix, sc)
     xml = root.to_xml_string()
     model = mujoco.MjModel.from_xml_string(xml, assets=root.get_assets())
     return RobotModel(model=model, parts=parts, arm_prefix=prefix, xml=xml)

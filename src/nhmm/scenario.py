@@ -300,14 +300,22 @@ class MujocoConfig(_Strict):
     servo: ServoConfig = ServoConfig()
 
 
+SCALE: TypeAlias = Annotated[StrictNum, Rng(0.01, 100.0)]
+"""A plant-only scale factor [-] (1: the model's value)."""
+MU: TypeAlias = Annotated[StrictNum, Rng(0.0, 10.0)]
+"""A sliding friction coefficient [-]."""
+
+
 class PerturbationConfig(_Strict):
     """The simulated robot off the controllers' model (plant only; the laws keep ``[robot]``).
 
-    Applied by the plants where they apply: the ratios by all three (the kinematic plant
-    integrates with them, the ideal and mujoco plants build their model with them); the
-    trains' stiffness by the mujoco plant only (the others have rigid trains). The
-    exact-linearization controller uses the plant's own M and G (it is computed from the
-    simulated model), so these keys perturb the kinematic laws' model."""
+    Each plant applies what it has (:data:`APPLIES`): the ratios all three (the kinematic
+    plant integrates with them, the ideal and mujoco plants build their model with them),
+    the masses the two dynamic plants, the trains' stiffness, the frictions and the torque
+    limits the mujoco plant only (the ideal plant has rigid trains, exact constraints and
+    unclipped torques). The exact-linearization controller uses the plant's own M and G
+    (it is computed from the simulated model), so these keys perturb the kinematic laws'
+    model and the physics, not the torque law's."""
 
     a2: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
         default=None, description="the plant's gear ratio to joint 2 [-]; default robot.a2"
@@ -318,12 +326,29 @@ class PerturbationConfig(_Strict):
     train_stiffness: Annotated[StrictNum, Rng(0.01, 4.0)] = Field(
         default=1.0,
         description="scale of the gear trains' stiffness (solref time constant / sqrt(scale), "
-        "damping ratio kept) [-]; mujoco plant only",
+        "damping ratio kept) [-]",
     )
+    link_mass: SCALE = Field(default=1.0, description="scale of the arm links' mass and inertia")
+    chassis_mass: SCALE = Field(default=1.0, description="scale of the chassis' mass and inertia")
+    floor_friction: MU | None = Field(
+        default=None, description="sliding μ of the wheels on the floor; default the model's 1"
+    )
+    gear_friction: MU | None = Field(
+        default=None, description="sliding μ of the balls on the gear wheels; default 1"
+    )
+    torque_limit: SCALE = Field(default=1.0, description="scale of every motor's torque range")
 
     @property
     def is_nominal(self) -> bool:
-        return self.a2 is None and self.a3 is None and self.train_stiffness == 1.0
+        return self == PerturbationConfig()
+
+
+APPLIES: dict[str, frozenset[str]] = {
+    "kinematic": frozenset({"a2", "a3"}),
+    "ideal": frozenset({"a2", "a3", "link_mass", "chassis_mass"}),
+    "mujoco": frozenset(PerturbationConfig.model_fields),
+}
+"""Which ``[perturbation]`` keys each plant applies."""
 
 
 class DynamicsConfig(_Strict):

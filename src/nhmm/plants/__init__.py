@@ -21,6 +21,7 @@ from nhmm.plants.base import Plant
 from nhmm.plants.kinematic import KinematicPlant
 
 if TYPE_CHECKING:
+    from nhmm.model import ModelScales
     from nhmm.scenario import Scenario
 
 
@@ -32,14 +33,33 @@ def plant_ratios(sc: Scenario) -> GearRatios:
 
 def applied_perturbation(sc: Scenario, plant: str) -> dict[str, object] | None:
     """What of ``[perturbation]`` the plant applies (for summary.json); None when nominal."""
+    from nhmm.scenario import APPLIES
+
     p = sc.perturbation
     if p.is_nominal:
         return None
     r = plant_ratios(sc)
-    out: dict[str, object] = {"a2": r.a2, "a3": r.a3, "train_stiffness": p.train_stiffness}
-    if plant != "mujoco" and p.train_stiffness != 1.0:
-        out["not_applied"] = ["train_stiffness"]  # rigid trains
+    out: dict[str, object] = {**p.model_dump(exclude_none=True), "a2": r.a2, "a3": r.a3}
+    given = p.model_dump(exclude_defaults=True)
+    skipped = sorted(k for k in given if k not in APPLIES[plant])
+    if skipped:
+        out["not_applied"] = skipped
     return out
+
+
+def model_scales(sc: Scenario) -> ModelScales:
+    """The MJCF edits ``[perturbation]`` asks of the dynamic plants' model."""
+    from nhmm.model import ModelScales
+
+    p = sc.perturbation
+    return ModelScales(
+        train_stiffness=p.train_stiffness,
+        link_mass=p.link_mass,
+        chassis_mass=p.chassis_mass,
+        floor_friction=p.floor_friction,
+        gear_friction=p.gear_friction,
+        torque_limit=p.torque_limit,
+    )
 
 
 def _kinematic(sc: Scenario) -> Plant:
@@ -62,13 +82,13 @@ def _mujoco(sc: Scenario) -> Plant:
         dynamic=ExactLinearization(dyn.Km) if dyn.controller == "exact_linearization" else None,
         arm_feedback=cfg.arm_feedback,
         timestep=cfg.timestep,
-        train_stiffness=sc.perturbation.train_stiffness,
+        scales=model_scales(sc),
     )
 
 
 def _ideal(sc: Scenario) -> Plant:
     from nhmm.control.dynamic import ExactLinearization
-    from nhmm.model import Parts
+    from nhmm.model import ModelScales, Parts
     from nhmm.plants.ideal import IdealPlant
 
     if sc.dynamics.controller != "exact_linearization":
@@ -80,6 +100,7 @@ def _ideal(sc: Scenario) -> Plant:
         plant_ratios(sc),
         Parts.of(sc.platform is not None, sc.arm is not None),
         ExactLinearization(sc.dynamics.Km),
+        ModelScales(link_mass=sc.perturbation.link_mass, chassis_mass=sc.perturbation.chassis_mass),
     )
 
 
@@ -105,5 +126,6 @@ __all__ = [
     "PlantName",
     "applied_perturbation",
     "make_plant",
+    "model_scales",
     "plant_ratios",
 ]

@@ -23,7 +23,7 @@ from nhmm.control.base import RobotController
 from nhmm.control.dynamic import ExactLinearization, starred_terms
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
-from nhmm.model import Parts, RobotModel
+from nhmm.model import ModelScales, Parts, RobotModel
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.state import NZETA
@@ -34,9 +34,15 @@ class IdealPlant(Plant):
 
     name = "ideal"
 
-    def __init__(self, ratios: GearRatios, parts: Parts, dynamic: ExactLinearization) -> None:
+    def __init__(
+        self,
+        ratios: GearRatios,
+        parts: Parts,
+        dynamic: ExactLinearization,
+        scales: ModelScales | None = None,
+    ) -> None:
         self.ratios = ratios
-        self.mp = MujocoPlant(ratios, parts)
+        self.mp = MujocoPlant(ratios, parts, scales=scales)
         self.model = self.mp.model
         self.active = self.mp.active
         self.dynamic = dynamic

@@ -26,7 +26,7 @@ from nhmm.control.base import RobotController
 from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments, starred_terms
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
-from nhmm.model import Parts, RobotModel, build_model
+from nhmm.model import ModelScales, Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
 from nhmm.plants.mujoco.configuration import Configuration
@@ -50,7 +50,7 @@ class MujocoPlant(Plant):
         dynamic: The exact-linearization controller; None drives the motors by the servo.
         arm_feedback: Where the arm's controller reads θ2, θ3 (:data:`ARM_FEEDBACK`).
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
-        train_stiffness: Scale of the gear trains' stiffness (:func:`nhmm.model.build_model`).
+        scales: The model off its nominal values (:class:`nhmm.model.ModelScales`).
     """
 
     name = "mujoco"
@@ -65,13 +65,14 @@ class MujocoPlant(Plant):
         dynamic: ExactLinearization | None = None,
         arm_feedback: str = "joints",
         timestep: float | None = None,
-        train_stiffness: float = 1.0,
+        scales: ModelScales | None = None,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
         self.arm_feedback = arm_feedback
         self.ratios = ratios
-        self.robot = build_model(parts, ratios, train_stiffness)
+        self.robot = build_model(parts, ratios, scales)
+        train_stiffness = (scales or ModelScales()).train_stiffness
         self.model = self.robot.model
         if timestep is not None:
             if not (MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
