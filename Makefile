@@ -15,13 +15,13 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install -q -e '.[dev]'
 	touch $(STAMP)
 
-# the main job: the 7.1 arm on the MuJoCo plant, open loop (smooth NCS) vs feedback (iterative
-# steering), each recorded (MCAP, .rrd), then compared (table, errors on a log scale)
+# the main job: the 7.1 arm on the MuJoCo plant, open loop (smooth NCS) vs feedback (NCS with
+# correcting plans), each recorded (MCAP, .rrd), then compared (table, errors on a log scale)
 demo: $(STAMP)
 	$(BIN)/nhmm run smooth_7_1_arm_ncs --plant mujoco
-	$(BIN)/nhmm run iterative_7_1_arm_ncs --plant mujoco --duration 20
+	$(BIN)/nhmm run feedback_7_1_arm --plant mujoco --duration 20
 	$(BIN)/nhmm compare recordings/smooth_7_1_arm_ncs_mujoco \
-	  recordings/iterative_7_1_arm_ncs_mujoco --out recordings/demo_compare
+	  recordings/feedback_7_1_arm_mujoco --out recordings/demo_compare
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

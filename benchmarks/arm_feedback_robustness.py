@@ -11,8 +11,8 @@ largest over the 0.5 s before each (the correcting laws swing between their
 table "Arm feedback on three plants" is this script's output
 (``docs/arm_feedback_robustness.json``, ``docs/img/arm_feedback_mujoco.png``).
 
-Run: ``.venv/bin/python benchmarks/arm_feedback_robustness.py`` (about 15 min on
-2 cores; not part of ``make bench``).
+Run: ``.venv/bin/python benchmarks/arm_feedback_robustness.py`` (7.5 min on
+2 cores; not part of ``make bench``); ``--plot-only`` redraws the figure from the JSON.
 """
 
 from __future__ import annotations
@@ -75,9 +75,15 @@ def one(job: tuple[str, str, str]) -> dict[str, Any]:
         else:
             out[f"error_{t:g}s"] = None
             out[f"error_max_{WINDOW:g}s_before_{t:g}s"] = None
-    if plant == "mujoco" and pert == "nominal":
-        keep = slice(None, None, 10)
-        out["series"] = {"t": res.t[keep].tolist(), "error": err[keep].tolist()}
+    if plant == "mujoco" and pert == "nominal":  # per 0.5 s: the error at the tick, the max
+        ticks = np.arange(WINDOW, res.t[-1] + 1e-9, WINDOW)
+        idx = np.searchsorted(res.t, ticks - 1e-9)
+        starts = np.searchsorted(res.t, ticks - WINDOW - 1e-9)
+        out["series"] = {
+            "t": ticks.tolist(),
+            "at_tick": err[idx].tolist(),
+            "window_max": [float(np.max(err[a : b + 1])) for a, b in zip(starts, idx, strict=True)],
+        }
     print(f"{law:18s} {plant:9s} {pert:18s} {s['status'][:60]}", file=sys.stderr, flush=True)
     return out
 
@@ -92,10 +98,9 @@ def main() -> None:
     ]
     with Pool(2) as pool:
         rows = pool.map(one, jobs, chunksize=1)
-    series = {r["law"]: r.pop("series") for r in rows if "series" in r}
     out = ROOT / "docs" / "arm_feedback_robustness.json"
     out.write_text(json.dumps(rows, indent=1) + "\n")
-    plot(series, ROOT / "docs" / "img" / "arm_feedback_mujoco.png")
+    plot(rows, ROOT / "docs" / "img" / "arm_feedback_mujoco.png")
     print(table(rows))
 
 
@@ -124,24 +129,38 @@ def table(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def plot(series: dict[str, dict[str, list[float]]], path: Path) -> None:
+def plot(rows: list[dict[str, Any]], path: Path) -> None:
+    """Mujoco, nominal: per law the error at each 0.5 s tick (solid) and its max over the
+    0.5 s before (dotted, same colour): the correcting laws land at ticks, swing between."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(9, 4.5))
-    for law, s in series.items():
-        ax.semilogy(s["t"], np.maximum(s["error"], 1e-9), label=law, lw=0.8)
-    ax.axhline(2.5e-5, color="k", ls=":", lw=0.8, label="2.5e-5 rad")
+    fig, ax = plt.subplots(figsize=(9, 4.8))
+    for r in rows:
+        s = r.get("series")
+        if s is None:
+            continue
+        (line,) = ax.semilogy(s["t"], np.maximum(s["at_tick"], 1e-9), lw=1.2, label=r["law"])
+        ax.semilogy(s["t"], np.maximum(s["window_max"], 1e-9), lw=0.8, ls=":", c=line.get_color())
+    ax.axhline(2.5e-5, color="k", ls="--", lw=0.6)
+    ax.text(0.3, 3e-5, "2.5e-5 rad", fontsize=8)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("max |θ − θ*| [rad]")
-    ax.set_title("7.1 arm on the mujoco plant (every 10th logged sample)")
-    ax.legend(fontsize=8, ncol=2)
+    ax.set_title(
+        "7.1 arm on mujoco: at each 0.5 s tick (solid), max over the 0.5 s before (dotted)"
+    )
+    ax.legend(fontsize=8, ncol=3, loc="lower left")
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
 
-if __name__ == "__main__":
+if __name__ == "__main__" and "--plot-only" in sys.argv:
+    plot(
+        json.loads((ROOT / "docs" / "arm_feedback_robustness.json").read_text()),
+        ROOT / "docs" / "img" / "arm_feedback_mujoco.png",
+    )
+elif __name__ == "__main__":
     main()
