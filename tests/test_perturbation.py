@@ -157,3 +157,45 @@ def test_masses_frictions_and_torque_limits_change_the_compiled_model_as_stated(
     assert np.all(got.pair_friction[:, :2] == 1.2)
     assert np.array_equal(got.pair_friction[:, 2:], ref.pair_friction[:, 2:])
     assert np.allclose(got.actuator_ctrlrange, 0.5 * ref.actuator_ctrlrange, rtol=1e-12)
+
+
+def test_encoder_noise_has_its_standard_deviation_and_one_draw_per_step():
+    """The arm's readings differ from the state by N(0, σ²) draws: over N = 600 control steps ×
+    5 encoders the sample standard deviation is within 5 standard errors (σ/sqrt(2·3000))
+    of σ; within a step every read gives the same reading; the platform pose is exact."""
+    from nhmm.plants.mujoco.sensing import ENCODERS
+
+    sigma = 1e-4
+    sc = load_scenario("feedback_7_1_arm").with_overrides(
+        {"perturbation.encoder_noise": sigma, "perturbation.noise_seed": 7}
+    )
+    p = make_plant("mujoco", sc)
+    from nhmm.controllers import build_controller, initial_q
+
+    ctrl = build_controller(sc)
+    q0 = initial_q(sc)
+    p.reset(q0, ctrl.reference(0.0, q0)[0])
+    diffs = []
+    for _ in range(600):
+        a, b = p.q_feedback, p.q_feedback
+        assert np.array_equal(a, b)
+        diffs.append((a - p.read_q())[list(ENCODERS)])
+        assert np.array_equal(a[:3], p.read_q()[:3])
+        p.step(ctrl, sc.integration.dt)
+    d = np.concatenate(diffs)
+    assert abs(np.std(d) - sigma) < 5 * sigma / np.sqrt(2 * d.size)
+    assert abs(np.mean(d)) < 5 * sigma / np.sqrt(d.size)
+
+
+def test_encoder_quantization_and_command_delay():
+    from nhmm.plants.mujoco.sensing import Sensing
+
+    s = Sensing(step=1e-3)
+    q = np.linspace(0.01, 0.08, 8)
+    r = s.read(0.0, q, True)
+    idx = [Q.THETA1, Q.THETA2, Q.THETA3, Q.PHI, Q.RHO]
+    assert np.allclose(r[idx] / 1e-3, np.round(r[idx] / 1e-3), atol=1e-9)
+    assert np.max(np.abs(r - q)) <= 0.5e-3 + 1e-15
+    d = Sensing(delay=2)
+    out = [d.command(np.array([float(k)])) for k in range(5)]
+    assert [float(o[0]) for o in out] == [0.0, 0.0, 0.0, 1.0, 2.0]

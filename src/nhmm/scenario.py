@@ -311,11 +311,12 @@ class PerturbationConfig(_Strict):
 
     Each plant applies what it has (:data:`APPLIES`): the ratios all three (the kinematic
     plant integrates with them, the ideal and mujoco plants build their model with them),
-    the masses the two dynamic plants, the trains' stiffness, the frictions and the torque
-    limits the mujoco plant only (the ideal plant has rigid trains, exact constraints and
-    unclipped torques). The exact-linearization controller uses the plant's own M and G
-    (it is computed from the simulated model), so these keys perturb the kinematic laws'
-    model and the physics, not the torque law's."""
+    the masses the two dynamic plants, the trains' stiffness, the frictions, the torque
+    limits, the encoders and the delay the mujoco plant only (the ideal plant has rigid
+    trains, exact constraints, unclipped torques and integrates the continuous loop). The
+    exact-linearization controller uses the plant's own M and G (it is computed from the
+    simulated model), so these keys perturb the kinematic laws' model and the physics, not
+    the torque law's."""
 
     a2: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
         default=None, description="the plant's gear ratio to joint 2 [-]; default robot.a2"
@@ -337,6 +338,18 @@ class PerturbationConfig(_Strict):
         default=None, description="sliding μ of the balls on the gear wheels; default 1"
     )
     torque_limit: SCALE = Field(default=1.0, description="scale of every motor's torque range")
+    encoder_noise: Annotated[StrictNum, Rng(0.0, 0.1)] = Field(
+        default=0.0, description="standard deviation of the arm encoders' noise [rad]"
+    )
+    encoder_step: Annotated[StrictNum, Rng(0.0, 0.1)] = Field(
+        default=0.0, description="quantization step of the arm encoders [rad]; 0: none"
+    )
+    control_delay: Annotated[StrictInt, Field(ge=0, le=100)] = Field(
+        default=0, description="control steps between a command's computation and its use"
+    )
+    noise_seed: Annotated[StrictInt, Field(ge=0, le=2**63 - 1)] = Field(
+        default=0, description="seed of the encoder noise"
+    )
 
     @property
     def is_nominal(self) -> bool:

@@ -70,6 +70,7 @@ def _mujoco(sc: Scenario) -> Plant:
     from nhmm.control.dynamic import ExactLinearization
     from nhmm.model import Parts
     from nhmm.plants.mujoco.plant import MujocoPlant
+    from nhmm.plants.mujoco.sensing import Sensing
     from nhmm.plants.mujoco.settings import ServoGains
 
     cfg = sc.mujoco
@@ -83,6 +84,12 @@ def _mujoco(sc: Scenario) -> Plant:
         arm_feedback=cfg.arm_feedback,
         timestep=cfg.timestep,
         scales=model_scales(sc),
+        sensing=Sensing(
+            sc.perturbation.encoder_noise,
+            sc.perturbation.encoder_step,
+            sc.perturbation.control_delay,
+            sc.perturbation.noise_seed,
+        ),
     )
 
 

@@ -33,6 +33,7 @@ from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.divergence import diverged, unstable_count
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
+from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
 from nhmm.plants.mujoco.settings import ARM_FEEDBACK, MAX_TIMESTEP, MIN_TIMESTEP, ServoGains
 from nhmm.plants.mujoco.slip import SlipMeter
@@ -51,6 +52,7 @@ class MujocoPlant(Plant):
         arm_feedback: Where the arm's controller reads θ2, θ3 (:data:`ARM_FEEDBACK`).
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
         scales: The model off its nominal values (:class:`nhmm.model.ModelScales`).
+        sensing: Encoder noise and command delay (:class:`.sensing.Sensing`); None: exact.
     """
 
     name = "mujoco"
@@ -66,10 +68,12 @@ class MujocoPlant(Plant):
         arm_feedback: str = "joints",
         timestep: float | None = None,
         scales: ModelScales | None = None,
+        sensing: Sensing | None = None,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
         self.arm_feedback = arm_feedback
+        self.sensing = sensing or Sensing()
         self.ratios = ratios
         self.robot = build_model(parts, ratios, scales)
         train_stiffness = (scales or ModelScales()).train_stiffness
@@ -115,6 +119,7 @@ class MujocoPlant(Plant):
         self.reset_slip()
         self._compensator.reset()
         self.motors.reset()
+        self.sensing.reset()
 
     def reset_slip(self) -> None:
         """Start the slip metrics afresh (e.g. after a transient a test ignores)."""
@@ -173,8 +178,10 @@ class MujocoPlant(Plant):
         """What the kinematic controller is given: q, with θ2, θ3 read at the joints
         (``arm_feedback = "joints"``) or at the gear wheels that drive them through the
         trains, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
-        (``"gear_wheels"``; they differ by the trains' deflection)."""
-        return self.configuration.q_feedback(self.data, self.arm_feedback)
+        (``"gear_wheels"``; they differ by the trains' deflection); through the encoders'
+        noise and quantization (:mod:`.sensing`)."""
+        q = self.configuration.q_feedback(self.data, self.arm_feedback)
+        return self.sensing.read(self.t, q, self.n.has_arm)
 
     def read_zeta(self) -> np.ndarray:
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
@@ -256,7 +263,7 @@ class MujocoPlant(Plant):
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.q_feedback)
             r = self.rolling_radius() if self.n.has_platform else None
-            rates = self.motors.rates(np.asarray(zr), r)
+            rates = self.sensing.command(self.motors.rates(np.asarray(zr), r))
             for i in range(k):
                 self.physics_step(rates, measure=i == 0)
             return
@@ -267,7 +274,7 @@ class MujocoPlant(Plant):
             ref, ref_dot = controller.reference(self.t, self.q_feedback, z)
             a = self.active
             tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
-            self.data.ctrl[self.motors.actuators] = tau
+            self.data.ctrl[self.motors.actuators] = self.sensing.command(tau)
 
         self.advance(torque, True)
         for _ in range(k - 1):
