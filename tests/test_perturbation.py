@@ -199,3 +199,11 @@ def test_encoder_quantization_and_command_delay():
     d = Sensing(delay=2)
     out = [d.command(np.array([float(k)])) for k in range(5)]
     assert [float(o[0]) for o in out] == [0.0, 0.0, 0.0, 1.0, 2.0]
+
+
+def test_the_mujoco_plant_applies_every_perturbation_key():
+    from nhmm.plants import APPLIES
+    from nhmm.scenario import PerturbationConfig
+
+    assert set(PerturbationConfig.model_fields) == APPLIES["mujoco"]
+    assert APPLIES["kinematic"] < APPLIES["ideal"] < APPLIES["mujoco"]

@@ -309,8 +309,8 @@ MU: TypeAlias = Annotated[StrictNum, Rng(0.0, 10.0)]
 class PerturbationConfig(_Strict):
     """The simulated robot off the controllers' model (plant only; the laws keep ``[robot]``).
 
-    Each plant applies what it has (:data:`APPLIES`): the ratios all three (the kinematic
-    plant integrates with them, the ideal and mujoco plants build their model with them),
+    Each plant applies what it has (:data:`nhmm.plants.APPLIES`): the ratios all three (the
+    kinematic plant integrates with them, the ideal and mujoco plants build their model with them),
     the masses the two dynamic plants, the trains' stiffness, the frictions, the torque
     limits, the encoders and the delay the mujoco plant only (the ideal plant has rigid
     trains, exact constraints, unclipped torques and integrates the continuous loop). The
@@ -354,14 +354,6 @@ class PerturbationConfig(_Strict):
     @property
     def is_nominal(self) -> bool:
         return self == PerturbationConfig()
-
-
-APPLIES: dict[str, frozenset[str]] = {
-    "kinematic": frozenset({"a2", "a3"}),
-    "ideal": frozenset({"a2", "a3", "link_mass", "chassis_mass"}),
-    "mujoco": frozenset(PerturbationConfig.model_fields),
-}
-"""Which ``[perturbation]`` keys each plant applies."""
 
 
 class DynamicsConfig(_Strict):

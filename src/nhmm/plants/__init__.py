@@ -31,10 +31,19 @@ def plant_ratios(sc: Scenario) -> GearRatios:
     return GearRatios(sc.robot.a2 if p.a2 is None else p.a2, sc.robot.a3 if p.a3 is None else p.a3)
 
 
+_MASSES = frozenset({"link_mass", "chassis_mass"})
+APPLIES: dict[str, frozenset[str]] = {
+    "kinematic": frozenset({"a2", "a3"}),
+    "ideal": frozenset({"a2", "a3"}) | _MASSES,
+    "mujoco": frozenset({"a2", "a3", "train_stiffness", "floor_friction", "gear_friction"})
+    | _MASSES
+    | {"torque_limit", "encoder_noise", "encoder_step", "noise_seed", "control_delay"},
+}
+"""Which ``[perturbation]`` keys each plant applies (mujoco: all of them)."""
+
+
 def applied_perturbation(sc: Scenario, plant: str) -> dict[str, object] | None:
     """What of ``[perturbation]`` the plant applies (for summary.json); None when nominal."""
-    from nhmm.scenario import APPLIES
-
     p = sc.perturbation
     if p.is_nominal:
         return None
@@ -127,6 +136,7 @@ def make_plant(name: str, sc: Scenario) -> Plant:
 
 
 __all__ = [
+    "APPLIES",
     "PLANTS",
     "KinematicPlant",
     "Plant",
