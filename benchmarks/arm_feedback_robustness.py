@@ -151,7 +151,7 @@ def plot(rows: list[dict[str, Any]], path: Path) -> None:
     ax.set_title(
         "7.1 arm on mujoco: at each 0.5 s tick (solid), max over the 0.5 s before (dotted)"
     )
-    ax.legend(fontsize=8, ncol=3, loc="lower left")
+    ax.legend(fontsize=8, ncol=2, loc="center right")
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -512,18 +512,19 @@ def _depth(data: Any, limit: int = MAX_DEPTH + 1) -> int:
     return deepest
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario TOML file."""
+def read_toml(path: str | Path, what: str = "scenario") -> dict[str, Any]:
+    """Read a TOML file of nhmm's (a scenario, a study): at most :data:`MAX_FILE_BYTES`,
+    UTF-8, valid TOML; errors name the file. ``what`` names the kind in messages."""
     p = Path(path)
     try:
         raw = p.read_bytes()
     except FileNotFoundError:
-        raise ScenarioError(f"{p}: no such scenario file") from None
+        raise ScenarioError(f"{p}: no such {what} file") from None
     except OSError as err:
         raise ScenarioError(f"{p}: cannot be read: {err.strerror or err}") from None
     if len(raw) > MAX_FILE_BYTES:
         raise ScenarioError(
-            f"{p}: {len(raw)} bytes; a scenario file is at most {MAX_FILE_BYTES} bytes"
+            f"{p}: {len(raw)} bytes; a {what} file is at most {MAX_FILE_BYTES} bytes"
         )
     try:
         text = raw.decode("utf-8")
@@ -533,12 +534,16 @@ def load_scenario(path: str | Path) -> Scenario:
             "TOML files are UTF-8"
         ) from None
     try:
-        data = tomllib.loads(text)
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise ScenarioError(f"{p}: not valid TOML: {err}") from None
     except RecursionError:
         raise ScenarioError(
-            f"{p}: nested too deeply (arrays, tables or dotted keys); scenarios are at most "
+            f"{p}: nested too deeply (arrays, tables or dotted keys); {what}s are at most "
             "a few levels deep"
         ) from None
-    return parse_scenario(data, str(p))
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario TOML file."""
+    return parse_scenario(read_toml(path), str(Path(path)))

@@ -1,0 +1,123 @@
+"""``nhmm study run | status | report``: the study commands of the command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from nhmm.errors import NhmmError
+
+EXAMPLE = "nhmm study run mismatch_7_1 --limit 6 && nhmm study report recordings/study_mismatch_7_1"
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: must be >= 1")
+    return value
+
+
+def resolve_study(arg: str) -> Path:
+    """A path to a study file, or the name of a bundled one (``studies/<name>.toml``)."""
+    from nhmm.bundled import package_data
+
+    p = Path(arg)
+    if p.is_file():
+        return p
+    try:
+        bundled = package_data("studies") / f"{arg}.toml"
+    except NhmmError:
+        bundled = p
+    if bundled.is_file():
+        return bundled
+    raise NhmmError(f"{arg}: no such study file (nor a bundled study of that name)")
+
+
+def cmd_study_run(args: argparse.Namespace) -> int:
+    from nhmm.studies.execute import execute, record_worst
+    from nhmm.studies.spec import load_study
+
+    plan = load_study(resolve_study(args.study))
+    out = Path(args.out) if args.out else Path("recordings") / f"study_{plan.study.name}"
+    counts = execute(
+        plan,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        limit=args.limit,
+        progress=not args.quiet,
+    )
+    folders = record_worst(plan, out) if args.limit is None else []
+    print(
+        f"study {plan.study.name}: {counts['ran']} runs now, {counts['skipped']} already done, "
+        f"{counts['failed']} failed of those run now; {counts['asked']} of "
+        f"{counts['planned']} planned -> {out / 'results.parquet'}"
+    )
+    for f in folders:
+        print(f"  recorded: {f}")
+    return 0
+
+
+def cmd_study_status(args: argparse.Namespace) -> int:
+    from nhmm.studies.execute import status
+
+    s = status(Path(args.dir))
+    if args.json:
+        print(json.dumps(s, indent=2))
+        return 0
+    print(
+        f"study {s['study']}: {s['finished']} of {s['planned']} runs finished, {s['failed']} failed"
+    )
+    for cell, c in s["cells"].items():
+        print(f"  {cell:40s} {c['finished']:5d} / {c['planned']:5d}  failed {c['failed']}")
+    return 0
+
+
+def cmd_study_report(args: argparse.Namespace) -> int:
+    from nhmm.studies.report import report
+
+    for p in report(Path(args.dir)):
+        print(f"  {p}")
+    return 0
+
+
+def add_study_commands(command: Any) -> None:
+    """The ``study`` command and its subcommands, through cli's ``command`` helper."""
+    study = command(
+        "study",
+        None,
+        "sweeps and Monte Carlo over scenarios (run, status, report)",
+        "Many runs of one scenario over laws, plants and varied parameters, locally or on a "
+        "Dask cluster; results in one Parquet table; see studies/README.md.",
+        EXAMPLE,
+    )
+    sub = study.add_subparsers(dest="study_command", required=True)
+
+    def child(name: str, func: Any, help: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help, description=help)
+        p.set_defaults(func=func)
+        return p
+
+    run = child("run", cmd_study_run, "run a study's unfinished runs (resumes a killed one)")
+    run.add_argument("study", help="a study TOML file, or the name of a bundled study")
+    run.add_argument("--out", metavar="DIR", help="study folder (default recordings/study_<name>)")
+    run.add_argument(
+        "--workers", metavar="N", type=positive_int, help="local processes (default: the cores)"
+    )
+    run.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.1:8786"
+    )
+    run.add_argument(
+        "--limit", metavar="N", type=positive_int, help="only the first N runs (a quick look)"
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    st = child("status", cmd_study_status, "how far a study folder is")
+    st.add_argument("dir", metavar="DIR", help="the study folder")
+    st.add_argument("--json", action="store_true", help="print JSON")
+    rep = child("report", cmd_study_report, "figures and a Markdown table of a study folder")
+    rep.add_argument("dir", metavar="DIR", help="the study folder")

@@ -1,0 +1,184 @@
+"""A study's report: figures (PNG) and a Markdown summary of its results table.
+
+- ``errors_ecdf.png``: the ECDF of ``rank_by`` per law × plant, log scale (a run that
+  failed counts as +∞: the curve stops short of 1 by the failure fraction);
+- ``vs_<param>.png``: ``rank_by`` against each varied parameter (arrays such as a
+  platform start are shown by their norm: the start's distance for a pose);
+- ``turns.png``: turn-count histograms per law × plant, when the runs have a platform;
+- ``report.md``: per law × plant the runs, failures, median, 90th percentile and worst
+  of ``rank_by`` (completed runs), and, with a platform, the turns and the time to
+  the settle threshold.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from nhmm.studies.execute import Results, read_plan
+
+
+def _groups(rows: list[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    out: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        out.setdefault((r["law"], r["plant"]), []).append(r)
+    return out
+
+
+def _values(rows: list[dict[str, Any]], key: str) -> np.ndarray:
+    vals = [r.get(key) for r in rows if not r["failed"]]
+    return np.array([float(v) for v in vals if isinstance(v, int | float)], dtype=float)
+
+
+def _fmt(v: float | None) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "—"
+    return f"{v:.3g}"
+
+
+def _param_number(v: Any) -> float:
+    """A parameter as one number: itself, or an array's norm of its first two entries."""
+    if isinstance(v, str):
+        arr = np.asarray(json.loads(v), dtype=float)
+        return float(np.hypot(arr[0], arr[1])) if arr.size >= 2 else float(arr[0])
+    return float(v)
+
+
+def summary_table(rows: list[dict[str, Any]], rank_by: str) -> list[dict[str, Any]]:
+    """Per law × plant: runs, failures, median / p90 / worst of rank_by, turns, settle time."""
+    key = f"summary.{rank_by}"
+    table = []
+    for (law, plant), rs in sorted(_groups(rows).items()):
+        v = _values(rs, key)
+        entry: dict[str, Any] = {
+            "law": law,
+            "plant": plant,
+            "runs": len(rs),
+            "failed": sum(bool(r["failed"]) for r in rs),
+            "median": float(np.median(v)) if v.size else None,
+            "p90": float(np.percentile(v, 90)) if v.size else None,
+            "worst": float(np.max(v)) if v.size else None,
+        }
+        turns = _values(rs, "summary.turns.total")
+        if turns.size:
+            entry["turns_median"] = float(np.median(turns))
+            entry["turns_max"] = float(np.max(turns))
+        settle = _values(rs, "summary.settle_time_s.platform_position_m")
+        if settle.size:
+            entry["settle_median_s"] = float(np.median(settle))
+            entry["settled"] = int(settle.size)
+        table.append(entry)
+    return table
+
+
+def markdown(name: str, rank_by: str, table: list[dict[str, Any]], threshold: Any) -> str:
+    lines = [
+        f"# Study {name}",
+        "",
+        f"`{rank_by}` over the completed runs (failed: runs that did not complete).",
+        "",
+        "| law | plant | runs | failed | median | p90 | worst |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for e in table:
+        lines.append(
+            f"| {e['law']} | {e['plant']} | {e['runs']} | {e['failed']} | {_fmt(e['median'])} "
+            f"| {_fmt(e['p90'])} | {_fmt(e['worst'])} |"
+        )
+    if any("turns_median" in e or "settle_median_s" in e for e in table):
+        lines += [
+            "",
+            f"Platform: turns, and time to the settle threshold ({threshold} m) of the runs "
+            "that reach it.",
+            "",
+            "| law | plant | turns median | turns max | settled runs | median time [s] |",
+            "|---|---|---|---|---|---|",
+        ]
+        for e in table:
+            lines.append(
+                f"| {e['law']} | {e['plant']} | {_fmt(e.get('turns_median'))} "
+                f"| {_fmt(e.get('turns_max'))} | {e.get('settled', 0)} "
+                f"| {_fmt(e.get('settle_median_s'))} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def report(out: Path) -> list[Path]:
+    """Write the report into ``out/report/``; returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plan = read_plan(out)
+    rank_by = plan["rank_by"]
+    key = f"summary.{rank_by}"
+    rows = Results(out).rows()
+    dest = out / "report"
+    dest.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    groups = _groups(rows)
+
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for (law, plant), rs in sorted(groups.items()):
+        v = np.sort(_values(rs, key))
+        if v.size:
+            y = np.arange(1, v.size + 1) / len(rs)
+            ax.step(np.maximum(v, 1e-16), y, where="post", label=f"{law} / {plant}")
+    ax.set_xscale("log")
+    ax.set_xlabel(rank_by)
+    ax.set_ylabel("fraction of runs ≤ x")
+    ax.set_ylim(0, 1.02)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{plan['name']}: {len(rows)} runs")
+    fig.tight_layout()
+    written.append(dest / "errors_ecdf.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+
+    for param in plan["vary"]:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        for (law, plant), rs in sorted(groups.items()):
+            ok = [r for r in rs if not r["failed"] and isinstance(r.get(key), int | float)]
+            if ok:
+                px = [_param_number(r[f"param.{param}"]) for r in ok]
+                py = [max(float(r[key]), 1e-16) for r in ok]
+                ax.scatter(px, py, s=9, label=f"{law} / {plant}")
+        ax.set_yscale("log")
+        ax.set_xlabel(param)
+        ax.set_ylabel(rank_by)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        written.append(dest / f"vs_{param.replace('.', '_')}.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+
+    turned = {g: _values(rs, "summary.turns.total") for g, rs in sorted(groups.items())}
+    turned = {g: v for g, v in turned.items() if v.size}
+    if turned:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        top = int(max(v.max() for v in turned.values()))
+        bins = [b - 0.5 for b in range(top + 2)]
+        for (law, plant), v in turned.items():
+            ax.hist(v, bins=bins, histtype="step", lw=1.5, label=f"{law} / {plant}")
+        ax.set_xlabel("turns")
+        ax.set_ylabel("runs")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        written.append(dest / "turns.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+
+    table = summary_table(rows, rank_by)
+    threshold = next((r.get("summary.settle_threshold") for r in rows if not r["failed"]), None)
+    md = dest / "report.md"
+    md.write_text(markdown(plan["name"], rank_by, table, threshold))
+    (dest / "report.json").write_text(json.dumps(table, indent=1) + "\n")
+    written += [md, dest / "report.json"]
+    return written

@@ -1,0 +1,242 @@
+"""Study files: many runs of one base scenario, over laws, plants and varied parameters.
+
+A study (TOML, ``studies/``) names a base scenario, the laws to compare (each a set of
+dotted overrides of the base, ``{}`` for the base itself), the plants, the parameters
+varied (a grid of values, or draws from a distribution) and how many draws. Every key
+is validated like a scenario's; errors name the file and the key. See
+``studies/README.md``.
+
+The runs. Draw s (s = 0 … samples − 1) of grid point g gives one parameter set; each
+parameter set is run for every law and plant, so laws and plants are compared on the
+same robots (common random numbers). Run i's parameters depend on the study's seed and
+its sample index only: draw s uses ``numpy.random.default_rng([seed, s])``, the
+parameters in the order of their keys, so the table is the same for any number of
+workers and either engine.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Field, Strict, StrictInt, ValidationError, model_validator
+
+from nhmm.bundled import resolve_scenario
+from nhmm.errors import ScenarioError
+from nhmm.plants import PlantName
+from nhmm.scenario import (
+    Rng,
+    Scenario,
+    StrictNum,
+    _format_errors,
+    _Strict,
+    load_scenario,
+    read_toml,
+)
+
+NUMBER = Annotated[StrictNum, Rng(-1e6, 1e6)]
+MAX_RUNS = 100_000
+"""Most runs a study may plan."""
+
+
+KINDS = ("values", "uniform", "loguniform", "normal", "ring")
+"""The ways a parameter varies (one per :class:`Vary`)."""
+
+
+class Vary(_Strict):
+    """How one parameter varies: exactly one of the keys."""
+
+    values: Annotated[list[Any], Field(min_length=1, max_length=1000)] | None = Field(
+        default=None, description="a grid axis: every value (numbers, or arrays)"
+    )
+    uniform: Annotated[list[NUMBER], Field(min_length=2, max_length=2)] | None = Field(
+        default=None, description="[lo, hi]: drawn uniformly"
+    )
+    loguniform: (
+        Annotated[list[Annotated[StrictNum, Rng(1e-300, 1e300)]], Field(min_length=2, max_length=2)]
+        | None
+    ) = Field(default=None, description="[lo, hi] > 0: log drawn uniformly")
+    normal: Annotated[list[NUMBER], Field(min_length=2, max_length=2)] | None = Field(
+        default=None, description="[mean, standard deviation]"
+    )
+    ring: (
+        Annotated[list[Annotated[StrictNum, Rng(0.0, 1e3)]], Field(min_length=2, max_length=2)]
+        | None
+    ) = Field(
+        default=None,
+        description="[r_min, r_max] [m]: a platform pose [r cos α, r sin α, θ], r uniform, "
+        "α and θ uniform on [−π, π)",
+    )
+
+    @model_validator(mode="after")
+    def _one(self) -> Vary:
+        given = [k for k in KINDS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of {KINDS} (got {given or 'none'})")
+        for k in ("uniform", "loguniform", "ring"):
+            v = getattr(self, k)
+            if v is not None and not v[0] <= v[1]:
+                raise ValueError(f"{k} = {v}: need lo <= hi")
+        if self.normal is not None and self.normal[1] < 0:
+            raise ValueError(f"normal = {self.normal}: the standard deviation must be >= 0")
+        return self
+
+    @property
+    def is_grid(self) -> bool:
+        return self.values is not None
+
+    def draw(self, rng: np.random.Generator) -> Any:
+        if self.uniform is not None:
+            lo, hi = self.uniform
+            return float(rng.uniform(lo, hi))
+        if self.loguniform is not None:
+            lo, hi = self.loguniform
+            return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
+        if self.normal is not None:
+            mean, sd = self.normal
+            return float(rng.normal(mean, sd))
+        assert self.ring is not None
+        r_lo, r_hi = self.ring
+        r = float(rng.uniform(r_lo, r_hi))
+        alpha, theta = (float(v) for v in rng.uniform(-math.pi, math.pi, 2))
+        return [r * math.cos(alpha), r * math.sin(alpha), theta]
+
+
+class Study(_Strict):
+    version: Annotated[int, Strict(), Field(ge=1, le=1, description="file format version: 1")]
+    name: Annotated[
+        str, Strict(), Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=100)
+    ]
+    description: Annotated[str, Strict(), Field(max_length=1000)] = ""
+    base: Annotated[str, Strict(), Field(min_length=1, max_length=1000)] = Field(
+        description="the base scenario: a bundled name, or a path relative to the study file"
+    )
+    plants: Annotated[list[PlantName], Field(min_length=1, max_length=3)]
+    laws: Annotated[dict[str, dict[str, Any]], Field(min_length=1, max_length=20)] = Field(
+        description="label -> dotted overrides of the base ({} = the base as it is)"
+    )
+    vary: Annotated[dict[str, Vary], Field(max_length=50)] = Field(default_factory=dict)
+    samples: Annotated[StrictInt, Field(ge=1, le=MAX_RUNS)] = Field(
+        default=1, description="draws per grid point"
+    )
+    seed: Annotated[StrictInt, Field(ge=0, le=2**63 - 1)] = 0
+    duration: Annotated[StrictNum, Rng(1e-3, 1e5)] | None = Field(
+        default=None, description="every run's simulated time [s]; default the base's"
+    )
+    rank_by: Annotated[str, Strict(), Field(min_length=1, max_length=200)] = Field(
+        default="errors.arm_max_joint_rad",
+        description="the summary.json scalar the report and record_worst rank by",
+    )
+    record_worst: Annotated[StrictInt, Field(ge=0, le=100)] = Field(
+        default=0, description="record (MCAP, .rrd) the N runs worst by rank_by"
+    )
+
+    @model_validator(mode="after")
+    def _labels(self) -> Study:
+        for label in self.laws:
+            if not label.replace("_", "").replace("-", "").isalnum():
+                raise ValueError(f"law label {label!r}: letters, digits, '_' and '-' only")
+        if len(set(self.plants)) != len(self.plants):
+            raise ValueError(f"plants {self.plants}: each at most once")
+        return self
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run of a study."""
+
+    index: int
+    sample: int
+    law: str
+    plant: str
+    params: dict[str, Any]
+
+    @property
+    def run_id(self) -> str:
+        return f"{self.index:06d}-{self.law}-{self.plant}"
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """A validated study with its base scenario and every run, in order."""
+
+    study: Study
+    source: Path
+    base: Scenario
+    scenarios: dict[str, Scenario]
+    """Each law's scenario (the base with its overrides), validated."""
+    runs: list[Run]
+
+    def scenario_of(self, run: Run) -> Scenario:
+        """The run's scenario: its law's, with the run's parameters and duration."""
+        over: dict[str, Any] = dict(run.params)
+        if self.study.duration is not None:
+            over["duration"] = self.study.duration
+        if any(k.startswith("perturbation.encoder") for k in run.params):
+            over["perturbation.noise_seed"] = noise_seed(self.study.seed, run.sample)
+        return self.scenarios[run.law].with_overrides(
+            over, source=f"{self.source}: run {run.run_id}"
+        )
+
+
+def noise_seed(seed: int, sample: int) -> int:
+    """The encoder-noise seed of a sample: from the study's seed and the sample only."""
+    return int(np.random.default_rng([seed, sample, 1]).integers(0, 2**62))
+
+
+def parameter_sets(study: Study) -> list[dict[str, Any]]:
+    """Every parameter set: the grid's product (keys in order) × ``samples`` draws each."""
+    keys = sorted(study.vary)
+    grid_keys = [k for k in keys if study.vary[k].is_grid]
+    drawn = [k for k in keys if not study.vary[k].is_grid]
+    axes = [study.vary[k].values or [] for k in grid_keys]
+    out: list[dict[str, Any]] = []
+    for point in itertools.product(*axes):
+        for _ in range(study.samples):
+            s = len(out)
+            rng = np.random.default_rng([study.seed, s])
+            params = dict(zip(grid_keys, point, strict=True))
+            for k in drawn:
+                params[k] = study.vary[k].draw(rng)
+            out.append({k: params[k] for k in keys})
+    return out
+
+
+def load_study(path: str | Path) -> StudyPlan:
+    """Read and validate a study file, its base scenario and every run's scenario keys."""
+    p = Path(path)
+    data = read_toml(p, "study")
+    try:
+        study = Study.model_validate(data)
+    except ValidationError as err:
+        raise ScenarioError(_format_errors(str(p), err, data)) from None
+    base_arg = study.base
+    rel = p.parent / base_arg
+    base_path = rel if rel.is_file() else resolve_scenario(base_arg)
+    base = load_scenario(base_path)
+    sets = parameter_sets(study)
+    total = len(sets) * len(study.laws) * len(study.plants)
+    if total > MAX_RUNS:
+        raise ScenarioError(f"{p}: {total} runs planned; a study is at most {MAX_RUNS}")
+    scenarios = {}
+    for label, over in study.laws.items():
+        scenarios[label] = base.with_overrides(over, source=f"{p}: key 'laws.{label}'")
+    if sets:  # the first parameter set on each law: a bad key or value fails here, named
+        for label, sc in scenarios.items():
+            try:
+                sc.with_overrides(sets[0])
+            except ScenarioError as err:
+                raise ScenarioError(f"{p}: key 'vary' on law '{label}': {err}") from None
+    runs: list[Run] = []
+    for s, params in enumerate(sets):
+        for label in study.laws:
+            for plant in study.plants:
+                runs.append(Run(len(runs), s, label, plant, params))
+    return StudyPlan(study, p, base, scenarios, runs)
+
+
+__all__ = ["Run", "Study", "StudyPlan", "Vary", "load_study", "noise_seed", "parameter_sets"]
