@@ -273,7 +273,7 @@ def build_parser() -> argparse.ArgumentParser:
         "nhmm recover recordings/paper_7_1_arm_ncs_mujoco",
     )
     rec.add_argument("run_dir", metavar="RUN_DIR", help="the run's output folder")
-    from nhmm.studies.cli import add_study_commands
+    from nhmm.study.cli import add_study_commands
 
     add_study_commands(command)
     return parser

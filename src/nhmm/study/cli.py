@@ -39,8 +39,8 @@ def resolve_study(arg: str) -> Path:
 
 
 def cmd_study_run(args: argparse.Namespace) -> int:
-    from nhmm.studies.execute import execute, record_worst
-    from nhmm.studies.spec import load_study
+    from nhmm.study.execute import execute, record_worst
+    from nhmm.study.spec import load_study
 
     plan = load_study(resolve_study(args.study))
     out = Path(args.out) if args.out else Path("recordings") / f"study_{plan.study.name}"
@@ -64,7 +64,7 @@ def cmd_study_run(args: argparse.Namespace) -> int:
 
 
 def cmd_study_status(args: argparse.Namespace) -> int:
-    from nhmm.studies.execute import status
+    from nhmm.study.results import status
 
     s = status(Path(args.dir))
     if args.json:
@@ -79,7 +79,7 @@ def cmd_study_status(args: argparse.Namespace) -> int:
 
 
 def cmd_study_report(args: argparse.Namespace) -> int:
-    from nhmm.studies.report import report
+    from nhmm.study.report import report
 
     for p in report(Path(args.dir)):
         print(f"  {p}")

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from nhmm.studies.execute import Results, read_plan
+from nhmm.study.results import Results, read_plan
 
 
 def _groups(rows: list[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:

@@ -23,13 +23,13 @@ import json
 import os
 import shutil
 import time
-import uuid
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from nhmm.studies.spec import Run, StudyPlan
+from nhmm.study.results import Results
+from nhmm.study.spec import Run, StudyPlan
 
 WALL_COLUMNS = ("wall_s", "summary.wall_s")
 """Wall-clock columns: the only ones that differ between two runs of a study."""
@@ -38,12 +38,15 @@ FLUSH_S = 2.0
 
 
 def flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """The scalars of a nested dict with dotted names (lists and strings of lists left out)."""
+    """A nested dict as one level with dotted names: scalars as they are, lists as JSON
+    text (one table cell)."""
     out: dict[str, Any] = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
         if isinstance(v, dict):
             out.update(flatten(v, key + "."))
+        elif isinstance(v, list):
+            out[key] = json.dumps(v)
         elif isinstance(v, bool | int | float | str) or v is None:
             out[key] = v
     return out
@@ -102,69 +105,6 @@ def jobs_of(plan: StudyPlan, runs: list[Run]) -> Iterator[dict[str, Any]]:
             "params": run.params,
             "scenario": sc.model_dump(mode="json", exclude_none=True),
         }
-
-
-class Results:
-    """The results folder: parts written whole, read back for resume and the table."""
-
-    def __init__(self, out: Path) -> None:
-        self.out = out
-        self.dir = out / "results"
-        self.dir.mkdir(parents=True, exist_ok=True)
-
-    def parts(self) -> list[Path]:
-        return sorted(self.dir.glob("part-*.parquet"))
-
-    def rows(self) -> list[dict[str, Any]]:
-        import pyarrow.parquet as pq
-
-        rows: list[dict[str, Any]] = []
-        for p in self.parts():
-            rows.extend(pq.read_table(p).to_pylist())
-        return rows
-
-    def done(self) -> set[str]:
-        import pyarrow.parquet as pq
-
-        ids: set[str] = set()
-        for p in self.parts():
-            ids.update(pq.read_table(p, columns=["run_id"]).column("run_id").to_pylist())
-        return ids
-
-    def append(self, rows: list[dict[str, Any]]) -> None:
-        """Write rows as one new part: to a temporary name, fsynced, then renamed."""
-        if not rows:
-            return
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        name = f"part-{time.time_ns():020d}-{uuid.uuid4().hex[:8]}.parquet"
-        tmp = self.dir / f".{name}.tmp"
-        pq.write_table(pa.Table.from_pylist(rows), tmp)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.replace(tmp, self.dir / name)
-
-    def table(self) -> Any:
-        """All rows in run order, one pyarrow Table (columns: the union over the rows)."""
-        import pyarrow as pa
-
-        rows = sorted(self.rows(), key=lambda r: r["index"])
-        if not rows:
-            return pa.table({})
-        columns: dict[str, None] = {}
-        for r in rows:
-            columns.update(dict.fromkeys(r))
-        return pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
-
-    def consolidate(self) -> Path:
-        import pyarrow.parquet as pq
-
-        path = self.out / "results.parquet"
-        tmp = self.out / ".results.parquet.tmp"
-        pq.write_table(self.table(), tmp)
-        os.replace(tmp, path)
-        return path
 
 
 def prepare(plan: StudyPlan, out: Path) -> None:
@@ -309,35 +249,3 @@ def record_worst(plan: StudyPlan, out: Path) -> list[Path]:
             run_to_folder(plan.scenario_of(run), plant=run.plant, out_dir=folder)
         folders.append(folder)
     return folders
-
-
-def read_plan(out: Path) -> dict[str, Any]:
-    """plan.json of a study folder (what ``status`` and ``report`` need, no study file)."""
-    from nhmm.errors import NhmmError
-
-    path = out / "plan.json"
-    if not path.is_file():
-        raise NhmmError(f"{out}: not a study folder (no plan.json); run `nhmm study run` first")
-    data: dict[str, Any] = json.loads(path.read_text())
-    return data
-
-
-def status(out: Path) -> dict[str, Any]:
-    """Counts per law × plant: planned, finished, failed."""
-    plan = read_plan(out)
-    rows = Results(out).rows()
-    cells: dict[str, dict[str, int]] = {}
-    for r in plan["runs"]:
-        c = cells.setdefault(f"{r['law']}/{r['plant']}", {"planned": 0, "finished": 0, "failed": 0})
-        c["planned"] += 1
-    for row in rows:
-        c = cells[f"{row['law']}/{row['plant']}"]
-        c["finished"] += 1
-        c["failed"] += bool(row["failed"])
-    return {
-        "study": plan["name"],
-        "planned": len(plan["runs"]),
-        "finished": len(rows),
-        "failed": sum(bool(r["failed"]) for r in rows),
-        "cells": cells,
-    }
