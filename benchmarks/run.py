@@ -11,6 +11,7 @@ are given beside them for reference only.
 (e) the kinematic plant: one run, and batched over many initial conditions,
     against Peter Corke's Robotics Toolbox (``roboticstoolbox-python``) on the
     same Astolfi platform run, in its own environment (``.venv-peer``);
+(f) a study of short mujoco runs with 1 and 2 local workers (scaling, overhead);
 plus the peak memory (max RSS) of a 10 s 7.1 run on the mujoco plant.
 """
 
@@ -210,7 +211,57 @@ def mcap_encodings() -> dict[str, float]:
     return measure()
 
 
+STUDY_RUNS = 8
+STUDY_RUN_S = 5.0
+STUDY = """
+version = 1
+name = "bench"
+base = "feedback_7_1_arm"
+plants = ["mujoco"]
+samples = {runs}
+seed = 1
+duration = {duration}
+
+[laws.feedback]
+
+[vary."perturbation.a2"]
+uniform = [0.99, 1.01]
+"""
+
+
+def study_rates() -> dict[str, float]:
+    """A study of STUDY_RUNS mujoco runs of STUDY_RUN_S s (7.1 arm, feedback law), with 1 and
+    2 local workers: runs per second, and the 1-worker study's wall time over the sum of
+    its runs' own ``wall_s`` (the study machinery's overhead: processes, scenario
+    parsing, model compiles, Parquet parts)."""
+    import pyarrow.parquet as pq
+
+    from nhmm.study.execute import execute
+    from nhmm.study.spec import load_study
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "bench.toml"
+        path.write_text(STUDY.format(runs=STUDY_RUNS, duration=STUDY_RUN_S))
+        plan = load_study(path)
+        walls = {}
+        for workers in (1, 2):
+            out = Path(tmp) / f"w{workers}"
+            t0 = time.perf_counter()
+            execute(plan, out, workers=workers, progress=False)
+            walls[workers] = time.perf_counter() - t0
+            if workers == 1:
+                rows = pq.read_table(out / "results.parquet").to_pylist()
+                inside = sum(float(r["summary.wall_s"]) for r in rows)
+    return {
+        "study_runs_per_s_1_worker": STUDY_RUNS / walls[1],
+        "study_runs_per_s_2_workers": STUDY_RUNS / walls[2],
+        "study_scaling_2_workers": walls[1] / walls[2],
+        "study_overhead_ratio": walls[1] / inside,
+    }
+
+
 def main() -> None:
+    study = study_rates()
     mj = mujoco_rates()
     kin = kinematic_rates()
     peer = peer_rate()
@@ -226,6 +277,8 @@ def main() -> None:
             else None
         ),
         "plant_step_ratio_to_raw": raw / mj["plant_step_per_s"],
+        "study_scaling_2_workers": study["study_scaling_2_workers"],
+        "study_overhead_ratio": study["study_overhead_ratio"],
     }
     results = {
         **ratios,
@@ -236,11 +289,13 @@ def main() -> None:
         **peer,
         "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
         **mcap_encodings(),
+        **study,
         "goals": {
             "closed_loop_ratio_to_raw": "<= 1.5",
-            "recording_overhead_ratio": "<= 1.2",
-            "realtime_factor_7_1_mujoco": ">= 20",
+            "recording_overhead_ratio": "<= 1.1",
             "kinematic_batch_ratio_to_peer": ">= 100",
+            "study_scaling_2_workers": ">= 1.8",
+            "study_overhead_ratio": "<= 1.1",
         },
         "machine": platform.machine(),
         "python": platform.python_version(),

@@ -1,4 +1,4 @@
-"""A built wheel carries the bundled scenarios and models: `nhmm list` and a short run work
+"""A built wheel carries the bundled scenarios, studies and models: `nhmm list` and a short run work
 from a fresh environment, outside the source tree."""
 
 from __future__ import annotations
@@ -53,7 +53,8 @@ def test_wheel_installs_and_runs_outside_the_source_tree(tmp_path):
         [
             str(py),
             "-c",
-            "import nhmm, nhmm.model as m; print(nhmm.__file__); print(m.models_dir())",
+            "import nhmm, nhmm.model as m; from nhmm.study.cli import resolve_study; "
+            "print(nhmm.__file__); print(m.models_dir()); print(resolve_study('starts_7_2'))",
         ],
         tmp_path,
         env,
