@@ -207,3 +207,23 @@ def test_the_mujoco_plant_applies_every_perturbation_key():
 
     assert set(PerturbationConfig.model_fields) == APPLIES["mujoco"]
     assert APPLIES["kinematic"] < APPLIES["ideal"] < APPLIES["mujoco"]
+
+
+def test_wheel_radius_scales_the_wheels_and_keeps_the_casters_on_the_floor():
+    """wheel_radius s: the drive wheels' radius (collision and visual) × s, the casters moved
+    to the wheels' bottom, and the plant's settled chassis height (axle over the floor) is
+    the new radius less half a contact penetration (< 1 mm, the solimp width)."""
+    sc = load_scenario("traction_7_2_platform_astolfi").with_overrides(
+        {"perturbation.wheel_radius": 1.2}
+    )
+    p, ref = (
+        make_plant("mujoco", sc),
+        make_plant("mujoco", load_scenario("traction_7_2_platform_astolfi")),
+    )
+    m = p.model
+    assert m.geom("left_wheel").size[0] == pytest.approx(0.12, rel=1e-12)
+    assert m.geom("front_caster").pos[2] == pytest.approx(0.05 - 0.12, rel=1e-12)
+    assert p.n.wheel_radius == pytest.approx(1.2 * ref.n.wheel_radius, rel=1e-12)
+    z = p.configuration.settled["z"]
+    assert 0.12 - 1e-3 < z < 0.12
+    assert ref.configuration.settled["z"] == pytest.approx(z - 0.02, abs=2e-4)

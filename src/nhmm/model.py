@@ -73,7 +73,9 @@ class ModelScales:
     ``link_mass`` the arm links' and ``chassis_mass`` the chassis' mass and inertia together
     (the same shape, density scaled); ``floor_friction`` and ``gear_friction`` set the
     sliding μ of the wheel–floor and ball–wheel contacts (None: the MJCF's 1.0);
-    ``torque_limit`` scales every motor's range."""
+    ``torque_limit`` scales every motor's range; ``wheel_radius`` the drive wheels' radius
+    (collision and visual), with the casters moved so that they still touch the floor
+    when the wheels do and the chassis' rest height following (it is settled anyway)."""
 
     train_stiffness: float = 1.0
     link_mass: float = 1.0
@@ -81,6 +83,7 @@ class ModelScales:
     floor_friction: float | None = None
     gear_friction: float | None = None
     torque_limit: float = 1.0
+    wheel_radius: float = 1.0
 
 
 LINKS = ("link1", "link2", "link3")
@@ -99,6 +102,24 @@ def _friction(el: Any, tag: str) -> list[float]:
     return [float(v) for v in own]
 
 
+def _scale_wheels(root: Any, s: float) -> None:
+    """Drive wheels' radius × s; casters (spheres) lowered or raised to the wheels' bottom."""
+    r_old = float(root.find("geom", "left_wheel").dclass.geom.size[0])
+    r_new = r_old * s
+    for side in ("left_wheel", "right_wheel"):
+        for geom in root.find("body", side).find_all("geom"):
+            size = [
+                float(v) for v in (geom.size if geom.size is not None else geom.dclass.geom.size)
+            ]
+            geom.size = [r_new, *size[1:]] if geom.type == "cylinder" else [r_new, r_new, *size[2:]]
+    for name in ("front_caster", "rear_caster"):
+        caster = root.find("geom", name)
+        r_c = float(caster.dclass.geom.size[0])
+        caster.pos = [caster.pos[0], caster.pos[1], r_c - r_new]
+    chassis = root.find("body", "chassis")
+    chassis.pos = [chassis.pos[0], chassis.pos[1], r_new]
+
+
 def _apply_scales(root: Any, parts: Parts, prefix: str, sc: ModelScales) -> None:
     """Edit the composed MJCF in place (before compiling) by ``sc``."""
     if parts is not Parts.PLATFORM:
@@ -113,6 +134,8 @@ def _apply_scales(root: Any, parts: Parts, prefix: str, sc: ModelScales) -> None
     if parts is not Parts.ARM:
         if sc.chassis_mass != 1.0:
             _scale_inertial(root, "chassis", sc.chassis_mass)
+        if sc.wheel_radius != 1.0:
+            _scale_wheels(root, sc.wheel_radius)
         if sc.floor_friction is not None:  # MuJoCo takes the larger μ of the two geoms
             for name in ("floor", "left_wheel", "right_wheel"):
                 geom = root.find("geom", name)

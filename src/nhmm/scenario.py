@@ -309,10 +309,11 @@ MU: TypeAlias = Annotated[StrictNum, Rng(0.0, 10.0)]
 class PerturbationConfig(_Strict):
     """The simulated robot off the controllers' model (plant only; the laws keep ``[robot]``).
 
-    Each plant applies what it has (:data:`nhmm.plants.APPLIES`): the ratios all three (the
-    kinematic plant integrates with them, the ideal and mujoco plants build their model with them),
-    the masses the two dynamic plants, the trains' stiffness, the frictions, the torque
-    limits, the encoders and the delay the mujoco plant only (the ideal plant has rigid
+    Each plant applies what it has (:data:`nhmm.plants.APPLIES`): the ratios all three
+    (the kinematic plant integrates with them, the ideal and mujoco plants build their
+    model with them), the masses and the wheel radius the two dynamic plants, the trains'
+    stiffness, the frictions, the torque limits, the encoders and the delay the mujoco
+    plant only (the ideal plant has rigid
     trains, exact constraints, unclipped torques and integrates the continuous loop). The
     exact-linearization controller uses the plant's own M and G (it is computed from the
     simulated model), so these keys perturb the kinematic laws' model and the physics, not
@@ -338,6 +339,9 @@ class PerturbationConfig(_Strict):
         default=None, description="sliding μ of the balls on the gear wheels; default 1"
     )
     torque_limit: SCALE = Field(default=1.0, description="scale of every motor's torque range")
+    wheel_radius: Annotated[StrictNum, Rng(0.5, 2.0)] = Field(
+        default=1.0, description="scale of the drive wheels' radius (casters follow) [-]"
+    )
     encoder_noise: Annotated[StrictNum, Rng(0.0, 0.1)] = Field(
         default=0.0, description="standard deviation of the arm encoders' noise [rad]"
     )

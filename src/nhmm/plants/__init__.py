@@ -31,7 +31,8 @@ def plant_ratios(sc: Scenario) -> GearRatios:
     return GearRatios(sc.robot.a2 if p.a2 is None else p.a2, sc.robot.a3 if p.a3 is None else p.a3)
 
 
-_MASSES = frozenset({"link_mass", "chassis_mass"})
+_MASSES = frozenset({"link_mass", "chassis_mass", "wheel_radius"})
+"""What the ideal plant takes of the model (its M, bias and G come from the MJCF)."""
 APPLIES: dict[str, frozenset[str]] = {
     "kinematic": frozenset({"a2", "a3"}),
     "ideal": frozenset({"a2", "a3"}) | _MASSES,
@@ -68,6 +69,7 @@ def model_scales(sc: Scenario) -> ModelScales:
         floor_friction=p.floor_friction,
         gear_friction=p.gear_friction,
         torque_limit=p.torque_limit,
+        wheel_radius=p.wheel_radius,
     )
 
 
@@ -116,7 +118,11 @@ def _ideal(sc: Scenario) -> Plant:
         plant_ratios(sc),
         Parts.of(sc.platform is not None, sc.arm is not None),
         ExactLinearization(sc.dynamics.Km),
-        ModelScales(link_mass=sc.perturbation.link_mass, chassis_mass=sc.perturbation.chassis_mass),
+        ModelScales(
+            link_mass=sc.perturbation.link_mass,
+            chassis_mass=sc.perturbation.chassis_mass,
+            wheel_radius=sc.perturbation.wheel_radius,
+        ),
     )
 
 
