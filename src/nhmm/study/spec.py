@@ -26,7 +26,7 @@ import numpy as np
 from pydantic import Field, Strict, StrictInt, ValidationError, model_validator
 
 from nhmm.bundled import resolve_scenario
-from nhmm.errors import ScenarioError
+from nhmm.errors import NhmmError, ScenarioError
 from nhmm.plants import PlantName
 from nhmm.scenario import (
     Rng,
@@ -216,12 +216,19 @@ def load_study(path: str | Path) -> StudyPlan:
         raise ScenarioError(_format_errors(str(p), err, data)) from None
     base_arg = study.base
     rel = p.parent / base_arg
-    base_path = rel if rel.is_file() else resolve_scenario(base_arg)
-    base = load_scenario(base_path)
-    sets = parameter_sets(study)
-    total = len(sets) * len(study.laws) * len(study.plants)
+    try:
+        base = load_scenario(rel if rel.is_file() else resolve_scenario(base_arg))
+    except NhmmError as err:
+        raise ScenarioError(f"{p}: key 'base' = {base_arg!r}: {err}") from None
+    grid = math.prod(len(v.values) for v in study.vary.values() if v.values is not None)
+    total = grid * study.samples * len(study.laws) * len(study.plants)
     if total > MAX_RUNS:
-        raise ScenarioError(f"{p}: {total} runs planned; a study is at most {MAX_RUNS}")
+        raise ScenarioError(
+            f"{p}: key 'samples' = {study.samples}: {total} runs planned (grid {grid} × samples "
+            f"× {len(study.laws)} laws × {len(study.plants)} plants); a study is at most "
+            f"{MAX_RUNS}"
+        )
+    sets = parameter_sets(study)
     scenarios = {}
     for label, over in study.laws.items():
         scenarios[label] = base.with_overrides(over, source=f"{p}: key 'laws.{label}'")
