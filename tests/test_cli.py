@@ -210,3 +210,22 @@ def test_inspect_json_of_several_files_is_one_document(tmp_path, capsys):
     assert [d["format"] for d in docs] == ["mcap", "rrd"]
     assert main(["inspect", "--json", str(out / "run.mcap")]) == 0
     assert json.loads(capsys.readouterr().out)["format"] == "mcap"
+
+
+def test_a_reader_that_goes_away_gets_no_traceback():
+    """`nhmm list | head -1`: when stdout's reader has gone, writing raises BrokenPipeError;
+    nhmm stops quietly with rc 0 and no traceback (the child's stdout is a pipe whose read
+    end is closed before nhmm writes, line-buffered so that the first line fails)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import os, sys\n"
+        "r, w = os.pipe(); os.close(r)\n"
+        "os.dup2(w, 1); sys.stdout = open(1, 'w', buffering=1)\n"
+        "from nhmm.cli import main\n"
+        "sys.exit(main(['list']))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    assert proc.returncode == 0

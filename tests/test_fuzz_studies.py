@@ -2,8 +2,9 @@
 
 Mutations of the bundled studies (a value replaced by an extreme number, a wrong type, a
 string; a key removed or added), loaded in-process with :func:`nhmm.study.spec.load_study`
-(hypothesis, derandomized; 300 files: 21 load, 279 are refused). Nothing but :class:`ScenarioError` may escape, and its
-message names the study file and either a key or a file-level reason.
+(hypothesis, derandomized; of the 300 files 21 load, 279 are refused). Nothing but
+:class:`ScenarioError` may escape, and its message names the study file and either a key
+or a file-level reason.
 """
 
 from __future__ import annotations

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -286,6 +287,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(exit.code or 0)
     try:
         return int(args.func(args))
+    except BrokenPipeError:  # the reader went away (`nhmm list | head -1`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so that the exit's flush does not fail too
+        return 0
     except ScenarioError as err:
         print(f"nhmm: {err}", file=sys.stderr)
         return 2
