@@ -127,14 +127,20 @@ def test_summary_says_what_the_plant_applied():
 
 
 def test_masses_frictions_and_torque_limits_change_the_compiled_model_as_stated():
-    """link_mass / chassis_mass scale those bodies' mass and inertia (the same shape);
+    """link_mass / chassis_mass scale those bodies' mass and inertia (the same shape), inertia
+    their inertia once more;
     floor_friction sets μ of the floor and both wheels (MuJoCo takes the larger of a
     contact's two geoms), gear_friction μ of every ball–wheel pair; torque_limit scales
     every motor's range. The default scales give the nominal XML exactly."""
     nominal = build_model(Parts.BOTH, NOMINAL)
     assert build_model(Parts.BOTH, NOMINAL, ModelScales()).xml == nominal.xml
     sc = ModelScales(
-        link_mass=1.1, chassis_mass=0.9, floor_friction=0.6, gear_friction=1.2, torque_limit=0.5
+        link_mass=1.1,
+        chassis_mass=0.9,
+        inertia=1.5,
+        floor_friction=0.6,
+        gear_friction=1.2,
+        torque_limit=0.5,
     )
     got, ref = build_model(Parts.BOTH, NOMINAL, sc).model, nominal.model
 
@@ -144,7 +150,7 @@ def test_masses_frictions_and_torque_limits_change_the_compiled_model_as_stated(
     for name, scale in [("ncs_arm/link1", 1.1), ("ncs_arm/link3", 1.1), ("chassis", 0.9)]:
         b, c = body(got, name), body(ref, name)
         assert got.body_mass[b] == pytest.approx(scale * ref.body_mass[c], rel=1e-12)
-        assert np.allclose(got.body_inertia[b], scale * ref.body_inertia[c], rtol=1e-12)
+        assert np.allclose(got.body_inertia[b], 1.5 * scale * ref.body_inertia[c], rtol=1e-12)
     assert (
         got.body_mass[body(got, "ncs_arm/gear1_ball")]
         == ref.body_mass[body(ref, "ncs_arm/gear1_ball")]

@@ -71,7 +71,8 @@ class ModelScales:
 
     ``train_stiffness`` scales the gear trains' stiffness (:func:`_set_trains`);
     ``link_mass`` the arm links' and ``chassis_mass`` the chassis' mass and inertia together
-    (the same shape, density scaled); ``floor_friction`` and ``gear_friction`` set the
+    (the same shape, density scaled), ``inertia`` their inertia once more (a different
+    shape: mass further out or in); ``floor_friction`` and ``gear_friction`` set the
     sliding μ of the wheel–floor and ball–wheel contacts (None: the MJCF's 1.0);
     ``torque_limit`` scales every motor's range; ``wheel_radius`` the drive wheels' radius
     (collision and visual), with the casters moved so that they still touch the floor
@@ -80,6 +81,7 @@ class ModelScales:
     train_stiffness: float = 1.0
     link_mass: float = 1.0
     chassis_mass: float = 1.0
+    inertia: float = 1.0
     floor_friction: float | None = None
     gear_friction: float | None = None
     torque_limit: float = 1.0
@@ -90,10 +92,10 @@ LINKS = ("link1", "link2", "link3")
 """The arm's link bodies (``link_mass``)."""
 
 
-def _scale_inertial(root: Any, body: str, s: float) -> None:
+def _scale_inertial(root: Any, body: str, mass: float, inertia: float) -> None:
     inertial = root.find("body", body).inertial
-    inertial.mass = inertial.mass * s
-    inertial.diaginertia = [v * s for v in inertial.diaginertia]
+    inertial.mass = inertial.mass * mass
+    inertial.diaginertia = [v * mass * inertia for v in inertial.diaginertia]
 
 
 def _friction(el: Any, tag: str) -> list[float]:
@@ -123,17 +125,17 @@ def _scale_wheels(root: Any, s: float) -> None:
 def _apply_scales(root: Any, parts: Parts, prefix: str, sc: ModelScales) -> None:
     """Edit the composed MJCF in place (before compiling) by ``sc``."""
     if parts is not Parts.PLATFORM:
-        if sc.link_mass != 1.0:
+        if sc.link_mass != 1.0 or sc.inertia != 1.0:
             for link in LINKS:
-                _scale_inertial(root, prefix + link, sc.link_mass)
+                _scale_inertial(root, prefix + link, sc.link_mass, sc.inertia)
         if sc.gear_friction is not None:
             for pair in root.find_all("contact"):
                 if pair.tag == "pair":
                     mu = _friction(pair, "pair")
                     pair.friction = [sc.gear_friction, sc.gear_friction, *mu[2:]]
     if parts is not Parts.ARM:
-        if sc.chassis_mass != 1.0:
-            _scale_inertial(root, "chassis", sc.chassis_mass)
+        if sc.chassis_mass != 1.0 or sc.inertia != 1.0:
+            _scale_inertial(root, "chassis", sc.chassis_mass, sc.inertia)
         if sc.wheel_radius != 1.0:
             _scale_wheels(root, sc.wheel_radius)
         if sc.floor_friction is not None:  # MuJoCo takes the larger μ of the two geoms

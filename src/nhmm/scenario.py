@@ -332,6 +332,9 @@ class PerturbationConfig(_Strict):
     )
     link_mass: SCALE = Field(default=1.0, description="scale of the arm links' mass and inertia")
     chassis_mass: SCALE = Field(default=1.0, description="scale of the chassis' mass and inertia")
+    inertia: SCALE = Field(
+        default=1.0, description="further scale of the links' and the chassis' inertia"
+    )
     floor_friction: MU | None = Field(
         default=None, description="sliding μ of the wheels on the floor; default the model's 1"
     )

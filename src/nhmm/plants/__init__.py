@@ -31,7 +31,7 @@ def plant_ratios(sc: Scenario) -> GearRatios:
     return GearRatios(sc.robot.a2 if p.a2 is None else p.a2, sc.robot.a3 if p.a3 is None else p.a3)
 
 
-_MASSES = frozenset({"link_mass", "chassis_mass", "wheel_radius"})
+_MASSES = frozenset({"link_mass", "chassis_mass", "inertia", "wheel_radius"})
 """What the ideal plant takes of the model (its M, bias and G come from the MJCF)."""
 APPLIES: dict[str, frozenset[str]] = {
     "kinematic": frozenset({"a2", "a3"}),
@@ -66,6 +66,7 @@ def model_scales(sc: Scenario) -> ModelScales:
         train_stiffness=p.train_stiffness,
         link_mass=p.link_mass,
         chassis_mass=p.chassis_mass,
+        inertia=p.inertia,
         floor_friction=p.floor_friction,
         gear_friction=p.gear_friction,
         torque_limit=p.torque_limit,
@@ -121,6 +122,7 @@ def _ideal(sc: Scenario) -> Plant:
         ModelScales(
             link_mass=sc.perturbation.link_mass,
             chassis_mass=sc.perturbation.chassis_mass,
+            inertia=sc.perturbation.inertia,
             wheel_radius=sc.perturbation.wheel_radius,
         ),
     )
