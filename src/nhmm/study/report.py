@@ -4,9 +4,10 @@
   failed counts as +∞: the curve stops short of 1 by the failure fraction);
 - ``vs_<param>.png``: ``rank_by`` against each varied parameter (arrays such as a
   platform start are shown by their norm: the start's distance for a pose);
-- ``turns.png``: turn-count histograms per law × plant, when the runs have a platform;
+- ``turns.png``: turn-count histograms per law × plant, when the study ranks a platform
+  error (``rank_by = "errors.platform_…"``: a platform law is what is compared);
 - ``report.md``: per law × plant the runs, failures, median, 90th percentile and worst
-  of ``rank_by`` (completed runs), and, with a platform, the turns and the time to
+  of ``rank_by`` (completed runs), and for a platform study the turns and the time to
   the settle threshold.
 """
 
@@ -48,6 +49,10 @@ def _param_number(v: Any) -> float:
     return float(v)
 
 
+def _platform_study(rank_by: str) -> bool:
+    return rank_by.startswith("errors.platform")
+
+
 def summary_table(rows: list[dict[str, Any]], rank_by: str) -> list[dict[str, Any]]:
     """Per law × plant: runs, failures, median / p90 / worst of rank_by, turns, settle time."""
     key = f"summary.{rank_by}"
@@ -64,11 +69,11 @@ def summary_table(rows: list[dict[str, Any]], rank_by: str) -> list[dict[str, An
             "worst": float(np.max(v)) if v.size else None,
         }
         turns = _values(rs, "summary.turns.total")
-        if turns.size:
+        if turns.size and _platform_study(rank_by):
             entry["turns_median"] = float(np.median(turns))
             entry["turns_max"] = float(np.max(turns))
         settle = _values(rs, "summary.settle_time_s.platform_position_m")
-        if settle.size:
+        if settle.size and _platform_study(rank_by):
             entry["settle_median_s"] = float(np.median(settle))
             entry["settled"] = int(settle.size)
         table.append(entry)
@@ -161,7 +166,7 @@ def report(out: Path) -> list[Path]:
 
     turned = {g: _values(rs, "summary.turns.total") for g, rs in sorted(groups.items())}
     turned = {g: v for g, v in turned.items() if v.size}
-    if turned:
+    if turned and _platform_study(rank_by):
         fig, ax = plt.subplots(figsize=(8, 4.5))
         top = int(max(v.max() for v in turned.values()))
         bins = [b - 0.5 for b in range(top + 2)]
