@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 from pathlib import Path
@@ -12,6 +11,7 @@ from typing import Any
 
 from nhmm import __version__
 from nhmm.bundled import bundled_scenarios, resolve_scenario
+from nhmm.cli_types import positive_float
 from nhmm.errors import NhmmError, ScenarioError
 from nhmm.outputs import print_table
 from nhmm.plants import PLANTS
@@ -137,17 +137,6 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     else:
         print("\n".join(format_report(info) for info in infos))
     return 0
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not (value > 0 and math.isfinite(value)):
-        raise argparse.ArgumentTypeError(f"{text!r}: must be a finite number > 0")
-    return value
 
 
 def cmd_recover(args: argparse.Namespace) -> int:

@@ -7,19 +7,10 @@ import json
 from pathlib import Path
 from typing import Any
 
+from nhmm.cli_types import positive_int
 from nhmm.errors import NhmmError
 
 EXAMPLE = "nhmm study run mismatch_7_1 --limit 6 && nhmm study report recordings/study_mismatch_7_1"
-
-
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: must be >= 1")
-    return value
 
 
 def resolve_study(arg: str) -> Path:
