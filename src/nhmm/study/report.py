@@ -166,15 +166,19 @@ def report(out: Path) -> list[Path]:
 
     turned = {g: _values(rs, "summary.turns.total") for g, rs in sorted(groups.items())}
     turned = {g: v for g, v in turned.items() if v.size}
-    if turned and _platform_study(rank_by):
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        top = int(max(v.max() for v in turned.values()))
-        bins = [b - 0.5 for b in range(top + 2)]
-        for (law, plant), v in turned.items():
-            ax.hist(v, bins=bins, histtype="step", lw=1.5, label=f"{law} / {plant}")
-        ax.set_xlabel("turns")
-        ax.set_ylabel("runs")
-        ax.legend(fontsize=8)
+    if turned and _platform_study(rank_by):  # one panel per plant: their ranges differ
+        plants = sorted({plant for _, plant in turned})
+        fig, axes = plt.subplots(1, len(plants), figsize=(4.5 * len(plants), 4), squeeze=False)
+        for ax, plant in zip(axes[0], plants, strict=True):
+            mine = {law: v for (law, p), v in turned.items() if p == plant}
+            top = int(max(v.max() for v in mine.values()))
+            bins = [b - 0.5 for b in range(top + 2)]
+            for law, v in mine.items():
+                ax.hist(v, bins=bins, histtype="step", lw=1.5, label=law)
+            ax.set_title(plant)
+            ax.set_xlabel("turns")
+            ax.set_ylabel("runs")
+            ax.legend(fontsize=8)
         fig.tight_layout()
         written.append(dest / "turns.png")
         fig.savefig(written[-1], dpi=110)
