@@ -212,6 +212,7 @@ def mcap_encodings() -> dict[str, float]:
 
 
 STUDY_RUNS = 8
+STUDY_REPEATS = 3
 STUDY_RUN_S = 5.0
 STUDY = """
 version = 1
@@ -231,7 +232,8 @@ uniform = [0.99, 1.01]
 
 def study_rates() -> dict[str, float]:
     """A study of STUDY_RUNS mujoco runs of STUDY_RUN_S s (7.1 arm, feedback law), with 1 and
-    2 local workers: runs per second, and the 1-worker study's wall time over the sum of
+    2 local workers, interleaved STUDY_REPEATS times: runs per second, the median ratio of
+    adjacent 1- and 2-worker wall times, and the 1-worker study's wall time over the sum of
     its runs' own ``wall_s`` (the study machinery's overhead: processes, scenario
     parsing, model compiles, Parquet parts)."""
     import pyarrow.parquet as pq
@@ -243,20 +245,26 @@ def study_rates() -> dict[str, float]:
         path = Path(tmp) / "bench.toml"
         path.write_text(STUDY.format(runs=STUDY_RUNS, duration=STUDY_RUN_S))
         plan = load_study(path)
-        walls = {}
-        for workers in (1, 2):
-            out = Path(tmp) / f"w{workers}"
-            t0 = time.perf_counter()
-            execute(plan, out, workers=workers, progress=False)
-            walls[workers] = time.perf_counter() - t0
-            if workers == 1:
-                rows = pq.read_table(out / "results.parquet").to_pylist()
-                inside = sum(float(r["summary.wall_s"]) for r in rows)
+        walls: dict[int, list[float]] = {1: [], 2: []}
+        overheads = []
+        for rep in range(STUDY_REPEATS):  # interleaved: a change of load hits both
+            for workers in (1, 2):
+                out = Path(tmp) / f"w{workers}_{rep}"
+                t0 = time.perf_counter()
+                execute(plan, out, workers=workers, progress=False)
+                walls[workers].append(time.perf_counter() - t0)
+                if workers == 1:
+                    rows = pq.read_table(out / "results.parquet").to_pylist()
+                    inside = sum(float(r["summary.wall_s"]) for r in rows)
+                    overheads.append(walls[1][-1] / inside)
+    one, two = statistics.median(walls[1]), statistics.median(walls[2])
     return {
-        "study_runs_per_s_1_worker": STUDY_RUNS / walls[1],
-        "study_runs_per_s_2_workers": STUDY_RUNS / walls[2],
-        "study_scaling_2_workers": walls[1] / walls[2],
-        "study_overhead_ratio": walls[1] / inside,
+        "study_runs_per_s_1_worker": STUDY_RUNS / one,
+        "study_runs_per_s_2_workers": STUDY_RUNS / two,
+        "study_scaling_2_workers": statistics.median(
+            a / b for a, b in zip(walls[1], walls[2], strict=True)
+        ),
+        "study_overhead_ratio": statistics.median(overheads),
     }
 
 
