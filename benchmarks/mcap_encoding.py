@@ -1,11 +1,13 @@
-"""MCAP encodings measured on the same frames: nhmm's JSON writer vs the Foxglove SDK's.
+"""MCAP encodings measured on the same frames: nhmm's writer, its former all-JSON form, and
+the Foxglove SDK's.
 
 Records the frames of a 5 s run of 7.1 NCS on the mujoco plant (100 Hz, 501
 frames, 22 bodies) once, then writes them (a) with nhmm's ``McapRecorder``
-(JSON + JSON Schema, the ``mcap`` package's writer) and (b) with
-``foxglove-sdk`` (``open_mcap``: protobuf ``foxglove.FrameTransforms`` for
-/tf, JSON channels for the numeric topics), alternating REPEATS times. Prints
-µs per frame (median), the ratio, and the file sizes.
+(protobuf ``foxglove.FrameTransforms`` for /tf, JSON + JSON Schema for the rest, the
+``mcap`` package's writer), (b) the same with /tf as JSON (what nhmm wrote before), and
+(c) with ``foxglove-sdk`` (``open_mcap``: protobuf /tf, JSON channels for the numeric
+topics), alternating REPEATS times. Prints µs per frame (median), the ratios, and the
+file sizes.
 
     .venv/bin/pip install foxglove-sdk && .venv/bin/python benchmarks/mcap_encoding.py
 """
@@ -54,11 +56,40 @@ def frames_of_a_run() -> list[Frame]:
     return got
 
 
-def write_json(frames: list[Frame], path: Path, scene, meta) -> float:
+class JsonTfRecorder(McapRecorder):
+    """nhmm's recorder with /tf as JSON (its encoding before protobuf), for the ratio."""
+
+    def _put_tf(self, t: float, xpos: list[list[float]], xquat: list[list[float]]) -> None:
+        if "/tf_json" not in self._channels:
+            sid = self._w.register_schema(
+                name="foxglove.FrameTransforms", encoding="jsonschema", data=b"{}"
+            )
+            self._channels["/tf_json"] = self._w.register_channel(
+                topic="/tf_json", message_encoding="json", schema_id=sid
+            )
+        ns = round(t * 1e9)
+        stamp = {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+        self._put(
+            "/tf_json",
+            t,
+            {
+                "transforms": [
+                    {
+                        "timestamp": stamp,
+                        "parent_frame_id": "world",
+                        "child_frame_id": name,
+                        "translation": {"x": p[0], "y": p[1], "z": p[2]},
+                        "rotation": {"x": r[1], "y": r[2], "z": r[3], "w": r[0]},
+                    }
+                    for name, p, r in zip(self._scene.bodies, xpos, xquat, strict=True)
+                ]
+            },
+        )
+
+
+def write_nhmm(frames: list[Frame], path: Path, scene, meta, cls=McapRecorder) -> float:
     t0 = time.perf_counter()
-    rec = McapRecorder(
-        path, scene, meta, has_platform=True, has_arm=True, motors=list(frames[0].torque)
-    )
+    rec = cls(path, scene, meta, has_platform=True, has_arm=True, motors=list(frames[0].torque))
     for f in frames:
         rec.write(f)
     rec.close()
@@ -134,20 +165,24 @@ def measure() -> dict[str, float]:
     frames = frames_of_a_run()
     scene = scene_geometry(MujocoPlant(GearRatios(1.0, 1.0), Parts.BOTH).model)
     meta = {"scenario": {"name": "paper_7_1_arm_ncs"}}
-    json_us, sdk_us = [], []
+    nhmm_us, json_us, sdk_us = [], [], []
     with tempfile.TemporaryDirectory() as d:
-        pj, ps = Path(d) / "json.mcap", Path(d) / "sdk.mcap"
+        pn, pj, ps = Path(d) / "nhmm.mcap", Path(d) / "json.mcap", Path(d) / "sdk.mcap"
         for _ in range(REPEATS):
-            json_us.append(write_json(frames, pj, scene, meta))
+            nhmm_us.append(write_nhmm(frames, pn, scene, meta))
+            json_us.append(write_nhmm(frames, pj, scene, meta, JsonTfRecorder))
             sdk_us.append(write_sdk(frames, ps, scene.bodies))
-        sj, ss = pj.stat().st_size, ps.stat().st_size
-    mj, ms = statistics.median(json_us), statistics.median(sdk_us)
+        sn, sj, ss = pn.stat().st_size, pj.stat().st_size, ps.stat().st_size
+    mn, mj, ms = (statistics.median(v) for v in (nhmm_us, json_us, sdk_us))
     return {
         "mcap_frames": float(len(frames)),
-        "mcap_json_writer_us_per_frame": mj,
+        "mcap_nhmm_writer_us_per_frame": mn,
+        "mcap_all_json_writer_us_per_frame": mj,
         "mcap_sdk_writer_us_per_frame": ms,
-        "mcap_sdk_over_json_time_ratio": ms / mj,
-        "mcap_json_file_kib": sj / 1024,
+        "mcap_nhmm_over_all_json_time_ratio": mn / mj,
+        "mcap_sdk_over_nhmm_time_ratio": ms / mn,
+        "mcap_nhmm_file_kib": sn / 1024,
+        "mcap_all_json_file_kib": sj / 1024,
         "mcap_sdk_file_kib": ss / 1024,
     }
 

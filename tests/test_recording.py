@@ -22,6 +22,19 @@ from nhmm.state import Q
 RERUN = Path(sys.executable).with_name("rerun")
 
 
+def decode(schema, channel, data: bytes) -> dict:
+    """A message as a dict: JSON as it is; protobuf (/tf) through Foxglove's own generated
+    class for the schema name, field names kept."""
+    if channel.message_encoding == "json":
+        return json.loads(data)
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from google.protobuf.json_format import MessageToDict
+
+    assert channel.message_encoding == "protobuf" and schema.encoding == "protobuf"
+    assert schema.name == FrameTransforms.DESCRIPTOR.full_name
+    return MessageToDict(FrameTransforms.FromString(data), preserving_proto_field_name=True)
+
+
 def read_mcap(path):
     from mcap.reader import make_reader
 
@@ -30,7 +43,9 @@ def read_mcap(path):
         summary = reader.get_summary()
         msgs = {}
         for schema, channel, msg in reader.iter_messages():
-            msgs.setdefault(channel.topic, []).append((schema.name, json.loads(msg.data)))
+            msgs.setdefault(channel.topic, []).append(
+                (schema.name, decode(schema, channel, msg.data))
+            )
     return summary, msgs
 
 
@@ -232,17 +247,33 @@ SCHEMAS = Path(__file__).with_name("foxglove_schemas")
 
 
 def test_scene_and_tf_follow_the_official_foxglove_schemas(recorded):
-    """Every /scene and /tf message validates against Foxglove's own JSON Schemas
-    (vendored from @foxglove/schemas 2.1.0, tests/foxglove_schemas/)."""
+    """Every /scene message validates against Foxglove's own JSON Schema (vendored from
+    @foxglove/schemas 2.1.0, tests/foxglove_schemas/); every /tf message is Foxglove's
+    protobuf FrameTransforms: its schema record is that message's FileDescriptorSet, each
+    message parses with Foxglove's generated class and carries a unit quaternion per body."""
     import jsonschema
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from google.protobuf.descriptor_pb2 import FileDescriptorSet
+    from mcap.reader import make_reader
 
     _, out = recorded
     _, msgs = read_mcap(out / "run.mcap")
-    for topic, name in (("/scene", "SceneUpdate"), ("/tf", "FrameTransforms")):
-        schema = json.loads((SCHEMAS / f"{name}.json").read_text())
-        validator = jsonschema.Draft7Validator(schema)
-        errors = [e.message for _, m in msgs[topic] for e in validator.iter_errors(m)]
-        assert errors == [], (topic, errors[:5])
+    schema = json.loads((SCHEMAS / "SceneUpdate.json").read_text())
+    validator = jsonschema.Draft7Validator(schema)
+    errors = [e.message for _, m in msgs["/scene"] for e in validator.iter_errors(m)]
+    assert errors == [], errors[:5]
+    with (out / "run.mcap").open("rb") as fh:
+        tf = [(s, m) for s, c, m in make_reader(fh).iter_messages(topics=["/tf"])]
+    fds = FileDescriptorSet.FromString(tf[0][0].data)
+    assert "foxglove/FrameTransforms.proto" in {f.name for f in fds.file}
+    bodies = {t["child_frame_id"] for t in msgs["/tf"][0][1]["transforms"]}
+    for _, m in tf:
+        parsed = FrameTransforms.FromString(m.data)
+        assert {t.child_frame_id for t in parsed.transforms} == bodies
+        for t in parsed.transforms:
+            q = t.rotation
+            assert t.parent_frame_id == "world"
+            assert abs(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z - 1.0) < 1e-9
 
 
 def test_rrd_slip_signals_start_with_the_run(tmp_path):
@@ -355,12 +386,15 @@ def test_every_message_validates_against_its_registered_schema(tmp_path):
     counts: dict[str, int] = {}
     with (tmp_path / "run.mcap").open("rb") as fh:
         for schema, channel, msg in make_reader(fh).iter_messages():
+            if channel.message_encoding == "protobuf":  # /tf: checked in the test above
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+                continue
             spec = json.loads(schema.data)
             jsonschema.validate(json.loads(msg.data), spec)
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             if schema.name in ("nhmm.Torque", "nhmm.Errors", "nhmm.Slip"):
                 assert all(p.get("description") for p in spec["properties"].values())
-    assert counts["/control/torque"] == counts["/slip"] == 31
+    assert counts["/control/torque"] == counts["/slip"] == counts["/tf"] == 31
 
 
 def test_foxglove_layout_plots_fields_nhmm_writes(tmp_path):
@@ -375,9 +409,10 @@ def test_foxglove_layout_plots_fields_nhmm_writes(tmp_path):
     simulate(sc, plant="mujoco", duration=0.05, progress=False, record_dir=tmp_path)
     with (tmp_path / "run.mcap").open("rb") as fh:
         summary = make_reader(fh).get_summary()
-    fields = {
+    fields = {  # the JSON channels' fields (the plots' topics; /tf is protobuf)
         c.topic: set(json.loads(summary.schemas[c.schema_id].data).get("properties", {}))
         for c in summary.channels.values()
+        if c.message_encoding == "json"
     }
     paths = [
         p["value"]

@@ -28,26 +28,6 @@ _PRIM: dict[str, Any] = {
     "properties": {"pose": _POSE, "size": _VEC3, "color": _COLOR},
 }
 
-FRAME_TRANSFORMS_SCHEMA = {
-    "title": "foxglove.FrameTransforms",
-    "type": "object",
-    "properties": {
-        "transforms": {
-            "type": "array",
-            "items": {
-                "type": "object",
-                "properties": {
-                    "timestamp": _TIME,
-                    "parent_frame_id": {"type": "string"},
-                    "child_frame_id": {"type": "string"},
-                    "translation": _VEC3,
-                    "rotation": _QUAT,
-                },
-            },
-        }
-    },
-}
-
 SCENE_UPDATE_SCHEMA = {
     "title": "foxglove.SceneUpdate",
     "type": "object",

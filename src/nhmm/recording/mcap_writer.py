@@ -1,12 +1,14 @@
 """MCAP recording for Foxglove (and any MCAP reader).
 
-Encoding: JSON messages with JSON Schema (``jsonschema``), including
-Foxglove's well-known ``foxglove.FrameTransforms`` and ``foxglove.SceneUpdate``
-schema names, which Foxglove renders in its 3D panel. We chose JSON over
-protobuf because every channel is then self-describing and readable with
-the plain ``mcap`` reader and ``json.loads`` (no generated classes), floats
-round-trip exactly, and the data rates here (~100 Hz, tens of bodies) keep
-the files small enough (chunks are zstd-compressed).
+Encoding: ``/tf``, the one large message per frame (a transform per body), is
+protobuf ``foxglove.FrameTransforms`` from Foxglove's own generated classes
+(``foxglove-schemas-protobuf``), its schema the FileDescriptorSet; every other
+channel is JSON with JSON Schema (``jsonschema``), ``/scene`` with Foxglove's
+``foxglove.SceneUpdate`` schema. Foxglove renders both in its 3D panel; the
+``mcap`` package reads the JSON channels with ``json.loads`` and ``/tf`` with
+``mcap-protobuf-support``'s decoder. Measured on the same 501 frames
+(``benchmarks/mcap_encoding.py``): a JSON ``/tf`` costs about 250 µs of a frame's
+290 µs, protobuf about 75 µs; floats are doubles in both.
 
 Chunked: each chunk (at most ``chunk_size`` bytes, and closed every
 ``flush_s`` = 0.5 s of simulated time) is complete on disk once written, so a
@@ -24,12 +26,13 @@ import json
 from pathlib import Path
 from typing import Any
 
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from mcap.writer import Writer
+from mcap_protobuf.schema import build_file_descriptor_set
 
 from nhmm.recording.frames import Frame, SceneGeometry
 from nhmm.recording.mcap_schemas import (
     ERROR_UNITS,
-    FRAME_TRANSFORMS_SCHEMA,
     SCENE_UPDATE_SCHEMA,
     SLIP_UNITS,
     ZETA_DOT_UNITS,
@@ -181,7 +184,18 @@ class McapRecorder:
                 "nhmm.Slip", SLIP_UNITS, "How well the contacts enforce rolling (mujoco plant)."
             ),
         )
-        channel("/tf", FRAME_TRANSFORMS_SCHEMA)
+        tf_schema = self._w.register_schema(
+            name=FrameTransforms.DESCRIPTOR.full_name,
+            encoding="protobuf",
+            data=build_file_descriptor_set(FrameTransforms).SerializeToString(),
+        )
+        self._channels["/tf"] = self._w.register_channel(
+            topic="/tf", message_encoding="protobuf", schema_id=tf_schema
+        )
+        self._tf = FrameTransforms()
+        for name in scene.bodies:
+            tr = self._tf.transforms.add()
+            tr.parent_frame_id, tr.child_frame_id = "world", name
         channel("/scene", SCENE_UPDATE_SCHEMA)
         self._put("/scene", 0.0, scene_update(scene))
 
@@ -192,6 +206,23 @@ class McapRecorder:
             log_time=ns,
             publish_time=ns,
             data=json.dumps(msg).encode(),
+            sequence=self._seq,
+        )
+        self._seq += 1
+
+    def _put_tf(self, t: float, xpos: list[list[float]], xquat: list[list[float]]) -> None:
+        """/tf: one FrameTransform per body (the message object is reused, its frames fixed)."""
+        ns = _ns(t)
+        sec, nsec = divmod(ns, 1_000_000_000)
+        for tr, p, r in zip(self._tf.transforms, xpos, xquat, strict=True):
+            tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
+            tr.translation.x, tr.translation.y, tr.translation.z = p
+            tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = r  # MuJoCo: wxyz
+        self._w.add_message(
+            self._channels["/tf"],
+            log_time=ns,
+            publish_time=ns,
+            data=self._tf.SerializeToString(),
             sequence=self._seq,
         )
         self._seq += 1
@@ -217,25 +248,7 @@ class McapRecorder:
         self._put("/control/torque", t, {"t": t, **f.torque})
         self._put("/errors", t, {"t": t, **f.errors})
         self._put("/slip", t, {"t": t, **f.slip})
-        stamp = _stamp(t)
-        self._put(
-            "/tf",
-            t,
-            {
-                "transforms": [
-                    {
-                        "timestamp": stamp,
-                        "parent_frame_id": "world",
-                        "child_frame_id": name,
-                        "translation": {"x": p[0], "y": p[1], "z": p[2]},
-                        "rotation": {"x": r[1], "y": r[2], "z": r[3], "w": r[0]},  # MuJoCo: wxyz
-                    }
-                    for name, p, r in zip(
-                        self._scene.bodies, f.xpos.tolist(), f.xquat.tolist(), strict=True
-                    )
-                ]
-            },
-        )
+        self._put_tf(t, f.xpos.tolist(), f.xquat.tolist())
 
         if t - self._flushed_t >= self._flush_s:  # close the chunk: on disk if killed now
             self._w.flush()
