@@ -192,9 +192,11 @@ def test_resume_after_sigkill_loses_and_duplicates_no_row(tmp_path):
             assert r["wall_s"] == before[r["run_id"]]
 
 
-def test_another_study_in_the_same_folder_is_refused(reference, tmp_path):
+@pytest.mark.parametrize("change", [("seed = 5", "seed = 6"), ("k = 0.5", "k = 0.6")])
+def test_another_study_in_the_same_folder_is_refused(reference, tmp_path, change):
+    """Other parameters (seed), or the same parameters with another law's keys: refused."""
     _, ref = reference
-    other = load_study(write_study(tmp_path, TINY.replace("seed = 5", "seed = 6")))
+    other = load_study(write_study(tmp_path, TINY.replace(*change)))
     with pytest.raises(NhmmError, match="another study"):
         execute(other, ref, workers=1, progress=False)
 

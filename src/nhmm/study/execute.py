@@ -19,6 +19,7 @@ and message; the study goes on.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -122,7 +123,19 @@ def prepare(plan: StudyPlan, out: Path) -> None:
         }
         for r in plan.runs
     ]
-    head = {"name": plan.study.name, "rank_by": plan.study.rank_by, "vary": sorted(plan.study.vary)}
+    # what the rows depend on besides their parameters: the study's keys and every law's
+    # scenario (a resume with another duration or law must not mix its rows with these)
+    inputs = json.dumps(
+        [plan.study.model_dump(mode="json")]
+        + [plan.scenarios[k].model_dump(mode="json") for k in sorted(plan.scenarios)],
+        sort_keys=True,
+    )
+    head = {
+        "name": plan.study.name,
+        "rank_by": plan.study.rank_by,
+        "vary": sorted(plan.study.vary),
+        "inputs_sha256": hashlib.sha256(inputs.encode()).hexdigest(),
+    }
     text = json.dumps({**head, "runs": listing}, indent=1) + "\n"
     existing = out / "plan.json"
     if existing.is_file() and existing.read_text() != text:
@@ -141,7 +154,7 @@ def execute(
     out: Path,
     *,
     workers: int | None = None,
-    scheduler: str | None = None,
+    scheduler: Any = None,
     limit: int | None = None,
     progress: bool = True,
 ) -> dict[str, Any]:
