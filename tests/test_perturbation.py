@@ -233,3 +233,26 @@ def test_wheel_radius_scales_the_wheels_and_keeps_the_casters_on_the_floor():
     z = p.configuration.settled["z"]
     assert 0.12 - 1e-3 < z < 0.12
     assert ref.configuration.settled["z"] == pytest.approx(z - 0.02, abs=2e-4)
+
+
+def test_keys_the_ideal_plant_does_not_apply_leave_its_run_unchanged():
+    """The ideal plant's reduced dynamics use M, the bias forces and G only: train
+    stiffness, torque limits and friction (listed in not_applied) change nothing (to
+    rounding: the recompiled model, 4e-19 rad measured)."""
+    sc = load_scenario("feedback_7_1_arm").with_overrides({"duration": 0.3})
+    off = sc.with_overrides(
+        {
+            "perturbation.train_stiffness": 0.5,
+            "perturbation.torque_limit": 0.1,
+            "perturbation.gear_friction": 0.3,
+        }
+    )
+    a, b = simulate(sc, plant="ideal", progress=False), simulate(off, plant="ideal", progress=False)
+    assert np.max(np.abs(a.q - b.q)) < 1e-15
+    from nhmm.metrics import summarize
+
+    assert summarize(b)["perturbation"]["not_applied"] == [
+        "gear_friction",
+        "torque_limit",
+        "train_stiffness",
+    ]

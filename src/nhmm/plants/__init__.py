@@ -107,7 +107,7 @@ def _mujoco(sc: Scenario) -> Plant:
 
 def _ideal(sc: Scenario) -> Plant:
     from nhmm.control.dynamic import ExactLinearization
-    from nhmm.model import ModelScales, Parts
+    from nhmm.model import Parts
     from nhmm.plants.ideal import IdealPlant
 
     if sc.dynamics.controller != "exact_linearization":
@@ -119,12 +119,7 @@ def _ideal(sc: Scenario) -> Plant:
         plant_ratios(sc),
         Parts.of(sc.platform is not None, sc.arm is not None),
         ExactLinearization(sc.dynamics.Km),
-        ModelScales(
-            link_mass=sc.perturbation.link_mass,
-            chassis_mass=sc.perturbation.chassis_mass,
-            inertia=sc.perturbation.inertia,
-            wheel_radius=sc.perturbation.wheel_radius,
-        ),
+        model_scales(sc),  # its reduced dynamics use M, bias and G only (APPLIES says which)
     )
 
 
