@@ -37,10 +37,11 @@ b_{k+1} = b_k + k_i (z* − z_k) on z3 and z4 (θ2, θ3: the creeping ones; z2 i
 by the directly driven joint 1 and gets no bias).
 
 Measured on the mujoco plant, 7.1 (full robot, platform on its circle),
-corrections of 0.5 s, k_i = 0.5: max joint error 7.1e-7 rad at 20 s and at 60 s
-(the smooth NCS open loop: 1.46e-3 at 20 s); without the integral action it
-settles at the creep's 7.8e-6. Mid-correction the error swings to ≈ 1.8e-3 rad
-(the sqrt law above, at ε ≈ 1.5e-5), and is back below 1e-5 at each end.
+corrections of 0.5 s, k_i = 0.5 (``feedback_7_1_arm``): max joint error 5.9e-7 rad
+at 20 s and at 60 s (the smooth NCS open loop: 1.46e-3 at 20 s); without the
+integral action it settles at the creep's 7.8e-6. Mid-correction the error swings
+to 1.5e-3 rad after 12 s (2.1e-3 in the first two corrections; the sqrt law
+above), and is back at the aim at each end.
 
 After Lucibello & Oriolo's iterative steering (CDC 1996: open-loop plans
 re-applied from the measured state) with piecewise-constant-direction
