@@ -40,7 +40,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from nhmm.control.astolfi import Astolfi, AstolfiLaw
-from nhmm.control.ncs_correcting import Corrector, clock
+from nhmm.control.ncs_correcting import Corrector
+from nhmm.control.ncs_polynomial import quintic
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import ArmChart
@@ -107,7 +108,9 @@ class AstolfiCorrecting:
         if self.corrector.started:
             return None
         tau = min(max((t - self.switched_at) / BRAKE_S, 0.0), 1.0)
-        sigma, rate = clock(tau)
+        # σ as tau**3 (...) rather than quintic()'s (τ²)τ: the same polynomial, kept in the
+        # association the hybrid's recorded numbers were made with (bit-identical runs)
+        sigma, rate = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2), quintic(tau)[1]
         return 1.0 - sigma, -rate / BRAKE_S
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:

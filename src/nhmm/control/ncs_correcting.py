@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nhmm.control.base import inputs_reference
-from nhmm.control.ncs_polynomial import NCSPolynomial
+from nhmm.control.ncs_polynomial import NCSPolynomial, quintic
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint, max_joint_error
@@ -66,16 +66,6 @@ D0_STEPS = 40
 swing a correction needs shrinks like sqrt(error), so small errors want small moves."""
 PHI_WEIGHT = 0.05
 """Weight of the φ moves against the z2 swing when choosing d0 (both in chained units)."""
-
-
-def _clock(tau: float) -> tuple[float, float]:
-    """σ'(τ) and σ''(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵."""
-    return 30.0 * tau**2 * (1.0 - tau) ** 2, 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
-
-
-def clock(tau: float) -> tuple[float, float]:
-    """σ(τ) and σ'(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵ (0 → 1, at rest at both ends)."""
-    return tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2), _clock(tau)[0]
 
 
 @dataclass(frozen=True)
@@ -93,7 +83,7 @@ class Correction:
         t0 = 0.0
         for T, d1, d2 in self.segments:
             if t < t0 + T:
-                sp, spp = _clock((t - t0) / T)
+                _, sp, spp = quintic((t - t0) / T)
                 return (d1 * sp / T, d2 * sp / T), (d1 * spp / T**2, d2 * spp / T**2)
             t0 += T
         return (0.0, 0.0), (0.0, 0.0)

@@ -73,6 +73,18 @@ def steering_matrices(n: int, b0: float, T: float) -> tuple[np.ndarray, np.ndarr
     return M, N
 
 
+def quintic(tau: float, scale: float = 1.0) -> tuple[float, float, float]:
+    """scale·σ(τ), σ'(τ), σ''(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵: 0 → 1 on
+    [0, 1], at rest (σ' = σ'' = 0) at both ends. The smooth plans (scale = T: the clock in
+    seconds), the correcting plans' segments and the hybrid's brake all run on it."""
+    t2 = tau * tau
+    return (
+        scale * t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
+        30.0 * t2 * (1.0 - tau) ** 2,
+        60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau),
+    )
+
+
 @dataclass(frozen=True)
 class NCSPolynomial:
     """Open-loop polynomial steering of one part from q0 to the chart's target in time T.
@@ -126,12 +138,8 @@ class NCSPolynomial:
         """(s, ṡ, s̈) of the plan's clock at t: s = t for constant timing (clamped to [0, T])."""
         if self.timing == "constant":
             return min(max(t, 0.0), self.T), 1.0, 0.0
-        tau = min(max(t / self.T, 0.0), 1.0)
-        t2 = tau * tau
-        s = self.T * t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
-        sd = 30.0 * t2 * (1.0 - tau) ** 2
-        sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.T
-        return s, sd, sdd
+        s, sd, sdd = quintic(min(max(t / self.T, 0.0), 1.0), self.T)
+        return s, sd, sdd / self.T
 
     def nominal_chained(self, t: float) -> list[float]:
         """Planned chained state x_nom(t) (held at the target after T)."""

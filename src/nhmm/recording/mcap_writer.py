@@ -199,16 +199,15 @@ class McapRecorder:
         channel("/scene", SCENE_UPDATE_SCHEMA)
         self._put("/scene", 0.0, scene_update(scene))
 
-    def _put(self, topic: str, t: float, msg: dict[str, Any]) -> None:
-        ns = _ns(t)
+    def _add(self, topic: str, ns: int, data: bytes) -> None:
+        """One message on ``topic`` at log (and publish) time ``ns``, numbered in order."""
         self._w.add_message(
-            self._channels[topic],
-            log_time=ns,
-            publish_time=ns,
-            data=json.dumps(msg).encode(),
-            sequence=self._seq,
+            self._channels[topic], log_time=ns, publish_time=ns, data=data, sequence=self._seq
         )
         self._seq += 1
+
+    def _put(self, topic: str, t: float, msg: dict[str, Any]) -> None:
+        self._add(topic, _ns(t), json.dumps(msg).encode())
 
     def _put_tf(self, t: float, xpos: list[list[float]], xquat: list[list[float]]) -> None:
         """/tf: one FrameTransform per body (the message object is reused, its frames fixed)."""
@@ -218,14 +217,7 @@ class McapRecorder:
             tr.timestamp.seconds, tr.timestamp.nanos = sec, nsec
             tr.translation.x, tr.translation.y, tr.translation.z = p
             tr.rotation.w, tr.rotation.x, tr.rotation.y, tr.rotation.z = r  # MuJoCo: wxyz
-        self._w.add_message(
-            self._channels["/tf"],
-            log_time=ns,
-            publish_time=ns,
-            data=self._tf.SerializeToString(),
-            sequence=self._seq,
-        )
-        self._seq += 1
+        self._add("/tf", ns, self._tf.SerializeToString())
 
     def write(self, f: Frame) -> None:
         t = f.t
