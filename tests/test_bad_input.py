@@ -181,7 +181,10 @@ def test_non_finite_state_stops_the_run_and_the_summary_is_written(tmp_path, mon
         def reference(self, t, q, zeta=None):
             return self.zeta_ref(t, q), (0.0, 0.0)
 
-    monkeypatch.setattr(nhmm.run, "build_controller", lambda sc: RobotController(NaNLaw(), Hold()))
+    def nan_controller(sc, plant=None):
+        return RobotController(NaNLaw(), Hold())
+
+    monkeypatch.setattr(nhmm.run, "build_controller", nan_controller)
     out = tmp_path / "nan"
     assert main(["run", "paper_7_2_platform_astolfi", "--out", str(out), "--duration", "0.2"]) == 1
     s = json.loads((out / "summary.json").read_text())

@@ -123,8 +123,8 @@ def test_7_2_astolfi_exceeds_traction_and_the_slowed_scenario_fits():
         plant="kinematic",
         duration=2.0,
     )
-    assert 2.5 < limit < 3.5  # 2 x 17.9 N / 12 kg = 3.0 m/s^2
-    assert _peak_wheel_accel(paper) > 3 * limit
+    assert 7.5 < limit < 8.5  # 2 x 47.7 N / 12 kg = 7.95 m/s^2 (models/unicycle/README.md)
+    assert _peak_wheel_accel(paper) > 1.5 * limit  # 13.1 m/s^2
     assert _peak_wheel_accel(slow) == pytest.approx(0.16 * _peak_wheel_accel(paper), rel=1e-3)
     assert _peak_wheel_accel(slow) < 0.8 * limit
 

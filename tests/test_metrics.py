@@ -1,23 +1,31 @@
 import numpy as np
 
-from nhmm.metrics import count_turns, settle_time
+from nhmm.metrics import TURN_PATH_TOL, count_turns, reversals, settle_time
 
 
 def test_turns_of_a_cusp_count_once():
     t = np.linspace(0, 2, 2001)
-    v = 1.0 - t  # reverses at t = 1: both ẋ and ẏ flip at the same instant
-    xdot, ydot = v * np.cos(0.3), v * np.sin(0.3)
-    assert count_turns(t, xdot, ydot) == {"x": 1, "y": 1, "total": 1}
+    s = t - 0.5 * t * t  # v = 1 - t reverses at t = 1: x and y turn at the same instant
+    x, y = s * np.cos(0.3), s * np.sin(0.3)
+    assert count_turns(t, x, y) == {"x": 1, "y": 1, "total": 1}
 
 
 def test_turns_ignore_standstill_and_separate_instants():
     t = np.linspace(0, 3, 3001)
-    xdot = np.where(t < 1, 1.0, np.where(t < 1.5, 0.0, 1.0))  # a stop is not a turn
-    ydot = np.sin(2 * np.pi * t / 2)  # flips at t = 1, 2
-    got = count_turns(t, xdot, ydot)
+    x = np.where(t < 1, t, np.where(t < 1.5, 1.0, t - 0.5))  # a stop is not a turn
+    y = -np.cos(2 * np.pi * t / 2) / np.pi  # ẏ = sin(π t): y turns at t = 1, 2
+    got = count_turns(t, x, y)
     assert got["x"] == 0
     assert got["y"] == 2
     assert got["total"] == 2
+
+
+def test_turns_ignore_a_creep_below_the_tolerance():
+    t = np.linspace(0, 1, 1001)
+    creep = 0.2 * TURN_PATH_TOL * np.sin(40 * t)  # reverses 12 times, each by 0.4 tol
+    assert reversals(t, creep).size == 0
+    # the same wiggle 10x larger (4 tol each way) is 12 turns
+    assert reversals(t, 10 * creep).size == 12
 
 
 def test_settle_time():

@@ -47,3 +47,33 @@ def test_ratios_reach_the_equalities():
         "ncs_arm/gear2_input_train": pytest.approx(1.0),
         "ncs_arm/joint3_train": pytest.approx(-1.3),
     }
+
+
+@pytest.mark.parametrize("parts", [Parts.PLATFORM, Parts.BOTH])
+def test_drive_wheels_carry_most_of_the_weight(parts):
+    """The loaded drive axle (models/unicycle/README.md): at rest, from MuJoCo's contact
+    forces, at least 75 % of the robot's weight is on the two drive wheels (the sprung rear
+    caster lifts; wheels and front caster then carry it as a three-point support)."""
+    from nhmm.control.base import Hold, RobotController
+    from nhmm.control.dynamic import ExactLinearization
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+    plant = MujocoPlant(GearRatios(1.0, 1.0), parts, dynamic=ExactLinearization(200.0))
+    m, d = plant.model, plant.data
+    plant.reset(np.zeros(8))
+    hold = RobotController(Hold(), Hold())  # the motors hold the arm up (it falls unpowered)
+    for _ in range(1000):
+        plant.step(hold, 0.001)
+    normal: dict[str, float] = {}
+    f6 = np.zeros(6)
+    for i in range(d.ncon):
+        c = d.contact[i]
+        names = {m.geom(c.geom1).name, m.geom(c.geom2).name}
+        if "floor" in names:
+            mujoco.mj_contactForce(m, d, i, f6)
+            (other,) = names - {"floor"}
+            normal[other] = normal.get(other, 0.0) + f6[0]
+    weight = float(np.sum(m.body_mass)) * -m.opt.gravity[2]
+    assert sum(normal.values()) == pytest.approx(weight, rel=1e-3)  # nothing else holds it
+    wheels = sum(v for k, v in normal.items() if k.endswith("_wheel"))
+    assert wheels >= 0.75 * weight

@@ -74,6 +74,7 @@ def test_mcap_reads_back(recorded):
         "/control/torque": "nhmm.Torque",
         "/errors": "nhmm.Errors",
         "/slip": "nhmm.Slip",
+        "/governor": "nhmm.Governor",
         "/tf": "foxglove.FrameTransforms",
         "/scene": "foxglove.SceneUpdate",
     }

@@ -17,7 +17,7 @@
           <geom type="ellipsoid" size="0.1 0.1 0.02" friction="1 0.005 0.0001" condim="3"/>
         </default>
         <default class="caster_collision">
-          <geom type="sphere" size="0.05" condim="1" priority="1" friction="0 0 0"/>
+          <geom type="sphere" size="0.05" condim="1" priority="1" friction="0 0 0" solref="0.01 1"/>
         </default>
       </default>
     </default>

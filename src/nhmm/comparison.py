@@ -146,7 +146,9 @@ def table(runs: list[Run]) -> list[dict[str, Any]]:
                 "final_platform_position_m": err.get("platform_position_m"),
                 "drift_arm_max_joint_rad": s.get("drift", {}).get("arm_max_joint_rad"),
                 "drift_platform_position_m": s.get("drift", {}).get("position_m"),
+                "path_deviation_m": s.get("drift", {}).get("path_deviation_m"),
                 "turns": s.get("turns", {}).get("total"),
+                "lambda_min": s.get("governor", {}).get("lambda_min"),
                 "max_abs_torque_Nm": max(tau.values()) if tau else None,
                 "max_gear_slip_mps": slip.get("gear_tangential_max_mps"),
                 "max_wheel_lateral_slip_mps": slip.get("platform_lateral_max_mps"),
@@ -175,7 +177,8 @@ def format_table(rows: list[dict[str, Any]]) -> str:
 
 
 def plot(runs: list[Run], out_dir: Path) -> list[Path]:
-    """Fig 4/5 style: per joint, the kinematic run dotted, every other plant solid; x-y paths."""
+    """Fig 4/5 style: per joint, the kinematic run dotted, every other plant solid; x-y paths
+    (Fig 6/7); the governor's λ(t) of governed runs."""
     from nhmm.plots import plt, save_figure
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -230,4 +233,16 @@ def plot(runs: list[Run], out_dir: Path) -> list[Path]:
             ax.legend(fontsize=8)
             ax.set_title(f"{name}: platform paths", fontsize=9)
             written.append(save_figure(fig, out_dir / f"{name}_xy.png"))
+        governed = [r for r in group if "governor_lambda" in r.arrays]
+        if governed:
+            fig, ax = plt.subplots(figsize=(6.5, 3))
+            for r in governed:
+                ax.plot(r.arrays["t"], r.arrays["governor_lambda"], label=r.plant_label)
+            ax.set_yscale("log")
+            ax.set_xlabel("t [s]")
+            ax.set_ylabel("λ")
+            ax.grid(alpha=0.3, which="both")
+            ax.legend(fontsize=8)
+            ax.set_title(f"{name}: the governor's λ (the command is λ ζr)", fontsize=9)
+            written.append(save_figure(fig, out_dir / f"{name}_lambda.png"))
     return written

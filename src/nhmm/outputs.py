@@ -51,7 +51,8 @@ def write_json_atomic(path: Path, data: Any) -> None:
 def save_arrays(path: Path, res: RunResult) -> None:
     """The run's logged arrays (for ``nhmm compare`` and your own analysis), written atomically:
     ``t``, ``q`` (columns named by ``q_names``), ``zeta``, ``zeta_ref``, ``zeta_ref_dot``
-    (``zeta_names``), ``torque`` (``torque_names``), ``error_<name>`` per part."""
+    (``zeta_names``), ``torque`` (``torque_names``), ``error_<name>`` per part, and for a
+    governed run ``governor_lambda`` and ``governor_clock_s``."""
     tmp = path.with_name(path.name + ".tmp.npz")
     arrays: dict[str, np.ndarray] = {
         "t": res.t,
@@ -65,6 +66,9 @@ def save_arrays(path: Path, res: RunResult) -> None:
         "zeta_names": np.array(ZETA_NAMES, dtype=str),
     }
     arrays.update({f"error_{k}": v for k, v in run_errors(res).items()})
+    if res.governor is not None:
+        arrays["governor_lambda"] = res.governor[:, 0]
+        arrays["governor_clock_s"] = res.governor[:, 1]
     np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
     os.replace(tmp, path)
 
@@ -113,6 +117,15 @@ def print_table(summary: dict[str, Any], out_dir: Path) -> None:
     tau = summary.get("torque", {}).get("max_abs", {})
     if tau:
         rows.append(("max |torque| [N m]", ", ".join(f"{k} {_fmt(v)}" for k, v in tau.items())))
+    gov = summary.get("governor")
+    if gov:
+        rows.append(
+            (
+                "governor",
+                f"{gov['mode']}: λ min {_fmt(gov['lambda_min'])}, law clock "
+                f"{_fmt(gov['clock_s'])} s ({_fmt(gov['lag_s'])} s behind)",
+            )
+        )
     slip = summary.get("slip", {})
     for key, label in (
         ("wheel_friction_use_max", "max wheel friction use (1: slides)"),

@@ -32,6 +32,8 @@ class RunResult:
     torque_names: list[str] = field(default_factory=list)
     status: str = "ok"
     extra: dict[str, Any] = field(default_factory=dict)
+    governor: np.ndarray | None = None
+    """Governed runs: λ and the law's clock s per logged instant, shape (N, 2)."""
 
     def columns(self) -> dict[str, np.ndarray]:
         """The logged arrays by name, each shape (N,): ``t``; q as ``x``, ``y``, ``theta``,
@@ -47,6 +49,9 @@ class RunResult:
             out.update({n + suffix: arr[:, i] for i, n in enumerate(ZETA_NAMES)})
         if self.torque_names:
             out.update({f"torque.{n}": self.torque[:, i] for i, n in enumerate(self.torque_names)})
+        if self.governor is not None:
+            out["governor.lambda"] = self.governor[:, 0]
+            out["governor.clock_s"] = self.governor[:, 1]
         return out
 
     def to_pandas(self) -> Any:

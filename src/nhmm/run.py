@@ -11,10 +11,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nhmm.control.base import RobotController
+from nhmm.control.governor import GovernedController
 from nhmm.control.zhang_hirschorn import ZhangHirschorn
 from nhmm.controllers import build_controller, initial_q
 from nhmm.errors import NhmmError, ScenarioError, SimulationError
 from nhmm.kinematics.ncs_arm import check_in_chart
+from nhmm.metrics import governor_summary
 from nhmm.plants import Plant, applied_perturbation, make_plant
 from nhmm.result import RunResult
 from nhmm.scenario import Scenario
@@ -151,7 +153,7 @@ def simulate(
     T = sc.duration if duration is None else duration
     if not (T > 0 and math.isfinite(T)):
         raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
-    controller = build_controller(sc)
+    controller = build_controller(sc, plant_name)
     check_step(sc, controller, plant_name)
     dt = step_of(sc, plant_name)
     log_every = round((sc.integration.log_dt or dt) / dt)
@@ -176,7 +178,10 @@ def simulate(
     try:
         if plant_name != "kinematic" and sc.dynamics.start_at_reference:
             zeta0 = controller.reference(0.0, q0)[0]
-        the_plant.reset(q0, zeta0)
+        if isinstance(controller, GovernedController) and controller.limits is not None:
+            the_plant.start_governed(controller, q0, zeta0, dt)
+        else:
+            the_plant.reset(q0, zeta0)
     except NhmmError:
         raise
     except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
@@ -199,6 +204,8 @@ def simulate(
     zrd_log = np.full((n_log, NZETA), np.nan)
     tau_names = list(the_plant.torques())
     tau_log = np.full((n_log, len(tau_names)), np.nan)
+    gov = controller if isinstance(controller, GovernedController) else None
+    gov_log = np.full((n_log if gov is not None else 0, 2), np.nan)  # λ, the law's clock s
     status = "ok"
     show = sys.stderr.isatty() if progress is None else progress
     bar: Any = None
@@ -224,6 +231,9 @@ def simulate(
         zrd_log[i_log] = zrd
         if tau_names:
             tau_log[i_log] = list(the_plant.torques().values())
+        if gov is not None:
+            s_now, lam_now = gov.clock.at(the_plant.t)
+            gov_log[i_log] = lam_now, s_now
         i_log += 1
         check_state(the_plant.t, q, z_log[i_log - 1], has_arm)
         if session is not None:
@@ -265,6 +275,8 @@ def simulate(
     perturbation = applied_perturbation(sc, plant_name)
     if perturbation is not None:
         extra["perturbation"] = perturbation
+    if gov is not None and n:
+        extra["governor"] = governor_summary(sc, gov, float(t_log[n - 1]), gov_log[:n])
     if session is not None:
         extra["recordings"] = [p.name for p in session.paths]
     return RunResult(
@@ -283,4 +295,5 @@ def simulate(
         torque_names=tau_names,
         status=status,
         extra=extra,
+        governor=gov_log[:n] if gov is not None else None,
     )

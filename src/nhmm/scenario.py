@@ -80,6 +80,11 @@ class AstolfiConfig(_Strict):
         default=None,
         description="|x1| to move out to before a restart; default |x1(0)| in [0.1, 1]",
     )
+    restart_floor: Annotated[StrictNum, Rng(0.0, 1.0)] | None = Field(
+        default=None,
+        description="no restart while max |x2..xn| <= this [chart units]; default 0 on the "
+        "continuous plants, 1e-6 on mujoco (nhmm.control.astolfi_restarts)",
+    )
 
     @model_validator(mode="after")
     def _negative(self) -> AstolfiConfig:
@@ -166,6 +171,12 @@ class ZhangHirschornConfig(_Strict):
     k2: GAIN
     epsilon: Annotated[StrictNum, Rng(1e-9, 1.0)]
     allow_gain_violation: StrictBool = False
+    band_gain: GAIN | None = Field(
+        default=None,
+        description="in-band heading gain k_h [1/s], at most k1/epsilon; default: the "
+        "paper's k1/epsilon on the continuous plants, min(k1/epsilon, 1/(4 control_dt), "
+        "Km/4) on mujoco (nhmm.control.zhang_hirschorn)",
+    )
 
 
 class CircleConfig(_Strict):
@@ -378,6 +389,39 @@ class DynamicsConfig(_Strict):
     )
 
 
+class GovernorConfig(_Strict):
+    """The governor between the kinematic law and the exact linearization
+    (nhmm.control.governor): the command λ(t)·ζr on the law's clock s, ṡ = λ."""
+
+    enabled: StrictBool | None = Field(
+        default=None,
+        description="choose λ online within the margins; default: on for the mujoco plant "
+        "with the exact linearization (not for the circle tracking law), off elsewhere",
+    )
+    lambda_fixed: Annotated[StrictNum, Rng(1e-3, 1.0)] | None = Field(
+        default=None, description="a constant λ instead (a fixed re-timing; any plant)"
+    )
+    torque_margin: Annotated[StrictNum, Rng(0.05, 1.0)] = Field(
+        default=0.95, description="|τ_i| <= torque_margin × the motor's range"
+    )
+    friction_margin: Annotated[StrictNum, Rng(0.05, 1.0)] = Field(
+        default=0.8, description="‖f_t‖ <= friction_margin × μ f_n at wheels and gears"
+    )
+    rate: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(
+        default=2.0, description="largest growth rate of λ [1/s]"
+    )
+    brake: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(
+        default=0.5, description="braking rate of λ planned ahead of a law's known jump [1/s]"
+    )
+    lambda_min: Annotated[StrictNum, Rng(1e-6, 1.0)] = Field(default=1e-4, description="smallest λ")
+
+    @model_validator(mode="after")
+    def _one_mode(self) -> GovernorConfig:
+        if self.lambda_fixed is not None and self.enabled:
+            raise ValueError("lambda_fixed is a fixed λ: it cannot be combined with enabled = true")
+        return self
+
+
 class RecordConfig(_Strict):
     """What a run records under its output folder."""
 
@@ -403,6 +447,7 @@ class Scenario(_Strict):
     dynamics: DynamicsConfig = DynamicsConfig()
     mujoco: MujocoConfig = MujocoConfig()
     perturbation: PerturbationConfig = PerturbationConfig()
+    governor: GovernorConfig = GovernorConfig()
     record: RecordConfig = RecordConfig()
 
     @model_validator(mode="after")

@@ -8,6 +8,7 @@ fastest k_r whose exact ξ-prediction converges before the band.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,6 +24,12 @@ CHECK_EVERY_S = 0.005
 """How often [s of simulated time] :meth:`RestartingAstolfi.at_step` looks at the state."""
 RESTART_STEPS = 40
 """How many of those k_r are tried (down to k·0.8^40 ≈ 1.3e-4 k)."""
+SAMPLED_FLOOR = 1e-6
+"""Default ``floor`` on the mujoco plant [chart units]. There the closed loop holds the
+platform at about 2e-8 m from its target (measured on ``paper_7_2_platform_astolfi``,
+x2 ≈ 2e-8 from 15 s on while x1 goes on converging), and that floor, not the gains, is
+what a restart would then see: it would turn the platform 0.5 rad and spend seconds to
+act on an error 1000× below the run's reach tolerance (1e-3). 1e-6 is 50× that floor."""
 
 
 @dataclass
@@ -40,6 +47,8 @@ class RestartingAstolfi:
         restart_x1: |x1| to move out to before a restart [chart unit of x1]; default
             |x1(0)| clipped to [0.1, 1].
         eigenvalues: Λ's spectrum, kept by the restarted laws (None: the default).
+        floor: No restart while max |x2..xn| <= floor (0: whenever ξ is outside the band;
+            :data:`SAMPLED_FLOOR` on the mujoco plant).
     """
 
     chart: ChainedChart
@@ -47,6 +56,7 @@ class RestartingAstolfi:
     restarts: int = 8
     restart_x1: float | None = None
     eigenvalues: Vec | None = None
+    floor: float = 0.0
     restarted: int = field(default=0, init=False)
     """Restarts made so far."""
     _active: Astolfi = field(init=False, repr=False)
@@ -93,13 +103,37 @@ class RestartingAstolfi:
         if (
             abs(x[0]) <= band
             and self.restarted < self.restarts
-            and max(abs(v) for v in x[1:]) > band
+            and max(abs(v) for v in x[1:]) > max(band, self.floor)
         ):
             self.restarted += 1
             assert self.restart_x1 is not None
             self._move = float(self.restart_x1)
             return True
         return False
+
+    def time_to_jump(self, t: float, q: Vec) -> float:
+        """Clock time [s] to the next jump of ζr this law can predict, for the governor: the
+        check at which a move out of the band starts (x1 reaches the band as
+        x1 e^{−k t}, while ξ is not within it) or ends (x1 moves at ±k |restart_x1|).
+        inf when no restart is due."""
+        if not self._started:
+            return math.inf
+        x = self.chart.to_chained(q)
+        if self._move:
+            rate = abs(self._move) * self.law.k
+            sigma = max(abs(self._move) - x[0] * math.copysign(1.0, self._move), 0.0) / rate
+        else:
+            band = self._active.law.x1_deadband
+            if self.restarted >= self.restarts or max(abs(v) for v in x[1:]) <= max(
+                band, self.floor
+            ):
+                return math.inf
+            ax1 = abs(x[0])
+            sigma = math.log(ax1 / band) / self._active.law.k if ax1 > band else 0.0
+        # the mode changes at the first check at or after t + sigma
+        at = t + sigma
+        n = max(math.ceil((at - self._next_check) / CHECK_EVERY_S - 1e-9), 0)
+        return self._next_check + n * CHECK_EVERY_S - t
 
     def _restarted_law(self, x: Vec) -> AstolfiLaw:
         """The fastest k_r whose ξ is predicted within δ/10 of the target at band entry."""

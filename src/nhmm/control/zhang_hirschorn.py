@@ -28,10 +28,30 @@ k1 rad/s. A fixed step h resolves both when h·k1/ε ≤ 1: each step moves
 h times the in-band rate is at most 1 (RK4 is stable and non-oscillating
 there). :meth:`ZhangHirschorn.max_step` returns that bound and the runner
 refuses larger steps.
+
+**On a sampled dynamic plant** (mujoco, a 2 kHz loop) the band's rate K = k1/ε cannot be
+closed: a loop sampled every h follows a gain of at most about 1/h, and the exact
+linearization follows ζr with the lag 1/Km. There the in-band heading law is, with a
+bounded gain k_h < K (``band_gain``; :func:`sampled_band_gain` gives
+min(K, 1/(4h), Km/4)),
+
+.. math:: \omega_r = -k_h e + \Big(1 - \frac{k_h}{K}\Big)\dot\theta_d,\qquad
+          \dot\theta_d = v_r\,\frac{2 (x \sin\theta - y \cos\theta)}{x^2 + y^2},
+
+θ̇d the tangent's rate along the commanded motion. This is the paper's law at
+k_h = K, and for any k_h its heading error obeys ė = −k_h e − (k_h/K) θ̇d: the same
+steady lag e = −θ̇d/K as the paper's law, reached at the rate k_h the loop can follow.
+Departures from the paper, both only where ``band_gain`` < K: this gain and its
+feed-forward term.
+
+**Its jump.** ζr jumps where the band is entered: v_r from 0 to ∓k2 r². Outside the
+band v = 0, so θd is still and e moves at k1; the jump is (|e| − ε)/k1 of the law's
+clock away (:meth:`ZhangHirschorn.time_to_jump`, which the governor brakes for).
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from math import atan, cos, pi, sin
@@ -59,6 +79,8 @@ class ZhangHirschorn:
         start: Initial pose (x, y, θ) [m, m, rad], for the gain condition.
         target: Target pose (x, y, θ) [m, m, rad]; the law runs in its frame.
         allow_gain_violation: Warn instead of refusing when 2 k2 (1+ε) M > k1.
+        band_gain: k_h of the in-band heading loop [1/s]; None: the paper's k1/ε (module
+            doc: a sampled plant needs less).
     """
 
     k1: float
@@ -68,6 +90,7 @@ class ZhangHirschorn:
     target: tuple[float, float, float] = (0.0, 0.0, 0.0)
     _frame: PoseFrame = field(init=False, repr=False, compare=False)
     allow_gain_violation: bool = False
+    band_gain: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "_frame", PoseFrame(tuple(self.target)))  # type: ignore[arg-type]
@@ -88,6 +111,25 @@ class ZhangHirschorn:
             if not self.allow_gain_violation:
                 raise ControllerSetupError(msg + ", or set allow_gain_violation = true")
             warnings.warn(msg, NhmmWarning, stacklevel=2)
+        if self.band_gain is not None and not (0 < self.band_gain <= self.k1 / self.epsilon):
+            raise ControllerSetupError(
+                f"Zhang-Hirschorn band_gain = {self.band_gain!r}: allowed 0 < band_gain <= "
+                f"k1 / epsilon = {self.k1 / self.epsilon:.6g}"
+            )
+
+    @property
+    def feedforward(self) -> float:
+        """1 − k_h / K: the weight of θ̇d in the in-band law (0 for the paper's law)."""
+        if self.band_gain is None:
+            return 0.0
+        return 1.0 - self.band_gain * self.epsilon / self.k1
+
+    def time_to_jump(self, t: float, q: Vec) -> float:
+        """Clock time [s] until ζr jumps at the band edge: (|e| − ε) / k1 outside the band,
+        inf inside (module doc)."""
+        x, y, th = self.relative_pose(q)
+        e = wrap_angle(th - tangent_angle(x, y))
+        return max(abs(e) - self.epsilon, 0.0) / self.k1 if abs(e) > self.epsilon else math.inf
 
     def max_step(self) -> float:
         """Largest fixed step [s] that resolves the band: ε / k1 (module doc)."""
@@ -104,7 +146,12 @@ class ZhangHirschorn:
         if abs(e) > eps:
             return 0.0, -self.k1 if e > 0 else self.k1
         r2 = x * x + y * y
-        return (-self.k2 * r2 if x >= 0 else self.k2 * r2), -self.k1 / eps * e
+        v = -self.k2 * r2 if x >= 0 else self.k2 * r2
+        ff = self.feedforward
+        if ff == 0.0:
+            return v, -self.k1 / eps * e
+        assert self.band_gain is not None
+        return v, -self.band_gain * e + ff * v * _tangent_rate_per_v(x, y, th)
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
@@ -118,7 +165,44 @@ class ZhangHirschorn:
         xd, yd = v * cos(th), v * sin(th)
         r2 = x * x + y * y
         thd_dot = 2.0 * (x * yd - y * xd) / r2 if r2 > 0 else 0.0
-        wdot = -self.k1 / self.epsilon * (w - thd_dot)
         r2dot = 2.0 * (x * xd + y * yd)
         vdot = -self.k2 * r2dot if x >= 0 else self.k2 * r2dot
+        ff = self.feedforward
+        if ff == 0.0:
+            wdot = -self.k1 / self.epsilon * (w - thd_dot)
+            return zr, (vdot, wdot)
+        assert self.band_gain is not None
+        g = _tangent_rate_per_v(x, y, th)
+        gx, gy, gth = _tangent_rate_per_v_grad(x, y, th)
+        g_dot = gx * xd + gy * yd + gth * w
+        wdot = -self.band_gain * (w - thd_dot) + ff * (vdot * g + zr[0] * g_dot)
         return zr, (vdot, wdot)
+
+
+def _tangent_rate_per_v(x: float, y: float, th: float) -> float:
+    """g = 2 (x sin θ − y cos θ) / r²: θ̇d = v g along q̇ = (v cos θ, v sin θ, ω)."""
+    r2 = x * x + y * y
+    return 2.0 * (x * sin(th) - y * cos(th)) / r2 if r2 > 0 else 0.0
+
+
+def _tangent_rate_per_v_grad(x: float, y: float, th: float) -> tuple[float, float, float]:
+    """∂g/∂(x, y, θ) of :func:`_tangent_rate_per_v`."""
+    r2 = x * x + y * y
+    if r2 == 0:
+        return 0.0, 0.0, 0.0
+    s, c = sin(th), cos(th)
+    a = 2.0 * (x * s - y * c)
+    return (
+        2.0 * s / r2 - 2.0 * a * x / (r2 * r2),
+        -2.0 * c / r2 - 2.0 * a * y / (r2 * r2),
+        2.0 * (x * c + y * s) / r2,
+    )
+
+
+def sampled_band_gain(k1: float, epsilon: float, control_dt: float, Km: float) -> float | None:
+    """k_h for a loop sampled every ``control_dt`` behind an exact linearization of gain Km:
+    min(k1/ε, 1/(4 control_dt), Km/4) (module doc; Km = inf on the kinematic plant); None
+    when that is the paper's k1/ε (so the law is the paper's once control_dt <= ε/(4 k1))."""
+    K = k1 / epsilon
+    kh = min(K, 0.25 / control_dt, 0.25 * Km)
+    return None if kh >= K else kh

@@ -84,6 +84,7 @@ def _mujoco(sc: Scenario) -> Plant:
     from nhmm.plants.mujoco.plant import MujocoPlant
     from nhmm.plants.mujoco.sensing import Sensing
     from nhmm.plants.mujoco.settings import ServoGains
+    from nhmm.plants.mujoco.traction import Margins
 
     cfg = sc.mujoco
     dyn = sc.dynamics
@@ -102,6 +103,7 @@ def _mujoco(sc: Scenario) -> Plant:
             sc.perturbation.control_delay,
             sc.perturbation.noise_seed,
         ),
+        margins=Margins(sc.governor.torque_margin, sc.governor.friction_margin),
     )
 
 

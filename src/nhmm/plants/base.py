@@ -8,10 +8,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from nhmm.control.base import RobotController
+from nhmm.errors import NhmmError
 
 if TYPE_CHECKING:
     import mujoco
 
+    from nhmm.control.governor import GovernedController
     from nhmm.model import RobotModel
 
 
@@ -61,6 +63,14 @@ class Plant(ABC):
         Default: any dt (the continuous plants); the mujoco plant needs a whole number of
         physics steps."""
         return None
+
+    def start_governed(
+        self, gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray | None, dt: float
+    ) -> float:
+        """Reset for a run whose governor chooses λ within the plant's limits; returns λ(0).
+
+        Only a plant with motors and contacts to limit has them (the mujoco plant)."""
+        raise NhmmError(f"the {self.name} plant has no limits for the governor to keep")
 
     def torques(self) -> dict[str, float]:
         """Motor torques [N m] of the last step by actuator name; {} for a plant without

@@ -101,5 +101,7 @@ class Frame:
     torque: dict[str, float] = field(default_factory=dict)
     errors: dict[str, float] = field(default_factory=dict)
     slip: dict[str, float] = field(default_factory=dict)
+    governor: dict[str, float] = field(default_factory=dict)
+    """λ, λ̇ and the law's clock s of a governed run; {} otherwise."""
     platform_target: tuple[float, ...] | None = None
     """The platform's target pose (x, y, θ) at t (None without a platform)."""

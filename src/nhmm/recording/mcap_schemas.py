@@ -101,6 +101,14 @@ SLIP_UNITS = {
 contacts and at t = 0)."""
 
 
+GOVERNOR_UNITS = {
+    "lambda": "the governor's λ: the command is λ ζr on the law's clock [-] (0 < λ <= 1)",
+    "lambda_dot": "λ̇ over the control step [1/s]",
+    "clock_s": "the law's clock s, ṡ = λ [s]",
+}
+"""The ``/governor`` fields (:mod:`nhmm.control.governor`; empty for an ungoverned run)."""
+
+
 def described_schema(title: str, fields: dict[str, str], description: str) -> dict[str, Any]:
     """A JSON Schema of an object of numbers: ``t`` [s] and the named fields."""
     return {

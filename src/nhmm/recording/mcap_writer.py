@@ -33,6 +33,7 @@ from mcap_protobuf.schema import build_file_descriptor_set
 from nhmm.recording.frames import Frame, SceneGeometry
 from nhmm.recording.mcap_schemas import (
     ERROR_UNITS,
+    GOVERNOR_UNITS,
     SCENE_UPDATE_SCHEMA,
     SLIP_UNITS,
     ZETA_DOT_UNITS,
@@ -121,6 +122,7 @@ class McapRecorder:
         "/control/torque",
         "/errors",
         "/slip",
+        "/governor",
         "/tf",
     )
 
@@ -184,6 +186,12 @@ class McapRecorder:
                 "nhmm.Slip", SLIP_UNITS, "How well the contacts enforce rolling (mujoco plant)."
             ),
         )
+        channel(
+            "/governor",
+            described_schema(
+                "nhmm.Governor", GOVERNOR_UNITS, "The governor's re-timing of the law (λ, s)."
+            ),
+        )
         tf_schema = self._w.register_schema(
             name=FrameTransforms.DESCRIPTOR.full_name,
             encoding="protobuf",
@@ -240,6 +248,7 @@ class McapRecorder:
         self._put("/control/torque", t, {"t": t, **f.torque})
         self._put("/errors", t, {"t": t, **f.errors})
         self._put("/slip", t, {"t": t, **f.slip})
+        self._put("/governor", t, {"t": t, **f.governor})
         self._put_tf(t, f.xpos.tolist(), f.xquat.tolist())
 
         if t - self._flushed_t >= self._flush_s:  # close the chunk: on disk if killed now

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.recording.frames import Frame, SceneGeometry
+from nhmm.recording.rerun_layout import blueprint
 from nhmm.state import ZETA_NAMES
 
 
@@ -42,47 +43,6 @@ ZETA_COLORS = {
 """One colour per auxiliary velocity: actual drawn full and wide, reference pale and thin."""
 
 
-def blueprint(has_platform: bool, has_arm: bool, start: Any = (0.0, 0.0)) -> Any:
-    """The default layout: the robot (camera on it, following the chassis) beside the
-    paper's plots, ζ actual vs reference, errors, torques and slip.
-
-    Args:
-        start: The platform's start (x, y) [m]: where the camera looks first.
-    """
-    import rerun.blueprint as rrb
-
-    plots = []
-    if has_arm:
-        plots.append(
-            rrb.TimeSeriesView(origin="signals/joints", name="joint angles [rad] (Figs 4-5)")
-        )
-    if has_platform:
-        plots.append(
-            rrb.TimeSeriesView(origin="signals/platform", name="platform x, y, θ (Figs 6-7)")
-        )
-    plots.append(
-        rrb.TimeSeriesView(origin="signals/zeta", name="ζ actual (wide) vs ζr reference (pale)")
-    )
-    plots.append(rrb.TimeSeriesView(origin="signals/errors", name="errors to target"))
-    plots.append(rrb.TimeSeriesView(origin="signals/torque", name="motor torque [N m]"))
-    plots.append(rrb.TimeSeriesView(origin="signals/slip", name="slip, friction use"))
-    x0, y0 = float(start[0]), float(start[1])
-    eye = rrb.EyeControls3D(
-        position=(x0 - 1.1, y0 - 1.3, 0.9),
-        look_target=(x0, y0, 0.25),
-        eye_up=(0.0, 0.0, 1.0),
-        tracking_entity="world/chassis" if has_platform else None,
-    )
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(origin="world", name="robot", eye_controls=eye),
-            rrb.Grid(*plots),
-            column_shares=[1, 1],
-        ),
-        collapse_panels=True,
-    )
-
-
 class RerunRecorder:
     """Writes one ``.rrd`` per run."""
 
@@ -98,10 +58,12 @@ class RerunRecorder:
         flush_s: float = 0.5,
         live: str | None = None,
         start: Any = (0.0, 0.0),
+        governed: bool = False,
     ) -> None:
         """Args: path: the ``.rrd`` to write (None: none); live: also stream the run as it
         goes to a Rerun viewer, ``"spawn"`` (start one) or its gRPC URL
-        (``rerun+http://127.0.0.1:9876/proxy``); start: the platform's start (x, y) [m]."""
+        (``rerun+http://127.0.0.1:9876/proxy``); start: the platform's start (x, y) [m];
+        governed: the run has a governor (its λ gets a plot)."""
         os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "false")
         import rerun as rr
 
@@ -111,7 +73,7 @@ class RerunRecorder:
         self.has_platform, self.has_arm = has_platform, has_arm
         self.flush_s = flush_s
         self.rec = rr.RecordingStream("nhmm", recording_id=name)
-        bp = blueprint(has_platform, has_arm, start)
+        bp = blueprint(has_platform, has_arm, start, governed)
         sinks: list[Any] = [rr.FileSink(str(path))] if path is not None else []
         if live is not None:
             url = live
@@ -217,6 +179,8 @@ class RerunRecorder:
             put(f"signals/errors/{k}", v)
         for k, v in f.slip.items():
             put(f"signals/slip/{k}", v)
+        if "lambda" in f.governor:
+            put("signals/governor/lambda", f.governor["lambda"])
         for k, v in f.torque.items():
             put(f"signals/torque/{k.replace('/', '.')}", v)
         if self.has_platform:

@@ -133,6 +133,7 @@ class RecordingSession:
                         has_arm=ha,
                         live=live,
                         start=sc.platform.start[:2] if sc.platform is not None else (0.0, 0.0),
+                        governed=hasattr(controller, "signals"),
                     )
                 )
                 if rrd is not None:
@@ -158,8 +159,20 @@ class RecordingSession:
             if self.sc.platform is not None
             else None
         )
+        signals = getattr(self.controller, "signals", None)
         return Frame(
-            t, q, zeta, zr, zrd, xpos, xquat, plant.torques(), errors, plant.slip_now(), target
+            t,
+            q,
+            zeta,
+            zr,
+            zrd,
+            xpos,
+            xquat,
+            plant.torques(),
+            errors,
+            plant.slip_now(),
+            signals(t) if signals is not None else {},
+            target,
         )
 
     def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:

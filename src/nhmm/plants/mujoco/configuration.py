@@ -21,6 +21,9 @@ from nhmm.kinematics.ncs_arm import GearRatios, check_in_chart
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.state import NQ, NZETA, Q, Z
 
+SETTLE_FREE_S = 1.0
+"""Free steps [s] that let the chassis come to rest on its sprung casters when settling."""
+
 
 class Configuration:
     """Reads and writes (q, ζ) for one compiled model.
@@ -37,10 +40,14 @@ class Configuration:
     ) -> None:
         self.model, self.n, self.ratios = model, index, ratios
         self._settled = self._settle(d)
+        pitch = self._settled.get("pitch", 0.0)
+        self._tilt = np.array([cos(pitch / 2), 0.0, sin(pitch / 2), 0.0])
+        """The chassis' settled pitch on its supports, as a quaternion (no yaw, no roll)."""
 
     @property
     def settled(self) -> dict[str, float]:
-        """Chassis height ``z`` and slide positions ``slide<i>_<wheel>`` at rest [m]."""
+        """Chassis height ``z`` [m] and ``pitch`` [rad], slide positions ``slide<i>_<wheel>``
+        [m], at rest."""
         return dict(self._settled)
 
     def _settle(self, d: mujoco.MjData) -> dict[str, float]:
@@ -54,12 +61,24 @@ class Configuration:
             d.qvel[:] = 0.0
             mujoco.mj_step(m, d)
         out: dict[str, float] = {}
-        if n.has_platform:
-            out["z"] = float(d.qpos[n.root_q + 2])
         if n.has_arm:
             for i in (1, 2):
                 for w in ("input", "cos", "sin"):
                     out[f"slide{i}_{w}"] = float(d.qpos[n.jq(f"gear{i}_{w}_slide")])
+        if n.has_platform:
+            # the chassis' height and tilt on its supports (the sprung casters let it pitch):
+            # free steps from there, until it rests
+            for _ in range(int(SETTLE_FREE_S / m.opt.timestep)):
+                mujoco.mj_step(m, d)
+            out["z"] = float(d.qpos[n.root_q + 2])
+            quat = d.qpos[n.root_q + 3 : n.root_q + 7].copy()
+            yaw = yaw_of(quat)
+            untwist = np.array([cos(yaw / 2), 0.0, 0.0, -sin(yaw / 2)])
+            tilt = np.zeros(4)
+            mujoco.mju_mulQuat(tilt, untwist, quat)
+            # the pitch only: G takes the wheels' axis as level (a roll of 2e-6 rad, from the
+            # arm's asymmetry, would break J G = 0 at 1e-7; the contacts settle it in a step)
+            out["pitch"] = 2.0 * float(np.arctan2(tilt[2], tilt[0]))
         mujoco.mj_resetData(m, d)
         return out
 
@@ -70,7 +89,11 @@ class Configuration:
         if n.has_platform:
             d.qpos[n.root_q : n.root_q + 3] = [q[Q.X], q[Q.Y], self._settled["z"]]
             th = q[Q.THETA]
-            d.qpos[n.root_q + 3 : n.root_q + 7] = [cos(th / 2), 0.0, 0.0, sin(th / 2)]
+            mujoco.mju_mulQuat(
+                d.qpos[n.root_q + 3 : n.root_q + 7],
+                np.array([cos(th / 2), 0.0, 0.0, sin(th / 2)]),
+                self._tilt,
+            )
         if n.has_arm:
             check_in_chart(q[Q.THETA1], q[Q.THETA2])
             for i, qa in enumerate(n.joint_q):

@@ -24,6 +24,7 @@ import numpy as np
 
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments, starred_terms
+from nhmm.control.governor import GovernedController
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
@@ -31,12 +32,14 @@ from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
 from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.divergence import diverged, unstable_count
+from nhmm.plants.mujoco.governing import Governing
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
 from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
-from nhmm.plants.mujoco.settings import ARM_FEEDBACK, MAX_TIMESTEP, MIN_TIMESTEP, ServoGains
+from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep
 from nhmm.plants.mujoco.slip import SlipMeter
+from nhmm.plants.mujoco.traction import Margins
 from nhmm.state import NZETA, Z
 
 
@@ -53,6 +56,8 @@ class MujocoPlant(Plant):
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
         scales: The model off its nominal values (:class:`nhmm.model.ModelScales`).
         sensing: Encoder noise and command delay (:class:`.sensing.Sensing`); None: exact.
+        margins: The governor's torque and friction margins (:mod:`.traction`), used when
+            the controller is a governed one with limits.
     """
 
     name = "mujoco"
@@ -69,6 +74,7 @@ class MujocoPlant(Plant):
         timestep: float | None = None,
         scales: ModelScales | None = None,
         sensing: Sensing | None = None,
+        margins: Margins | None = None,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
@@ -78,22 +84,7 @@ class MujocoPlant(Plant):
         self.robot = build_model(parts, ratios, scales)
         train_stiffness = (scales or ModelScales()).train_stiffness
         self.model = self.robot.model
-        if timestep is not None:
-            if not (MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
-                raise NhmmError(
-                    f"timestep {timestep!r} s: allowed is {MIN_TIMESTEP} <= timestep <= "
-                    f"{MAX_TIMESTEP} s (two steps per 2 ms solref time constant of the contacts "
-                    "and gear trains)"
-                )
-            self.model.opt.timestep = timestep
-        trains = float(self.model.eq_solref[:, 0].min()) if self.model.neq else np.inf
-        h = self.model.opt.timestep
-        if trains < 2.0 * h:
-            raise NhmmError(
-                f"perturbation.train_stiffness = {train_stiffness!r}: the gear trains' solref "
-                f"time constant {trains:.3g} s is below two physics steps ({h:g} s each); "
-                f"allowed is train_stiffness <= {train_stiffness * (trains / (2.0 * h)) ** 2:.3g}"
-            )
+        apply_timestep(self.model, timestep, train_stiffness)
         self.data = mujoco.MjData(self.model)
         self.n = ModelIndex(self.robot)
         self.compensate = compensate
@@ -112,6 +103,8 @@ class MujocoPlant(Plant):
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self._unstable = unstable_count(self.data)
+        self.governing = Governing(self, margins or Margins())
+        """The governor's side of the plant: its limits and its choice of λ̇ (:mod:`.governing`)."""
 
     # ----- state ---------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
@@ -268,17 +261,30 @@ class MujocoPlant(Plant):
                 self.physics_step(rates, measure=i == 0)
             return
 
+        gov = controller if isinstance(controller, GovernedController) else None
+        if gov is not None and gov.limits is None:
+            gov = None  # a fixed λ: the controller is called as any other
+
         def torque() -> None:  # the control step: torque held over the k physics steps
             assert self.dynamic is not None
-            z = self.read_zeta()
-            ref, ref_dot = controller.reference(self.t, self.q_feedback, z)
-            a = self.active
-            tau = self.dynamic.torque(self.starred(z), z[a], ref[a], ref_dot[a])
+            z, q, a = self.read_zeta(), self.q_feedback, self.active
+            s = self.starred(z)
+            if gov is not None:
+                tau = self.governing.torque(gov, s, q, z, dt)
+            else:
+                ref, ref_dot = controller.reference(self.t, q, z)
+                tau = self.dynamic.torque(s, z[a], ref[a], ref_dot[a])
             self.data.ctrl[self.motors.actuators] = self.sensing.command(tau)
 
         self.advance(torque, True)
         for _ in range(k - 1):
             self.advance(None, False)
+
+    def start_governed(
+        self, gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray | None, dt: float
+    ) -> float:
+        """Reset to q0 with the largest λ(0) the limits allow (:meth:`.Governing.start`)."""
+        return self.governing.start(gov, q0, zeta0_ref, dt)
 
     @property
     def t(self) -> float:

@@ -7,12 +7,37 @@ section, so they live apart from the plant that needs MuJoCo.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 MAX_TIMESTEP = 0.001
 """Largest physics step [s]: MuJoCo wants ≥ 2 steps per solref time constant (2 ms here)."""
 MIN_TIMESTEP = 1e-5
 """Smallest physics step [s]: below it the 0.3 s settling alone takes > 3e4 steps per run."""
+
+
+def apply_timestep(model: Any, timestep: float | None, train_stiffness: float = 1.0) -> None:
+    """Set ``model``'s physics step (None: keep the model's), refusing a step outside
+    [:data:`MIN_TIMESTEP`, :data:`MAX_TIMESTEP`] or one that the gear trains' solref time
+    constant (``[perturbation] train_stiffness`` shortens it) spans fewer than twice."""
+    from nhmm.errors import NhmmError
+
+    if timestep is not None:
+        if not (MIN_TIMESTEP <= timestep <= MAX_TIMESTEP):
+            raise NhmmError(
+                f"timestep {timestep!r} s: allowed is {MIN_TIMESTEP} <= timestep <= "
+                f"{MAX_TIMESTEP} s (two steps per 2 ms solref time constant of the contacts "
+                "and gear trains)"
+            )
+        model.opt.timestep = timestep
+    trains = float(min(model.eq_solref[:, 0])) if model.neq else float("inf")
+    h = model.opt.timestep
+    if trains < 2.0 * h:
+        raise NhmmError(
+            f"perturbation.train_stiffness = {train_stiffness!r}: the gear trains' solref "
+            f"time constant {trains:.3g} s is below two physics steps ({h:g} s each); "
+            f"allowed is train_stiffness <= {train_stiffness * (trains / (2.0 * h)) ** 2:.3g}"
+        )
+
 
 ArmFeedback = Literal["joints", "gear_wheels"]
 """Where the arm's kinematic controller reads θ2 and θ3 (``[mujoco] arm_feedback``)."""

@@ -110,7 +110,7 @@ class SlipMeter:
             dev = float(np.abs(d.efc_pos[:ne]).max())
             slip.train_deflection_max = max(slip.train_deflection_max, dev)
             last["train_deflection_rad"] = dev
-        for label, sel, rows3, mu in self._measure_rows(d, c):
+        for label, sel, rows3, mu in self.rows(d, c):
             v3 = vel[rows3]
             res_sq += float(np.vdot(v3, v3))
             if label == WHEEL:
@@ -137,7 +137,7 @@ class SlipMeter:
         slip.residual_max = max(slip.residual_max, res)
         last["constraint_residual"] = res
 
-    def _measure_rows(
+    def rows(
         self, d: mujoco.MjData, c: Contacts
     ) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
         """(label, contact indices, efc rows (k, 3), friction μ) of the wheel and the gear

@@ -1,0 +1,271 @@
+r"""The governor: the command λ(t)·ζr(s, q) on the law's own clock s, with ṡ = λ.
+
+**Re-timing.** Let ζr(s, q) be a kinematic law with its own clock s (a feedback law
+ignores s; a plan is a function of it) on the driftless system q̇ = G(q) ζ. The governed
+command is
+
+.. math:: \zeta_g(t, q) = \lambda(t)\, \zeta_r(s(t), q),\qquad \dot s = \lambda,\qquad
+          0 < \lambda \le 1 .
+
+On the kinematic plant (ζ = ζ_g) the closed loop is q̇ = λ G(q) ζr(s, q). With s as the
+independent variable, dq/ds = q̇ / ṡ = G(q) ζr(s, q): the λ = 1 closed loop. So
+q(t) = q̂(s(t)) with q̂ the ungoverned solution: **the same path, traversed at
+ds/dt = λ**, for a time-invariant feedback law and for a plan alike (the plan runs on s).
+Only the clock changes; the run reaches q̂(s) at the time t(s) = ∫ ds / λ. Turn counts
+(sign changes of ẋ = λ x̂') are unchanged too, since λ > 0.
+
+**Its derivative** along the actual motion ζ, which the exact linearization needs:
+
+.. math:: \dot\zeta_g = \dot\lambda\,\zeta_r + \lambda\,(\lambda\,\partial_s\zeta_r
+          + \partial_q\zeta_r\,G\zeta),
+
+with ∂_sζr = ``reference(s, q, 0)[1]`` and ∂_qζr Gζ = ``reference(s, q, ζ)[1]`` minus that
+(every law's ζ̇r is affine in the ζ it is given: ∂_sζr + ∂_qζr G ζ).
+
+**The choice of λ̇.** λ is continuous and piecewise linear: over the control step from
+t_k, λ(t) = λ_k + λ̇_k (t − t_k), s(t) = s_k + λ_k (t − t_k) + ½ λ̇_k (t − t_k)². At t_k
+λ_k is given, and the exact linearization's torque is *affine in λ̇*:
+τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ = (B*)⁻¹ Q* ζr. The contact forces of the step are affine in τ
+while no contact slides (MuJoCo's soft constraints inside the cone), so affine in λ̇
+too. Every limit — |τ_i| ≤ margin · range, ‖f_t‖ ≤ margin · μ f_n at each wheel and gear
+contact — is then a convex constraint on the scalar λ̇, and the feasible λ̇ form an
+interval. :func:`choose_rate` takes the largest λ̇ of it within
+[(λ_min − λ_k)/dt, ρ], where ρ (``rate``) bounds how fast λ may grow; when no λ̇ is
+feasible it takes the one that violates the limits least.
+
+**Known jumps.** A law whose ζr jumps at a place it can predict (Zhang–Hirschorn's band
+edge) says how much clock time is left before it (``time_to_jump``, σ). λ is kept at or
+below sqrt(2 β σ) + λ_min, the largest λ that a braking rate β brings to λ_min by the
+jump, so the jump of ζ_g = λ ζr there is small. At the jump λ may drop once more, to the
+λ whose command λ ζr⁺ is nearest the robot's motion ζ in the kinetic metric Q* (a jump of
+λ is still a re-timing: s stays continuous). β is what the plant can brake at: the
+plant tries λ̇ = −β̂ against its limits each step ahead of a jump and adapts β̂ (×1.05 when
+it fits, ×0.8 when not, at most ``brake``); the cap uses β = β̂ / 2.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nhmm.control.base import RobotController
+from nhmm.errors import ControllerSetupError
+from nhmm.kinematics.chart import Vec
+from nhmm.state import ARM_Q, NZETA, PLATFORM_Q
+
+SEARCH_ITERATIONS = 40
+"""Bisection and golden-section steps of :func:`choose_rate` (interval / 1e8)."""
+
+
+@dataclass
+class Clock:
+    """s(t) and λ(t): λ linear over each control step from ``t0`` (module doc)."""
+
+    t0: float = 0.0
+    s0: float = 0.0
+    lam0: float = 1.0
+    lam_dot: float = 0.0
+    lam_low: float = 1.0
+    """The smallest λ so far."""
+
+    def at(self, t: float) -> tuple[float, float]:
+        """(s, λ) at time t [s]."""
+        h = t - self.t0
+        return self.s0 + h * (self.lam0 + 0.5 * self.lam_dot * h), self.lam0 + self.lam_dot * h
+
+    def start_step(self, t: float, lam_dot: float) -> None:
+        """Begin a control step at t with rate λ̇ (λ and s continuous at t)."""
+        s, lam = self.at(t)
+        self.t0, self.s0, self.lam0, self.lam_dot = t, s, lam, lam_dot
+        self.lam_low = min(self.lam_low, lam)
+
+
+def choose_rate(
+    lo: float, hi: float, excess: Callable[[float], float], target: float | None = None
+) -> float:
+    """The λ̇ in [lo, hi] with ``excess(λ̇) <= 0`` nearest to ``target`` (default hi), for a
+    convex ``excess``; if there is none, the λ̇ that minimizes it (module doc).
+
+    ``excess`` is the largest constraint value minus its limit over all limits."""
+    goal = hi if target is None else min(max(target, lo), hi)
+    if excess(goal) <= 0.0:
+        return goal
+    # the minimizer of a convex function: golden-section search on [lo, hi]
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo, hi
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = excess(c), excess(d)
+    for _ in range(SEARCH_ITERATIONS):
+        if min(fc, fd) <= 0.0:
+            break
+        if fc < fd:
+            b, d, fd = d, c, fc
+            c = b - g * (b - a)
+            fc = excess(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + g * (b - a)
+            fd = excess(d)
+    best = c if fc <= fd else d
+    if excess(best) > 0.0:
+        return best  # nothing fits: violate least
+    # excess(best) <= 0 < excess(goal): the boundary in between, by bisection
+    a, b = best, goal
+    for _ in range(SEARCH_ITERATIONS):
+        mid = 0.5 * (a + b)
+        if excess(mid) <= 0.0:
+            a = mid
+        else:
+            b = mid
+    return a
+
+
+@dataclass(frozen=True)
+class GovernorLimits:
+    """How the governor moves λ (module doc).
+
+    Args:
+        rate: ρ, the largest λ̇ [1/s], > 0.
+        lam_min: Smallest λ, in (0, 1].
+        brake: The largest braking rate of λ assumed ahead of a known jump [1/s], > 0.
+    """
+
+    rate: float = 2.0
+    lam_min: float = 1e-4
+    brake: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("rate", "brake"):
+            if not (getattr(self, name) > 0):
+                raise ControllerSetupError(
+                    f"governor {name} = {getattr(self, name)!r}: must be > 0"
+                )
+        if not (0 < self.lam_min <= 1):
+            raise ControllerSetupError(f"governor lam_min = {self.lam_min!r}: allowed (0, 1]")
+
+
+@dataclass(frozen=True)
+class GovernedController(RobotController):
+    """A :class:`RobotController` whose laws run on the clock s of :class:`Clock`; the plants
+    call it like the controller it wraps. With ``limits`` None, λ stays at its start value
+    (a fixed re-timing, any plant); else the plant chooses λ̇ each control step
+    (:meth:`start_step`).
+
+    Args:
+        platform, arm: The laws, as in :class:`RobotController`.
+        lam: λ at t = 0, in (0, 1].
+        limits: How λ moves when the plant governs it; None: λ fixed.
+    """
+
+    lam: float = 1.0
+    limits: GovernorLimits | None = None
+    clock: Clock = field(default_factory=Clock, compare=False, repr=False)
+    brake_estimate: list[float] = field(default_factory=lambda: [math.inf], compare=False)
+    """β̂: the braking rate of λ the plant found feasible lately (module doc)."""
+    jump_due: list[bool] = field(default_factory=lambda: [False], compare=False)
+    """A law's predicted jump falls within the current control step (module doc)."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (0 < self.lam <= 1):
+            raise ControllerSetupError(f"governor lambda = {self.lam!r}: allowed (0, 1]")
+        self.clock.lam0 = self.clock.lam_low = self.lam
+
+    @classmethod
+    def around(
+        cls, inner: RobotController, lam: float = 1.0, limits: GovernorLimits | None = None
+    ) -> GovernedController:
+        return cls(inner.platform, inner.arm, lam=lam, limits=limits)
+
+    # ----- the laws on the clock s -----------------------------------------------------------
+    def zeta_ref(self, t: float, q: Vec) -> list[float]:
+        s, lam = self.clock.at(t)
+        return [lam * v for v in super().zeta_ref(s, q)]
+
+    def terms(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ζr, ∂_sζr, ∂_sζr + ∂_qζr G ζ) at (s(t), q), each shape (4,) (module doc)."""
+        s, _ = self.clock.at(t)
+        zr, full = super().reference(s, q, zeta)
+        _, ds = super().reference(s, q, np.zeros(NZETA))
+        return np.array(zr), np.array(ds), np.array(full)
+
+    def reference(self, t: float, q: Vec, zeta: Vec | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(ζ_g, ζ̇_g) at t: λ ζr and λ̇ ζr + λ(λ ∂_sζr + ∂_qζr G ζ) (module doc)."""
+        s, lam = self.clock.at(t)
+        if zeta is None:  # ζ = ζ_g: the law's own ζ̇r along ζr is ∂_s + ∂_q G ζr
+            zr, along = super().reference(s, q, None)
+            return lam * zr, self.clock.lam_dot * zr + lam * lam * along
+        zr, ds, full = self.terms(t, q, zeta)
+        return lam * zr, self.clock.lam_dot * zr + lam * (lam * ds + (full - ds))
+
+    def at_step(self, t: float, q: Vec) -> None:
+        super().at_step(self.clock.at(t)[0], q)
+
+    # ----- the plant's side ------------------------------------------------------------------
+    def time_to_jump(self, t: float, q: Vec) -> float:
+        """Clock time σ to the next jump of ζr a law predicts (``time_to_jump(s, q_part)``);
+        inf when none does."""
+        s, _ = self.clock.at(t)
+        out = math.inf
+        for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q)):
+            fn = getattr(part, "time_to_jump", None)
+            if fn is not None:
+                out = min(out, fn(s, q[sl]))
+        return out
+
+    def rate_bounds(self, t: float, q: Vec, dt: float) -> tuple[float, float, float]:
+        """[lo, hi] of λ̇ for the control step of ``dt`` from t (λ stays in [λ_min, 1] and
+        grows at most at ρ), and the largest λ̇ that keeps λ at or below
+        sqrt(2 β σ) + λ_min ahead of a known jump (inf when none is known). That last one
+        is a target, not a bound: the plant brakes toward it as hard as its limits allow."""
+        lim = self.limits
+        assert lim is not None
+        _, lam = self.clock.at(t)
+        lo = (lim.lam_min - lam) / dt
+        hi = max(lo, min(lim.rate, (1.0 - lam) / dt))
+        sigma = self.time_to_jump(t, q)
+        if math.isinf(sigma):
+            return lo, hi, math.inf
+        self.jump_due[0] = sigma <= lam * dt
+        beta = 0.5 * min(self.brake_estimate[0], lim.brake)
+        cap = math.sqrt(2 * beta * sigma) + lim.lam_min
+        return lo, hi, (cap - lam) / dt
+
+    def reproject(self, t: float, zr: np.ndarray, zeta: np.ndarray, Q: np.ndarray) -> None:
+        """After a jump of ζr: lower λ to the λ whose command is nearest the actual motion
+        in the kinetic metric Q*, (ζr·Q*ζ)/(ζr·Q*ζr), if that is lower (module doc)."""
+        assert self.limits is not None
+        self.jump_due[0] = False
+        qz = Q @ zr
+        den = float(zr @ qz)
+        if den <= 0.0:
+            return
+        lam_p = max(float(zeta @ qz) / den, self.limits.lam_min)
+        s, lam = self.clock.at(t)
+        if lam_p < lam:
+            self.clock.t0, self.clock.s0, self.clock.lam0, self.clock.lam_dot = t, s, lam_p, 0.0
+            self.clock.lam_low = min(self.clock.lam_low, lam_p)
+            self.forget()
+
+    def adapt_brake(self, fits: Callable[[float], bool]) -> None:
+        """Try braking at λ̇ = −β̂ (``fits(λ̇)``: the plant's limits hold) and adapt β̂."""
+        assert self.limits is not None
+        beta = min(self.brake_estimate[0], self.limits.brake)
+        self.brake_estimate[0] = min(beta * 1.05, self.limits.brake) if fits(-beta) else beta * 0.8
+
+    def start_step(self, t: float, lam_dot: float) -> None:
+        """Begin the control step at t with λ̇ = ``lam_dot`` (the plant's choice)."""
+        self.clock.start_step(t, lam_dot)
+        self.forget()
+
+    @property
+    def lam_now(self) -> float:
+        return self.clock.lam0
+
+    def signals(self, t: float) -> dict[str, float]:
+        """λ, λ̇ and s at t (for logs and recordings)."""
+        s, lam = self.clock.at(t)
+        return {"lambda": lam, "lambda_dot": self.clock.lam_dot, "clock_s": s}

@@ -1,0 +1,203 @@
+"""The mujoco plant's side of the governor (:mod:`nhmm.control.governor`): at each control
+step, the λ̇ whose exact-linearization torque keeps the motors and the contacts inside
+their margins (:mod:`.traction`), and the start λ(0)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from nhmm.control.dynamic import Starred
+from nhmm.control.governor import GovernedController, choose_rate
+from nhmm.kinematics.robot import qdot
+from nhmm.plants.mujoco.rolling import Contacts
+from nhmm.plants.mujoco.traction import Margins, TractionLimits
+
+if TYPE_CHECKING:
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+REFINE = 12
+"""Most exact solves of the contact forces when the governor looks for its limit."""
+REFINE_TOL = 1e-3
+"""The governor stops looking once its feasible choice is within this (scaled) excess of
+the limit."""
+
+
+class Governing:
+    """Chooses λ̇ for a governed controller on a :class:`MujocoPlant` (module doc).
+
+    Args:
+        plant: The plant (its model, data, motors and exact linearization).
+        margins: The torque, friction and cruise margins.
+    """
+
+    def __init__(self, plant: MujocoPlant, margins: Margins) -> None:
+        self.p = plant
+        self.margins = margins
+        self._tr: TractionLimits | None = None
+
+    def _step(
+        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, dt: float
+    ) -> tuple[np.ndarray, np.ndarray, float, float, float, float]:
+        """Set up the control step's prediction (:mod:`.traction`): τ₀, τ₁ with
+        τ(λ̇) = τ₀ + λ̇ τ₁, λ̇'s bounds [lo, hi], the λ̇ that holds λ (0, clipped) and the
+        braking target ahead of a known jump (:meth:`GovernedController.rate_bounds`)."""
+        tau0, tau1 = self._torque_line(gov, s, q, z)
+        tr = self._limits()
+        tr.begin(self.p.data, Contacts.of(self.p.data), tau0, tau1)
+        lo, hi, brake = gov.rate_bounds(self.p.t, self._ahead(gov, q, z), dt)
+        hold = min(max(0.0, lo), hi)
+        if hold != 0.0:
+            tr.chord(hold)  # the chord is exact at its ends
+        return tau0, tau1, lo, hi, hold, brake
+
+    def torque(
+        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, dt: float
+    ) -> np.ndarray:
+        """Choose λ̇ for this control step within the margins; its torque τ₀ + λ̇ τ₁.
+
+        λ grows (the largest feasible λ̇) only while holding it keeps the cruise margins;
+        else the feasible λ̇ nearest to holding. Growing whenever the step allows it would,
+        where the law decelerates, spend now the reserve a later braking needs (λ ≤ 1).
+        The target is checked by an exact solve of the contact forces; when it does not fit
+        the limit between it and holding is found by regula falsi on exact solves (the
+        forces are far from affine in τ once a contact nears its cone)."""
+        if gov.jump_due[0]:  # the law jumped during the last step: meet the robot there
+            zr = gov.terms(self.p.t, q, z)[0]
+            act = self.p.active
+            gov.reproject(self.p.t, zr[act], z[act], s.Q)
+        if math.isfinite(gov.time_to_jump(self.p.t, q)):  # know how hard λ can brake
+            gov.adapt_brake(lambda ld: self._exact_excess(gov, s, q, z, ld) <= 0.0)
+        tau0, tau1, lo, hi, hold, brake = self._step(gov, s, q, z, dt)
+        tr = self._tr
+        assert tr is not None
+        target = hi if tr.excess(self.margins.cruise)(hold) <= 0.0 else hold
+        target = min(target, max(brake, lo))
+
+        def exact(lam_dot: float) -> float:
+            tr.chord(lam_dot)
+            return tr.excess()(lam_dot)
+
+        g_target = exact(target) if tr.active else tr.excess()(target)
+        g_hold = tr.excess()(hold)  # the chords all pass through the exact λ̇ = hold
+        if g_target <= 0.0:
+            lam_dot = target
+        elif g_hold <= 0.0 and tr.active:
+            # the feasible end nearest the target, by regula falsi (Illinois) on exact solves
+            a, ga, b, gb = hold, g_hold, target, g_target
+            side = 0
+            for _ in range(REFINE):
+                c = b - gb * (b - a) / (gb - ga)
+                gc = exact(c)
+                if gc <= 0.0:
+                    a, ga = c, gc
+                    if side == -1:
+                        gb *= 0.5
+                    side = -1
+                    if gc > -REFINE_TOL:
+                        break
+                else:
+                    b, gb = c, gc
+                    if side == 1:
+                        ga *= 0.5
+                    side = 1
+            lam_dot = a
+        else:  # holding does not fit either: the least violation along the chord
+            lam_dot = choose_rate(lo, hi, tr.excess(), target)
+        gov.start_step(self.p.t, lam_dot)
+        return tau0 + lam_dot * tau1
+
+    def _ahead(self, gov: GovernedController, q: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Where the robot will be once its lag behind the command has decayed: the
+        exact linearization's error e = ζ − ζ_g decays as e^{−Km t}, which moves q by
+        G(q) e / Km more. A jump ahead is timed from there."""
+        assert self.p.dynamic is not None
+        zg = gov.reference(self.p.t, q, z)[0]
+        dq = qdot(q, z - zg, self.p.ratios)
+        return q + np.asarray(dq) / self.p.dynamic.Km
+
+    def _exact_excess(
+        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, lam_dot: float
+    ) -> float:
+        """The limits' excess at λ̇ by an exact solve (:mod:`.traction`)."""
+        tau0, tau1 = self._torque_line(gov, s, q, z)
+        tr = self._limits()
+        tr.begin(self.p.data, Contacts.of(self.p.data), tau0, tau1)
+        tr.chord(lam_dot)
+        return tr.excess()(lam_dot)
+
+    def _torque_line(
+        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """τ₀, τ₁ of the control step: τ(λ̇) = τ₀ + λ̇ τ₁ (:mod:`nhmm.control.governor`)."""
+        assert self.p.dynamic is not None
+        a = self.p.active
+        zr, ds, full = gov.terms(self.p.t, q, z)
+        lam = gov.clock.at(self.p.t)[1]
+        tau0 = self.p.dynamic.torque(s, z[a], lam * zr[a], (lam * (lam * ds + (full - ds)))[a])
+        return tau0, np.linalg.solve(s.B, s.Q @ zr[a])
+
+    def _limits(self) -> TractionLimits:
+        """The step's limits (made once; they follow the plant's current slip meter)."""
+        if self._tr is None:
+            self._tr = TractionLimits(
+                self.p.model, self.p.motors.actuators, self.p.slip, self.margins
+            )
+        self._tr.meter = self.p.slip  # reset_slip makes a new meter
+        return self._tr
+
+    def start(
+        self,
+        gov: GovernedController,
+        q0: np.ndarray,
+        zeta0_ref: np.ndarray | None,
+        dt: float,
+        iterations: int = 30,
+    ) -> float:
+        """Reset to q0 with the largest λ(0) in [λ_min, 1] whose first control step, holding
+        λ, keeps the cruise margins (bisection; ζ(0) = λ(0) ζr(0) when ``zeta0_ref`` is
+        given, else rest), and no higher than the braking ahead of a known jump allows.
+
+        A run that starts at the law's own reference may start faster than the floor can
+        brake it to the law's path: no later λ̇ could help (it would need λ > 1), so the
+        governor chooses the start. Returns λ(0)."""
+        assert gov.limits is not None
+
+        def fits(lam0: float) -> bool:
+            gov.clock.lam0 = gov.clock.lam_low = lam0
+            gov.clock.lam_dot = 0.0
+            self.p.reset(q0, None if zeta0_ref is None else lam0 * zeta0_ref)
+            z = self.p.read_zeta()
+            _, _, _, _, hold, _ = self._step(gov, self.p.starred(z), q0, z, dt)
+            assert self._tr is not None
+            return self._tr.excess(self.margins.cruise)(hold) <= 0.0
+
+        lo, hi = gov.limits.lam_min, 1.0
+        if not fits(hi):
+            for _ in range(iterations):
+                mid = 0.5 * (lo + hi)
+                if fits(mid):
+                    lo = mid
+                else:
+                    hi = mid
+            hi = lo
+            fits(hi)
+        t0 = self.p.t
+        if math.isfinite(gov.time_to_jump(t0, q0)):  # a jump ahead: how hard can λ brake?
+            z = self.p.read_zeta()
+            s = self.p.starred(z)
+            b_lo, b_hi = 0.0, gov.limits.brake
+            for _ in range(iterations):
+                mid = 0.5 * (b_lo + b_hi)
+                if self._exact_excess(gov, s, q0, z, -mid) <= 0.0:
+                    b_lo = mid
+                else:
+                    b_hi = mid
+            gov.brake_estimate[0] = max(b_lo, 1e-6)
+            cap = hi + gov.rate_bounds(t0, q0, dt)[2] * dt  # the braking target's λ
+            if cap < hi:
+                hi = max(cap, gov.limits.lam_min)
+                fits(hi)
+        return hi

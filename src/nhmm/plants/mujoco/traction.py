@@ -1,0 +1,145 @@
+r"""What the governor may ask of the motors and the contacts in one control step.
+
+At the start of a control step (after ``mj_step1`` and the J̇q̇ compensation) the state is
+fixed and the only choice left is the motor torque τ. The exact linearization's torque is
+affine in the governor's rate λ̇ (:mod:`nhmm.control.governor`): τ(λ̇) = τ₀ + λ̇ τ₁. The
+contact forces MuJoCo's solver will give are affine in τ while no contact slides (soft
+constraints inside the friction cone), so along that line they are
+f(λ̇) = f(τ₀) + λ̇ (f(τ₀ + δ τ₁) − f(τ₀)) / δ: two solves of the step's constraint
+problem on a scratch copy of the data (``mj_fwdActuation``, ``mj_fwdAcceleration``,
+``mj_fwdConstraint``: the same calls ``mj_step2`` makes, noslip included). δ is chosen so
+that δ τ₁ moves the largest torque by 1 % of its range (small enough to stay affine).
+
+:meth:`TractionLimits.excess` is then the largest of, over every motor, wheel–floor
+contact and ball–gear contact,
+
+.. math:: \frac{|\tau_i|}{m_\tau\,\bar\tau_i} - 1,\qquad
+          \frac{\|f_t\| - m_f\,\mu f_n}{\mu\,\bar f_n},
+
+with the torque margin m_τ, the friction margin m_f and f̄_n the contact's normal force
+at τ₀ (a scale that keeps the second term dimensionless). Both are convex in λ̇, as the
+governor's search requires.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from nhmm.plants.mujoco.rolling import Contacts
+from nhmm.plants.mujoco.slip import SlipMeter
+
+PROBE = 0.01
+"""δ τ₁ moves the largest torque by this fraction of its motor's range."""
+
+
+@dataclass(frozen=True)
+class Margins:
+    """The governor's margins: |τ_i| ≤ ``torque`` × range, ‖f_t‖ ≤ ``friction`` × μ f_n;
+    λ grows only while holding it (λ̇ = 0) keeps ``cruise`` × those margins."""
+
+    torque: float = 0.95
+    friction: float = 0.8
+    cruise: float = 0.6
+
+
+class TractionLimits:
+    """The limits of one control step as a function of λ̇ (module doc).
+
+    Args:
+        m: The model.
+        actuators: The motors, in the order of the torques.
+        meter: The plant's slip meter (it knows the wheel and gear contact rows).
+        margins: The governor's margins.
+    """
+
+    def __init__(
+        self, m: mujoco.MjModel, actuators: list[int], meter: SlipMeter, margins: Margins
+    ) -> None:
+        self.m = m
+        self.actuators = actuators
+        self.meter = meter
+        self.margins = margins
+        self.scratch = mujoco.MjData(m)
+        self.range = np.abs(m.actuator_ctrlrange[actuators]).min(axis=1)
+        self.elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._d: mujoco.MjData | None = None
+        self._active = False
+        self._sel = np.zeros(0, dtype=int)
+        self._mu = np.zeros(0)
+        self._tau = (np.zeros(0), np.zeros(0))
+        self._f0 = np.zeros((0, 3))
+        self._slope = np.zeros((0, 3))
+
+    def _forces(self, tau: np.ndarray) -> np.ndarray:
+        """The contacts' rows (k, 3) of efc_force under τ, solved on the scratch copy."""
+        m, s = self.m, self.scratch
+        assert self._d is not None
+        mujoco.mj_copyData(s, m, self._d)
+        s.ctrl[self.actuators] = tau
+        mujoco.mj_fwdActuation(m, s)
+        mujoco.mj_fwdAcceleration(m, s)
+        mujoco.mj_fwdConstraint(m, s)
+        return s.efc_force[self._sel].copy()
+
+    def begin(self, d: mujoco.MjData, c: Contacts, tau0: np.ndarray, tau1: np.ndarray) -> bool:
+        """Start a control step's prediction along τ₀ + λ̇ τ₁: solve the forces at λ̇ = 0.
+        False when the model has no wheel or gear contact now (or cones are not elliptic)."""
+        self._tau = (tau0, tau1)
+        rows = self.meter.rows(d, c)
+        self._active = bool(rows) and self.elliptic
+        if not self._active:
+            return False
+        self._d = d
+        self._sel = np.concatenate([r for _, _, r, _ in rows])
+        self._mu = np.concatenate([mu for _, _, _, mu in rows])
+        self._f0 = self._forces(tau0)
+        self._slope = np.zeros_like(self._f0)
+        return True
+
+    @property
+    def active(self) -> bool:
+        """Whether this step's forces are predicted (wheel or gear contacts, elliptic cones)."""
+        return self._active
+
+    def chord(self, lam_dot: float) -> np.ndarray:
+        """Solve the forces at ``lam_dot`` and take the chord from λ̇ = 0 to there as the
+        forces' line (exact at both ends; the forces are not affine in τ: the normal forces
+        of the elliptic cones couple to the friction they carry). Returns those forces."""
+        tau0, tau1 = self._tau
+        if not self._active:
+            return np.zeros((0, 3))
+        f = self._forces(tau0 + lam_dot * tau1)
+        if lam_dot != 0.0:
+            self._slope = (f - self._f0) / lam_dot
+        return f
+
+    def forces_line(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(f at λ̇ = 0, df/dλ̇ of the current chord, μ) of the contacts."""
+        return self._f0, self._slope, self._mu
+
+    def excess(self, scale: float = 1.0) -> Callable[[float], float]:
+        """The function λ̇ ↦ largest scaled excess over the limits (module doc), with the
+        margins × ``scale``, along the step's torque line and the current force chord."""
+        tau0, tau1 = self._tau
+        lim_t = scale * self.margins.torque * self.range
+        mf = scale * self.margins.friction
+        if not self._active:
+
+            def torque_only(lam_dot: float) -> float:
+                return float(np.max(np.abs(tau0 + lam_dot * tau1) / lim_t)) - 1.0
+
+            return torque_only
+        fa, fb, mu = self._f0, self._slope, self._mu
+        norm = mu * np.maximum(np.abs(fa[:, 0]), 1e-9)
+
+        def excess(lam_dot: float) -> float:
+            tau_x = float(np.max(np.abs(tau0 + lam_dot * tau1) / lim_t)) - 1.0
+            f = fa + lam_dot * fb
+            cone = (np.hypot(f[:, 1], f[:, 2]) - mf * mu * f[:, 0]) / norm
+            return max(tau_x, float(cone.max()))
+
+        return excess
