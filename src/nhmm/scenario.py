@@ -411,7 +411,8 @@ class GovernorConfig(_Strict):
         default=2.0, description="largest growth rate of λ [1/s]"
     )
     brake: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(
-        default=0.5, description="braking rate of λ planned ahead of a law's known jump [1/s]"
+        default=0.5,
+        description="largest braking rate of λ planned ahead of a law's known jump [1/s]",
     )
     lambda_min: Annotated[StrictNum, Rng(1e-6, 1.0)] = Field(default=1e-4, description="smallest λ")
 

@@ -38,9 +38,12 @@ edge) says how much clock time is left before it (``time_to_jump``, σ). λ is k
 below sqrt(2 β σ) + λ_min, the largest λ that a braking rate β brings to λ_min by the
 jump, so the jump of ζ_g = λ ζr there is small. At the jump λ may drop once more, to the
 λ whose command λ ζr⁺ is nearest the robot's motion ζ in the kinetic metric Q* (a jump of
-λ is still a re-timing: s stays continuous). β is what the plant can brake at: the
-plant tries λ̇ = −β̂ against its limits each step ahead of a jump and adapts β̂ (×1.05 when
-it fits, ×0.8 when not, at most ``brake``); the cap uses β = β̂ / 2.
+λ is still a re-timing: s stays continuous). The cap is a target, not a bound: the plant
+brakes toward it only as hard as its limits allow, and the re-projection takes up what
+is left at the jump. β is what the plant can brake at, β̂: while the cap can bind
+(sqrt(2 ``brake`` σ) < 1), the plant tries λ̇ = −β̂ against its limits each step and adapts
+β̂ (×1.05 when it fits, ×0.8 when not, within [``brake``/100, ``brake``]); the cap uses
+β = β̂ / 2.
 """
 
 from __future__ import annotations
@@ -84,10 +87,15 @@ class Clock:
 
 
 def choose_rate(
-    lo: float, hi: float, excess: Callable[[float], float], target: float | None = None
+    lo: float,
+    hi: float,
+    excess: Callable[[float], float],
+    target: float | None = None,
+    iterations: int = SEARCH_ITERATIONS,
 ) -> float:
     """The λ̇ in [lo, hi] with ``excess(λ̇) <= 0`` nearest to ``target`` (default hi), for a
-    convex ``excess``; if there is none, the λ̇ that minimizes it (module doc).
+    convex ``excess``; if there is none, the λ̇ that minimizes it (module doc). At most
+    ``iterations`` golden-section and as many bisection steps.
 
     ``excess`` is the largest constraint value minus its limit over all limits."""
     goal = hi if target is None else min(max(target, lo), hi)
@@ -98,7 +106,7 @@ def choose_rate(
     a, b = lo, hi
     c, d = b - g * (b - a), a + g * (b - a)
     fc, fd = excess(c), excess(d)
-    for _ in range(SEARCH_ITERATIONS):
+    for _ in range(iterations):
         if min(fc, fd) <= 0.0:
             break
         if fc < fd:
@@ -114,7 +122,7 @@ def choose_rate(
         return best  # nothing fits: violate least
     # excess(best) <= 0 < excess(goal): the boundary in between, by bisection
     a, b = best, goal
-    for _ in range(SEARCH_ITERATIONS):
+    for _ in range(iterations):
         mid = 0.5 * (a + b)
         if excess(mid) <= 0.0:
             a = mid
@@ -130,7 +138,7 @@ class GovernorLimits:
     Args:
         rate: ρ, the largest λ̇ [1/s], > 0.
         lam_min: Smallest λ, in (0, 1].
-        brake: The largest braking rate of λ assumed ahead of a known jump [1/s], > 0.
+        brake: The largest braking rate of λ planned ahead of a known jump [1/s], > 0.
     """
 
     rate: float = 2.0
@@ -250,11 +258,19 @@ class GovernedController(RobotController):
             self.clock.lam_low = min(self.clock.lam_low, lam_p)
             self.forget()
 
+    def brake_matters(self, t: float, q: Vec) -> bool:
+        """Whether a known jump is near enough for the braking cap to bind."""
+        assert self.limits is not None
+        sigma = self.time_to_jump(t, q)
+        return math.isfinite(sigma) and 2 * self.limits.brake * sigma < 1.0
+
     def adapt_brake(self, fits: Callable[[float], bool]) -> None:
         """Try braking at λ̇ = −β̂ (``fits(λ̇)``: the plant's limits hold) and adapt β̂."""
         assert self.limits is not None
-        beta = min(self.brake_estimate[0], self.limits.brake)
-        self.brake_estimate[0] = min(beta * 1.05, self.limits.brake) if fits(-beta) else beta * 0.8
+        top = self.limits.brake
+        beta = min(self.brake_estimate[0], top)
+        beta = beta * 1.05 if fits(-beta) else beta * 0.8
+        self.brake_estimate[0] = min(max(beta, 0.01 * top), top)
 
     def start_step(self, t: float, lam_dot: float) -> None:
         """Begin the control step at t with λ̇ = ``lam_dot`` (the plant's choice)."""

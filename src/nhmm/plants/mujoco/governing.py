@@ -4,7 +4,6 @@ their margins (:mod:`.traction`), and the start λ(0)."""
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,6 +19,10 @@ if TYPE_CHECKING:
 
 REFINE = 12
 """Most exact solves of the contact forces when the governor looks for its limit."""
+SEARCH_SPAN = 5.0
+"""How far below holding and the target [1/s of λ̇] the exact search looks when holding
+does not keep the margins (a feasible λ̇ is near them: λ̇ ζr is the feed-forward a
+braking or speeding up of the re-timing asks)."""
 REFINE_TOL = 1e-3
 """The governor stops looking once its feasible choice is within this (scaled) excess of
 the limit."""
@@ -68,7 +71,7 @@ class Governing:
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active
             gov.reproject(self.p.t, zr[act], z[act], s.Q)
-        if math.isfinite(gov.time_to_jump(self.p.t, q)):  # know how hard λ can brake
+        if gov.brake_matters(self.p.t, q):  # learn how hard λ can brake
             gov.adapt_brake(lambda ld: self._exact_excess(gov, s, q, z, ld) <= 0.0)
         tau0, tau1, lo, hi, hold, brake = self._step(gov, s, q, z, dt)
         tr = self._tr
@@ -80,11 +83,11 @@ class Governing:
             tr.chord(lam_dot)
             return tr.excess()(lam_dot)
 
-        g_target = exact(target) if tr.active else tr.excess()(target)
-        g_hold = tr.excess()(hold)  # the chords all pass through the exact λ̇ = hold
-        if g_target <= 0.0:
+        if not tr.active:  # torques only: exact along the line
+            lam_dot = choose_rate(lo, hi, tr.excess(), target)
+        elif (g_target := exact(target)) <= 0.0:
             lam_dot = target
-        elif g_hold <= 0.0 and tr.active:
+        elif (g_hold := exact(hold)) <= 0.0:
             # the feasible end nearest the target, by regula falsi (Illinois) on exact solves
             a, ga, b, gb = hold, g_hold, target, g_target
             side = 0
@@ -104,8 +107,9 @@ class Governing:
                         ga *= 0.5
                     side = 1
             lam_dot = a
-        else:  # holding does not fit either: the least violation along the chord
-            lam_dot = choose_rate(lo, hi, tr.excess(), target)
+        else:  # holding does not fit either: search the exact excess near hold and target
+            low = max(lo, min(hold, target) - SEARCH_SPAN)
+            lam_dot = choose_rate(low, hi, exact, target, REFINE)
         gov.start_step(self.p.t, lam_dot)
         return tau0 + lam_dot * tau1
 
@@ -184,8 +188,7 @@ class Governing:
                     hi = mid
             hi = lo
             fits(hi)
-        t0 = self.p.t
-        if math.isfinite(gov.time_to_jump(t0, q0)):  # a jump ahead: how hard can λ brake?
+        if gov.brake_matters(self.p.t, q0):  # a jump ahead: how hard can λ brake?
             z = self.p.read_zeta()
             s = self.p.starred(z)
             b_lo, b_hi = 0.0, gov.limits.brake
@@ -195,9 +198,9 @@ class Governing:
                     b_lo = mid
                 else:
                     b_hi = mid
-            gov.brake_estimate[0] = max(b_lo, 1e-6)
-            cap = hi + gov.rate_bounds(t0, q0, dt)[2] * dt  # the braking target's λ
-            if cap < hi:
-                hi = max(cap, gov.limits.lam_min)
-                fits(hi)
+            gov.brake_estimate[0] = max(b_lo, 0.01 * gov.limits.brake)
+        cap = hi + gov.rate_bounds(self.p.t, q0, dt)[2] * dt  # ahead of a known jump
+        if cap < hi:
+            hi = max(cap, gov.limits.lam_min)
+            fits(hi)
         return hi
