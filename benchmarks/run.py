@@ -268,8 +268,23 @@ def study_rates() -> dict[str, float]:
     }
 
 
+def governor_overhead() -> dict[str, float]:
+    """Wall time of a mujoco platform run governed over the same run ungoverned, where the
+    governor never binds (traction 7.2: λ stays 1, the two runs are bit-identical): what
+    the governor's own work costs. Median of 3 interleaved pairs of 5 s runs."""
+    sc = load_scenario(ROOT / "scenarios" / "traction_7_2_platform_astolfi.toml")
+    off = sc.with_overrides({"governor.enabled": False})
+    ratios = []
+    for _ in range(3):
+        on_s = simulate(sc, duration=5.0, progress=False).wall_s
+        off_s = simulate(off, duration=5.0, progress=False).wall_s
+        ratios.append(on_s / off_s)
+    return {"governor_overhead_ratio": statistics.median(ratios)}
+
+
 def main() -> None:
     study = study_rates()
+    gov = governor_overhead()
     mj = mujoco_rates()
     kin = kinematic_rates()
     peer = peer_rate()
@@ -287,6 +302,7 @@ def main() -> None:
         "plant_step_ratio_to_raw": raw / mj["plant_step_per_s"],
         "study_scaling_2_workers": study["study_scaling_2_workers"],
         "study_overhead_ratio": study["study_overhead_ratio"],
+        **gov,
     }
     results = {
         **ratios,

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from conftest import random_config
+from nhmm.errors import SimulationError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.mujoco.plant import MujocoPlant
@@ -221,7 +222,6 @@ def test_train_deflection_follows_the_load():
 def test_diverged_step_stops_with_simulation_error():
     """MuJoCo resets a state whose acceleration is non-finite or huge and goes on; the plant
     stops with SimulationError instead, naming the time of the failed step."""
-    from nhmm.errors import SimulationError
 
     p = MujocoPlant(RATIOS, Parts.PLATFORM)
     p.reset(np.zeros(8))
@@ -271,3 +271,18 @@ def test_timestep_option_sets_the_physics_step_and_refuses_above_1ms():
         NhmmError, match=r"timestep 0\.002 s: allowed is 1e-05 <= timestep <= 0\.001"
     ):
         MujocoPlant(RATIOS, Parts.PLATFORM, timestep=0.002)
+
+
+def test_a_platform_that_tipped_over_stops_the_run():
+    """A chassis on its side reads as some θ and v in the platform's chart; the plant stops
+    at the first measured step instead of going on from there."""
+    p = MujocoPlant(RATIOS, Parts.PLATFORM)
+    p.reset(np.zeros(8))
+    p.advance(None, measure=True)  # upright: nothing to say
+    d = p.data
+    a = p.n.root_q
+    d.qpos[a + 2] = 0.3
+    d.qpos[a + 3 : a + 7] = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]  # rolled 90°
+    mujoco.mj_forward(p.model, d)
+    with pytest.raises(SimulationError, match="tipped over"):
+        p.advance(None, measure=True)

@@ -7,6 +7,8 @@ reset state as its result. The plant counts these warnings and stops.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 
 from nhmm.errors import SimulationError
@@ -48,3 +50,20 @@ def diverged(d: mujoco.MjData, t0: float, counted: int) -> SimulationError:
         f"MuJoCo found a non-finite or huge {what} in the step from t = {t0:.6g} s and would "
         "reset the state and go on; the run stops here"
     )
+
+
+TIP_OVER_RAD = math.radians(30.0)
+"""A chassis tilted more than this has tipped over (it rests pitched 7.6e-5 rad)."""
+
+
+def check_upright(d: mujoco.MjData, chassis: int) -> None:
+    """Stop a run whose platform tipped over: the chassis' z axis more than
+    :data:`TIP_OVER_RAD` from the vertical (the platform's chart assumes it upright; a
+    flipped chassis reads as θ + π and −v, and the run would go on from there)."""
+    cos_tilt = float(d.xmat[chassis, 8])
+    if cos_tilt < math.cos(TIP_OVER_RAD):
+        tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
+        raise SimulationError(
+            f"the platform tipped over (chassis tilted {tilt:.0f} deg from upright, more "
+            f"than {math.degrees(TIP_OVER_RAD):.0f}); the run stops here"
+        )

@@ -71,6 +71,12 @@ class Governing:
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active
             gov.reproject(self.p.t, zr[act], z[act], s.Q)
+        if self._cruising(gov, q):  # λ = 1 well inside the limits: the ungoverned law
+            tau0, _ = self._torque_line(gov, s, q, z)
+            room = self.margins.cruise * self.margins.torque * self._limits().range
+            if np.all(np.abs(tau0) <= room):
+                gov.start_step(self.p.t, 0.0)
+                return tau0
         if gov.brake_matters(self.p.t, q):  # learn how hard λ can brake
             gov.adapt_brake(lambda ld: self._exact_excess(gov, s, q, z, ld) <= 0.0)
         tau0, tau1, lo, hi, hold, brake = self._step(gov, s, q, z, dt)
@@ -112,6 +118,19 @@ class Governing:
             lam_dot = choose_rate(low, hi, exact, target, REFINE)
         gov.start_step(self.p.t, lam_dot)
         return tau0 + lam_dot * tau1
+
+    def _cruising(self, gov: GovernedController, q: np.ndarray) -> bool:
+        """λ is 1 (it cannot grow), no jump is near, and the contacts used at most the cruise
+        margin in the last measured step: then λ̇ = 0 without solving (the forces move
+        little in a control step away from a jump; a step that breaks this is seen in the
+        next measurement, and the full search runs from there)."""
+        if gov.clock.at(self.p.t)[1] < 1.0 or gov.jump_due[0] or gov.brake_matters(self.p.t, q):
+            return False
+        last = self.p.slip.last
+        use = max(last.get("wheel_friction_use", 1.0), last.get("gear_friction_use", 0.0))
+        if not self.p.n.has_platform:
+            use = last.get("gear_friction_use", 1.0)
+        return use <= self.margins.cruise * self.margins.friction
 
     def _ahead(self, gov: GovernedController, q: np.ndarray, z: np.ndarray) -> np.ndarray:
         """Where the robot will be once its lag behind the command has decayed: the

@@ -5,14 +5,14 @@ frictional contacts (elliptic cones, impratio 10, NoSlip); the gear trains
 are joint equalities. Nothing assumes rolling: slip and constraint violation
 are measured once per control step (:mod:`.slip`).
 
-A control step of ``dt`` is k = dt / h physics steps with the command held.
-The motors are driven by the exact-linearization controller (paper §6, the
-torque computed on the first physics step from the starred terms) or, with
-``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr
-asks for (:mod:`.servo`). Each physics step restores the J̇q̇ term of the
-rolling contacts between ``mj_step1`` and ``mj_step2`` (:mod:`.rolling`).
-The parts: named indices (:mod:`.index`), (q, ζ) in and out (:mod:`.configuration`),
-G and Ġζ (:mod:`.admissible`), divergence (:mod:`.divergence`).
+A control step of ``dt`` is k = dt / h physics steps with the command held. The motors
+are driven by the exact-linearization controller (paper §6, the torque computed on the
+first physics step from the starred terms; governed by :mod:`.governing`) or, with
+``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr asks for
+(:mod:`.servo`). Each physics step restores the J̇q̇ term of the rolling contacts between
+``mj_step1`` and ``mj_step2`` (:mod:`.rolling`). The parts: named indices (:mod:`.index`),
+(q, ζ) in and out (:mod:`.configuration`), G and Ġζ (:mod:`.admissible`), divergence
+and tipping over (:mod:`.divergence`).
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from nhmm.model import ModelScales, Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
 from nhmm.plants.mujoco.configuration import Configuration
-from nhmm.plants.mujoco.divergence import diverged, unstable_count
+from nhmm.plants.mujoco.divergence import check_upright, diverged, unstable_count
 from nhmm.plants.mujoco.governing import Governing
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
@@ -180,7 +180,6 @@ class MujocoPlant(Plant):
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
         return self.configuration.read_zeta(self.data)
 
-    # ----- admissible velocities -----------------------------------------------------------
     def rolling_radius(self) -> float:
         """Platform wheel radius at the contact point [m] (:mod:`.admissible`)."""
         return self.admissible.rolling_radius(self.data)
@@ -227,9 +226,9 @@ class MujocoPlant(Plant):
         """One MuJoCo step: J̇q̇ compensation and ``control`` (which sets ``ctrl``) between
         mj_step1 and mj_step2; then, if ``measure``, the slip metrics of the step.
 
-        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a
-        bad value raises :class:`~nhmm.errors.SimulationError`; the flags are read on
-        measured and controlled steps, the clock on every step."""
+        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a bad
+        value (read on measured and controlled steps, the clock on every step), or after
+        which the platform tipped over (measured steps), raises :class:`SimulationError`."""
         m, d = self.model, self.data
         t0 = d.time
         mujoco.mj_step1(m, d)
@@ -248,6 +247,8 @@ class MujocoPlant(Plant):
         if measure:
             assert c is not None
             self.slip.measure(d, c)
+            if self.n.has_platform:
+                check_upright(d, self.n.chassis)
 
     def step(self, controller: RobotController, dt: float) -> None:
         """One control step of ``dt``: k = dt / h physics steps with the command held; the
