@@ -153,8 +153,9 @@ def test_cli_refuses_empty_plant_zero_rate_and_bad_out(tmp_path, capsys):
 
 
 def test_mujoco_arm_that_falls_over_stops_the_run(tmp_path, capsys):
-    """7.1 NCS with the platform 1 m off its circle: the platform's lurch throws the arm
-    past 90°; the run stops there (rc 1) and the status names the joint and the time."""
+    """7.1 NCS with the platform 1 m off its circle: the platform's lurch tips the sprung
+    chassis over (measured: 30° at 0.28 s) before it throws the arm past 90°; the run stops
+    at the first of the two (rc 1) and the status says which, and when."""
     p = tmp_path / "fall.toml"
     p.write_text(ARM.replace("start = [0.0, 0.0, 0.0]", "start = [0.0, -1.0, 0.0]"))
     out = tmp_path / "fall"
@@ -164,7 +165,7 @@ def test_mujoco_arm_that_falls_over_stops_the_run(tmp_path, capsys):
     assert rc == 1
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("error at t = ")
-    assert "theta1" in s["status"] or "theta2" in s["status"]
+    assert any(w in s["status"] for w in ("tipped over", "theta1", "theta2"))
     q = np.load(out / "arrays.npz")["q"]
     assert np.all(np.abs(q[:, 3:5]) < math.pi / 2 + 0.05)  # stopped as it left, not 15 rad later
 

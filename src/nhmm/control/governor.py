@@ -173,6 +173,10 @@ class GovernedController(RobotController):
     clock: Clock = field(default_factory=Clock, compare=False, repr=False)
     brake_estimate: list[float] = field(default_factory=lambda: [math.inf], compare=False)
     """β̂: the braking rate of λ the plant found feasible lately (module doc)."""
+    _jump_memo: list[object] = field(
+        default_factory=lambda: [None, math.inf], compare=False, repr=False
+    )
+    """The last :meth:`time_to_jump` call's key and result (asked several times a step)."""
     jump_due: list[bool] = field(default_factory=lambda: [False], compare=False)
     """A law's predicted jump falls within the current control step (module doc)."""
 
@@ -210,18 +214,23 @@ class GovernedController(RobotController):
         return lam * zr, self.clock.lam_dot * zr + lam * (lam * ds + (full - ds))
 
     def at_step(self, t: float, q: Vec) -> None:
+        self._jump_memo[0] = None  # a law may change its mode here
         super().at_step(self.clock.at(t)[0], q)
 
     # ----- the plant's side ------------------------------------------------------------------
     def time_to_jump(self, t: float, q: Vec) -> float:
         """Clock time σ to the next jump of ζr a law predicts (``time_to_jump(s, q_part)``);
         inf when none does."""
+        key = (t, np.asarray(q, dtype=float).tobytes())
+        if self._jump_memo[0] == key:
+            return float(self._jump_memo[1])  # type: ignore[arg-type]
         s, _ = self.clock.at(t)
         out = math.inf
         for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q)):
             fn = getattr(part, "time_to_jump", None)
             if fn is not None:
                 out = min(out, fn(s, q[sl]))
+        self._jump_memo[0], self._jump_memo[1] = key, out
         return out
 
     def rate_bounds(self, t: float, q: Vec, dt: float) -> tuple[float, float, float]:
