@@ -50,7 +50,7 @@ max_{i≥2} |x_i| > δ (more than the band itself leaves); at most ``restarts`` 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.polynomial import polynomial as P
@@ -216,6 +216,9 @@ class Astolfi:
         chart: The part's chained chart (its target is x = 0).
         law: The law in chained coordinates; ``law.n`` must equal ``chart.n``.
     """
+
+    time_invariant: ClassVar[bool] = True
+    """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
 
     chart: ChainedChart
     law: AstolfiLaw

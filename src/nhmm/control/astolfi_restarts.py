@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -50,6 +51,9 @@ class RestartingAstolfi:
         floor: No restart while max |x2..xn| <= floor (0: whenever ξ is outside the band;
             :data:`SAMPLED_FLOOR` on the mujoco plant).
     """
+
+    time_invariant: ClassVar[bool] = True
+    """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
 
     chart: ChainedChart
     law: AstolfiLaw

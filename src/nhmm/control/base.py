@@ -9,7 +9,7 @@ along the actual motion, which is what the dynamic controller needs).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
@@ -45,6 +45,9 @@ def inputs_reference(
 @dataclass(frozen=True)
 class Hold:
     """ζr = 0: the part stays where it is (used for a part a scenario does not drive)."""
+
+    time_invariant: ClassVar[bool] = True
+    """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         return 0.0, 0.0

@@ -201,8 +201,15 @@ class GovernedController(RobotController):
         """(ζr, ∂_sζr, ∂_sζr + ∂_qζr G ζ) at (s(t), q), each shape (4,) (module doc)."""
         s, _ = self.clock.at(t)
         zr, full = super().reference(s, q, zeta)
+        if self._time_invariant:
+            return np.array(zr), np.zeros(NZETA), np.array(full)
         _, ds = super().reference(s, q, np.zeros(NZETA))
         return np.array(zr), np.array(ds), np.array(full)
+
+    @property
+    def _time_invariant(self) -> bool:
+        """Both laws depend on q only (``time_invariant``): ∂_sζr = 0 without asking."""
+        return all(getattr(p, "time_invariant", False) for p in (self.platform, self.arm))
 
     def reference(self, t: float, q: Vec, zeta: Vec | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(ζ_g, ζ̇_g) at t: λ ζr and λ̇ ζr + λ(λ ∂_sζr + ∂_qζr G ζ) (module doc)."""
@@ -285,10 +292,6 @@ class GovernedController(RobotController):
         """Begin the control step at t with λ̇ = ``lam_dot`` (the plant's choice)."""
         self.clock.start_step(t, lam_dot)
         self.forget()
-
-    @property
-    def lam_now(self) -> float:
-        return self.clock.lam0
 
     def signals(self, t: float) -> dict[str, float]:
         """λ, λ̇ and s at t (for logs and recordings)."""

@@ -55,6 +55,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from math import atan, cos, pi, sin
+from typing import ClassVar
 
 from nhmm.errors import ControllerSetupError, NhmmWarning
 from nhmm.geometry import PoseFrame, wrap_angle
@@ -82,6 +83,9 @@ class ZhangHirschorn:
         band_gain: k_h of the in-band heading loop [1/s]; None: the paper's k1/ε (module
             doc: a sampled plant needs less).
     """
+
+    time_invariant: ClassVar[bool] = True
+    """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
 
     k1: float
     k2: float
