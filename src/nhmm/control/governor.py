@@ -12,7 +12,7 @@ independent variable, dq/ds = q̇ / ṡ = G(q) ζr(s, q): the λ = 1 closed loop
 q(t) = q̂(s(t)) with q̂ the ungoverned solution: **the same path, traversed at
 ds/dt = λ**, for a time-invariant feedback law and for a plan alike (the plan runs on s).
 Only the clock changes; the run reaches q̂(s) at the time t(s) = ∫ ds / λ. Turn counts
-(sign changes of ẋ = λ x̂') are unchanged too, since λ > 0.
+(reversals of x(t) = x̂(s(t))) are unchanged too, since λ > 0.
 
 **Its derivative** along the actual motion ζ, which the exact linearization needs:
 
@@ -25,13 +25,14 @@ with ∂_sζr = ``reference(s, q, 0)[1]`` and ∂_qζr Gζ = ``reference(s, q, �
 **The choice of λ̇.** λ is continuous and piecewise linear: over the control step from
 t_k, λ(t) = λ_k + λ̇_k (t − t_k), s(t) = s_k + λ_k (t − t_k) + ½ λ̇_k (t − t_k)². At t_k
 λ_k is given, and the exact linearization's torque is *affine in λ̇*:
-τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ = (B*)⁻¹ Q* ζr. The contact forces of the step are affine in τ
-while no contact slides (MuJoCo's soft constraints inside the cone), so affine in λ̇
-too. Every limit — |τ_i| ≤ margin · range, ‖f_t‖ ≤ margin · μ f_n at each wheel and gear
-contact — is then a convex constraint on the scalar λ̇, and the feasible λ̇ form an
-interval. :func:`choose_rate` takes the largest λ̇ of it within
-[(λ_min − λ_k)/dt, ρ], where ρ (``rate``) bounds how fast λ may grow; when no λ̇ is
-feasible it takes the one that violates the limits least.
+τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ = (B*)⁻¹ Q* ζr. The plant checks its limits along that line —
+|τ_i| ≤ margin · range, ‖f_t‖ ≤ margin · μ f_n at each wheel and gear contact, the
+forces by exact solves (:mod:`nhmm.plants.mujoco.traction`; they are not affine in τ) —
+and takes the feasible λ̇ nearest its target (:mod:`nhmm.plants.mujoco.governing`):
+growth at ρ (``rate``) while holding λ keeps a cruise fraction of the margins, else
+holding, and braking ahead of a known jump; within [(λ_min − λ_k)/dt, ρ]. When no λ̇ is
+feasible it takes the one that violates the limits least. :func:`choose_rate` is the
+scalar search it uses (exact for a convex excess).
 
 **Known jumps.** A law whose ζr jumps at a place it can predict (Zhang–Hirschorn's band
 edge) says how much clock time is left before it (``time_to_jump``, σ). λ is kept at or

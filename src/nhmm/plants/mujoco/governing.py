@@ -65,8 +65,11 @@ class Governing:
         else the feasible λ̇ nearest to holding. Growing whenever the step allows it would,
         where the law decelerates, spend now the reserve a later braking needs (λ ≤ 1).
         The target is checked by an exact solve of the contact forces; when it does not fit
-        the limit between it and holding is found by regula falsi on exact solves (the
-        forces are far from affine in τ once a contact nears its cone)."""
+        and holding does, the limit between them is found by regula falsi on exact solves
+        (the forces are far from affine in τ); when holding does not fit either, by a
+        golden-section search of the exact excess within :data:`SEARCH_SPAN` of them. With
+        λ = 1 and the last step well inside the limits (:meth:`_cruising`) nothing is
+        solved: λ̇ = 0, the ungoverned law."""
         if gov.jump_due[0]:  # the law jumped during the last step: meet the robot there
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active

@@ -3,22 +3,24 @@ r"""What the governor may ask of the motors and the contacts in one control step
 At the start of a control step (after ``mj_step1`` and the J̇q̇ compensation) the state is
 fixed and the only choice left is the motor torque τ. The exact linearization's torque is
 affine in the governor's rate λ̇ (:mod:`nhmm.control.governor`): τ(λ̇) = τ₀ + λ̇ τ₁. The
-contact forces MuJoCo's solver will give are affine in τ while no contact slides (soft
-constraints inside the friction cone), so along that line they are
-f(λ̇) = f(τ₀) + λ̇ (f(τ₀ + δ τ₁) − f(τ₀)) / δ: two solves of the step's constraint
-problem on a scratch copy of the data (``mj_fwdActuation``, ``mj_fwdAcceleration``,
-``mj_fwdConstraint``: the same calls ``mj_step2`` makes, noslip included). δ is chosen so
-that δ τ₁ moves the largest torque by 1 % of its range (small enough to stay affine).
+contact forces it gives are solved exactly on a scratch copy of the data
+(``mj_fwdActuation``, ``mj_fwdAcceleration``, ``mj_fwdConstraint``: the calls
+``mj_step2`` makes, noslip included). They are *not* affine in τ: the elliptic cones
+couple the normal forces to the friction they carry, and the wheel torque's reaction
+pitches the sprung chassis and moves load between the wheels and the caster (on one
+measured step f_n was 32 N where an affine extrapolation from a 1 % probe said 46 N).
+So between solves the forces are taken on the chord from λ̇ = 0 to the last solved λ̇
+(:meth:`TractionLimits.chord`), exact at both ends, and the governor decides on exact
+solves (:mod:`.governing`).
 
-:meth:`TractionLimits.excess` is then the largest of, over every motor, wheel–floor
-contact and ball–gear contact,
+:meth:`TractionLimits.excess` is the largest of, over every motor, wheel–floor contact
+and ball–gear contact,
 
 .. math:: \frac{|\tau_i|}{m_\tau\,\bar\tau_i} - 1,\qquad
           \frac{\|f_t\| - m_f\,\mu f_n}{\mu\,\bar f_n},
 
 with the torque margin m_τ, the friction margin m_f and f̄_n the contact's normal force
-at τ₀ (a scale that keeps the second term dimensionless). Both are convex in λ̇, as the
-governor's search requires.
+at τ₀ (a scale that keeps the second term dimensionless): ≤ 0 when every limit holds.
 """
 
 from __future__ import annotations
@@ -31,9 +33,6 @@ import numpy as np
 
 from nhmm.plants.mujoco.rolling import Contacts
 from nhmm.plants.mujoco.slip import SlipMeter
-
-PROBE = 0.01
-"""δ τ₁ moves the largest torque by this fraction of its motor's range."""
 
 
 @dataclass(frozen=True)
