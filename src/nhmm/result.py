@@ -38,7 +38,8 @@ class RunResult:
     def columns(self) -> dict[str, np.ndarray]:
         """The logged arrays by name, each shape (N,): ``t``; q as ``x``, ``y``, ``theta``,
         ``theta1`` .. ``rho`` (:data:`nhmm.state.Q_NAMES`); ζ as ``v`` .. ``eta2``; ζr as
-        ``v_ref`` ..; ζ̇r as ``v_ref_dot`` ..; torques as ``torque.<actuator>`` [N m]."""
+        ``v_ref`` ..; ζ̇r as ``v_ref_dot`` ..; torques as ``torque.<actuator>`` [N m]; a
+        governed run's λ and law clock as ``governor.lambda``, ``governor.clock_s`` [s]."""
         out = {"t": self.t}
         out.update({n: self.q[:, i] for i, n in enumerate(Q_NAMES)})
         for arr, suffix in (
