@@ -72,8 +72,6 @@ class Clock:
     s0: float = 0.0
     lam0: float = 1.0
     lam_dot: float = 0.0
-    lam_low: float = 1.0
-    """The smallest λ so far."""
 
     def at(self, t: float) -> tuple[float, float]:
         """(s, λ) at time t [s]."""
@@ -84,7 +82,6 @@ class Clock:
         """Begin a control step at t with rate λ̇ (λ and s continuous at t)."""
         s, lam = self.at(t)
         self.t0, self.s0, self.lam0, self.lam_dot = t, s, lam, lam_dot
-        self.lam_low = min(self.lam_low, lam)
 
 
 def choose_rate(
@@ -185,7 +182,7 @@ class GovernedController(RobotController):
         super().__post_init__()
         if not (0 < self.lam <= 1):
             raise ControllerSetupError(f"governor lambda = {self.lam!r}: allowed (0, 1]")
-        self.clock.lam0 = self.clock.lam_low = self.lam
+        self.clock.lam0 = self.lam
 
     @classmethod
     def around(
@@ -272,7 +269,6 @@ class GovernedController(RobotController):
         s, lam = self.clock.at(t)
         if lam_p < lam:
             self.clock.t0, self.clock.s0, self.clock.lam0, self.clock.lam_dot = t, s, lam_p, 0.0
-            self.clock.lam_low = min(self.clock.lam_low, lam_p)
             self.forget()
 
     def brake_matters(self, t: float, q: Vec) -> bool:

@@ -41,20 +41,23 @@ class Governing:
         self.margins = margins
         self._tr: TractionLimits | None = None
 
-    def _step(
-        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, dt: float
-    ) -> tuple[np.ndarray, np.ndarray, float, float, float, float]:
-        """Set up the control step's prediction (:mod:`.traction`): τ₀, τ₁ with
-        τ(λ̇) = τ₀ + λ̇ τ₁, λ̇'s bounds [lo, hi], the λ̇ that holds λ (0, clipped) and the
-        braking target ahead of a known jump (:meth:`GovernedController.rate_bounds`)."""
-        tau0, tau1 = self._torque_line(gov, s, q, z)
-        tr = self._limits()
-        tr.begin(self.p.data, Contacts.of(self.p.data), tau0, tau1)
-        lo, hi, brake = gov.rate_bounds(self.p.t, self._ahead(gov, q, z), dt)
+    def _bounds(
+        self,
+        gov: GovernedController,
+        q: np.ndarray,
+        z: np.ndarray,
+        zr: np.ndarray,
+        dt: float,
+        tr: TractionLimits,
+    ) -> tuple[float, float, float, float]:
+        """λ̇'s bounds [lo, hi], the λ̇ that holds λ (0, clipped; the chord made exact
+        there) and the braking target ahead of a known jump
+        (:meth:`GovernedController.rate_bounds`)."""
+        lo, hi, brake = gov.rate_bounds(self.p.t, self._ahead(gov, q, z, zr), dt)
         hold = min(max(0.0, lo), hi)
         if hold != 0.0:
             tr.chord(hold)  # the chord is exact at its ends
-        return tau0, tau1, lo, hi, hold, brake
+        return lo, hi, hold, brake
 
     def torque(
         self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, dt: float
@@ -74,23 +77,23 @@ class Governing:
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active
             gov.reproject(self.p.t, zr[act], z[act], s.Q)
+        zr, tau0, tau1 = self._torque_line(gov, s, q, z)
         if self._cruising(gov, q):  # λ = 1 well inside the limits: the ungoverned law
-            tau0, _ = self._torque_line(gov, s, q, z)
             room = self.margins.cruise * self.margins.torque * self._limits().range
             if np.all(np.abs(tau0) <= room):
                 gov.start_step(self.p.t, 0.0)
                 return tau0
-        if gov.brake_matters(self.p.t, q):  # learn how hard λ can brake
-            gov.adapt_brake(lambda ld: self._exact_excess(gov, s, q, z, ld) <= 0.0)
-        tau0, tau1, lo, hi, hold, brake = self._step(gov, s, q, z, dt)
-        tr = self._tr
-        assert tr is not None
-        target = hi if tr.excess(self.margins.cruise)(hold) <= 0.0 else hold
-        target = min(target, max(brake, lo))
+        tr = self._limits_along(tau0, tau1)
 
         def exact(lam_dot: float) -> float:
             tr.chord(lam_dot)
             return tr.excess()(lam_dot)
+
+        if gov.brake_matters(self.p.t, q):  # learn how hard λ can brake
+            gov.adapt_brake(lambda ld: exact(ld) <= 0.0)
+        lo, hi, hold, brake = self._bounds(gov, q, z, zr, dt, tr)
+        target = hi if tr.excess(self.margins.cruise)(hold) <= 0.0 else hold
+        target = min(target, max(brake, lo))
 
         if not tr.active:  # torques only: exact along the line
             lam_dot = choose_rate(lo, hi, tr.excess(), target)
@@ -135,35 +138,34 @@ class Governing:
             use = last.get("gear_friction_use", 1.0)
         return use <= self.margins.cruise * self.margins.friction
 
-    def _ahead(self, gov: GovernedController, q: np.ndarray, z: np.ndarray) -> np.ndarray:
+    def _ahead(
+        self, gov: GovernedController, q: np.ndarray, z: np.ndarray, zr: np.ndarray
+    ) -> np.ndarray:
         """Where the robot will be once its lag behind the command has decayed: the
         exact linearization's error e = ζ − ζ_g decays as e^{−Km t}, which moves q by
         G(q) e / Km more. A jump ahead is timed from there."""
         assert self.p.dynamic is not None
-        zg = gov.reference(self.p.t, q, z)[0]
+        zg = gov.clock.at(self.p.t)[1] * zr  # the command λ ζr
         dq = qdot(q, z - zg, self.p.ratios)
         return q + np.asarray(dq) / self.p.dynamic.Km
 
-    def _exact_excess(
-        self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray, lam_dot: float
-    ) -> float:
-        """The limits' excess at λ̇ by an exact solve (:mod:`.traction`)."""
-        tau0, tau1 = self._torque_line(gov, s, q, z)
-        tr = self._limits()
-        tr.begin(self.p.data, Contacts.of(self.p.data), tau0, tau1)
-        tr.chord(lam_dot)
-        return tr.excess()(lam_dot)
-
     def _torque_line(
         self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """τ₀, τ₁ of the control step: τ(λ̇) = τ₀ + λ̇ τ₁ (:mod:`nhmm.control.governor`)."""
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """ζr at (s(t), q), and τ₀, τ₁ of the control step: τ(λ̇) = τ₀ + λ̇ τ₁
+        (:mod:`nhmm.control.governor`)."""
         assert self.p.dynamic is not None
         a = self.p.active
         zr, ds, full = gov.terms(self.p.t, q, z)
         lam = gov.clock.at(self.p.t)[1]
         tau0 = self.p.dynamic.torque(s, z[a], lam * zr[a], (lam * (lam * ds + (full - ds)))[a])
-        return tau0, np.linalg.solve(s.B, s.Q @ zr[a])
+        return zr, tau0, np.linalg.solve(s.B, s.Q @ zr[a])
+
+    def _limits_along(self, tau0: np.ndarray, tau1: np.ndarray) -> TractionLimits:
+        """The step's limits along τ₀ + λ̇ τ₁, the forces at λ̇ = 0 solved (:mod:`.traction`)."""
+        tr = self._limits()
+        tr.begin(self.p.data, Contacts.of(self.p.data), tau0, tau1)
+        return tr
 
     def _limits(self) -> TractionLimits:
         """The step's limits (made once; they follow the plant's current slip meter)."""
@@ -192,13 +194,13 @@ class Governing:
         assert gov.limits is not None
 
         def fits(lam0: float) -> bool:
-            gov.clock.lam0 = gov.clock.lam_low = lam0
-            gov.clock.lam_dot = 0.0
+            gov.clock.lam0, gov.clock.lam_dot = lam0, 0.0
             self.p.reset(q0, None if zeta0_ref is None else lam0 * zeta0_ref)
             z = self.p.read_zeta()
-            _, _, _, _, hold, _ = self._step(gov, self.p.starred(z), q0, z, dt)
-            assert self._tr is not None
-            return self._tr.excess(self.margins.cruise)(hold) <= 0.0
+            zr, tau0, tau1 = self._torque_line(gov, self.p.starred(z), q0, z)
+            tr = self._limits_along(tau0, tau1)
+            hold = self._bounds(gov, q0, z, zr, dt, tr)[2]
+            return tr.excess(self.margins.cruise)(hold) <= 0.0
 
         lo, hi = gov.limits.lam_min, 1.0
         if not fits(hi):
@@ -212,11 +214,12 @@ class Governing:
             fits(hi)
         if gov.brake_matters(self.p.t, q0):  # a jump ahead: how hard can λ brake?
             z = self.p.read_zeta()
-            s = self.p.starred(z)
+            tr = self._limits_along(*self._torque_line(gov, self.p.starred(z), q0, z)[1:])
             b_lo, b_hi = 0.0, gov.limits.brake
             for _ in range(iterations):
                 mid = 0.5 * (b_lo + b_hi)
-                if self._exact_excess(gov, s, q0, z, -mid) <= 0.0:
+                tr.chord(-mid)
+                if tr.excess()(-mid) <= 0.0:
                     b_lo = mid
                 else:
                     b_hi = mid
