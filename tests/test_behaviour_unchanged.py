@@ -5,7 +5,11 @@
 the kinematic, ideal and mujoco plants, recorded before the mujoco plant was
 split into a package (round 3, issue 11). A refactor must reproduce them to
 rounding (relative 1e-12; in practice they are bit-identical). Re-record only
-for a change that is meant to move the numbers, and say so in the commit:
+for a change that is meant to move the numbers, and say so in the commit.
+Last recorded (issue 12) on the compiled path, the default: against the reference path
+(``NHMM_COMPILED=0``) the mujoco numbers differ by rounding carried through 1.5 s of
+contacts, at most 4.8e-9 relative (the chaotic Astolfi arm; 1e-12 to 5e-10 elsewhere,
+slip residuals the most), kinematic numbers not at all, ideal ones by 6e-16:
 
     .venv/bin/python tests/test_behaviour_unchanged.py --record
 """

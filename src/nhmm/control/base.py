@@ -57,6 +57,12 @@ class Hold:
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         return (0.0, 0.0), (0.0, 0.0)
 
+    def compiled(self) -> tuple[int, np.ndarray]:
+        """The law's number for :mod:`nhmm.control.kernels`."""
+        from nhmm.control.kernels import HOLD
+
+        return HOLD, np.zeros(1)
+
 
 @dataclass(frozen=True)
 class RobotController:
@@ -69,6 +75,9 @@ class RobotController:
     them, and a run asks twice at each logged instant: to log and to control)."""
     _hooks: list[tuple[Any, slice]] = field(init=False, compare=False, repr=False)
     """The parts' ``at_step`` hooks with their slice of q, looked up once."""
+    _kernel: list[Any] = field(default_factory=list, compare=False, repr=False)
+    """[] before the first call; then [None] (the reference path) or [kernel, kp, pp, ka, pa]
+    when both parts' laws can be compiled (:mod:`nhmm.control.kernels`)."""
 
     def __post_init__(self) -> None:
         hooks = [
@@ -118,6 +127,13 @@ class RobotController:
         )
         if self._last[0] == key:
             return self._last[1]  # type: ignore[return-value]
+        if not self._kernel:
+            self._kernel[:] = self._compiled()
+        if self._kernel[0] is not None:
+            out = self._compiled_reference(t, q, zeta)
+            if out is not None:
+                self._last[0], self._last[1] = key, out
+                return out
         zp = None if zeta is None else zeta[PLATFORM_ZETA]
         za = None if zeta is None else zeta[ARM_ZETA]
         (rp, dp) = self.platform.reference(t, q[PLATFORM_Q], zp)
@@ -128,4 +144,40 @@ class RobotController:
         zrd[PLATFORM_ZETA], zrd[ARM_ZETA] = dp, da
         zr.flags.writeable = zrd.flags.writeable = False  # shared with the memo
         self._last[0], self._last[1] = key, (zr, zrd)
+        return zr, zrd
+
+    def compiled_laws(self) -> tuple[tuple[int, np.ndarray], tuple[int, np.ndarray]] | None:
+        """The parts' (law number, numbers) for :mod:`nhmm.control.kernels`, if both laws
+        can be compiled, neither re-plans, and the kernels load; else None."""
+        from nhmm.compiled import load
+
+        laws = [getattr(part, "compiled", lambda: None)() for part in (self.platform, self.arm)]
+        if laws[0] is None or laws[1] is None or self.replans:
+            return None
+        if load("nhmm.control.kernels") is None:
+            return None
+        return laws[0], laws[1]
+
+    def _compiled(self) -> list[Any]:
+        """[kernel, kp, pp, ka, pa] if :meth:`compiled_laws`, else [None]."""
+        laws = self.compiled_laws()
+        if laws is None:
+            return [None]
+        from nhmm.control.kernels import robot_reference
+
+        (kp, pp), (ka, pa) = laws
+        return [robot_reference, kp, pp, ka, pa]
+
+    def _compiled_reference(
+        self, t: float, q: Vec, zeta: Vec | None
+    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """The compiled (ζr, ζ̇r); None off the arm's chart (the reference code raises)."""
+        fn, kp, pp, ka, pa = self._kernel
+        zr = np.empty(NZETA)
+        zrd = np.empty(NZETA)
+        qa = np.asarray(q, dtype=float)
+        za = qa[:NZETA] if zeta is None else np.asarray(zeta, dtype=float)
+        if fn(kp, pp, ka, pa, float(t), qa, za, zeta is not None, zr, zrd) != 0:
+            return None
+        zr.flags.writeable = zrd.flags.writeable = False  # shared with the memo
         return zr, zrd

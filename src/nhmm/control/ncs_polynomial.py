@@ -134,6 +134,21 @@ class NCSPolynomial:
         polys = chained_polynomials(x0, b0, self.c)
         object.__setattr__(self, "_coef", tuple(tuple(float(a) for a in p.coef) for p in polys))
 
+    def compiled(self) -> tuple[int, np.ndarray] | None:
+        """The law's number and numbers for :mod:`nhmm.control.kernels` (the arm's plan;
+        None for another chart)."""
+        from nhmm.control.kernels import NCS_ARM
+        from nhmm.kinematics.ncs_arm import ArmChart
+
+        chart = self.chart
+        if not isinstance(chart, ArmChart):
+            return None
+        p = [self.T, float(self.timing != "constant"), self.b0, chart.ratios.a2, chart.ratios.a3]
+        p += [*chart.z_target, len(self.c), *self.c]
+        for coef in self._coef:
+            p += [len(coef), *coef]
+        return NCS_ARM, np.array(p, dtype=float)
+
     def clock(self, t: float) -> tuple[float, float, float]:
         """(s, ṡ, s̈) of the plan's clock at t: s = t for constant timing (clamped to [0, T])."""
         if self.timing == "constant":

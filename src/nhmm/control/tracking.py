@@ -24,6 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from math import cos, sin
 
+import numpy as np
+
 from nhmm.errors import ControllerSetupError
 from nhmm.geometry import relative_pose, wrap_angle
 from nhmm.kinematics.chart import Vec
@@ -60,6 +62,14 @@ class CircleTracking:
                 raise ControllerSetupError(
                     f"circle tracking {name} = {getattr(self, name)!r}: must be > 0"
                 )
+
+    def compiled(self) -> tuple[int, np.ndarray]:
+        """The law's number and numbers for :mod:`nhmm.control.kernels`."""
+        from nhmm.control.kernels import CIRCLE
+
+        cx, cy = self.center
+        p = [cx, cy, self.radius, self.speed, self.phase, float(self.clockwise)]
+        return CIRCLE, np.array([*p, self.kx, self.ky, self.ktheta], dtype=float)
 
     @property
     def omega_r(self) -> float:

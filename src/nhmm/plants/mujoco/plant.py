@@ -12,7 +12,8 @@ first physics step from the starred terms; governed by :mod:`.governing`) or, wi
 (:mod:`.servo`). Each physics step restores the J̇q̇ term of the rolling contacts between
 ``mj_step1`` and ``mj_step2`` (:mod:`.rolling`). The parts: named indices (:mod:`.index`),
 (q, ζ) in and out (:mod:`.configuration`), G and Ġζ (:mod:`.admissible`), divergence
-and tipping over (:mod:`.divergence`).
+and tipping over (:mod:`.divergence`). Each physics step runs on the compiled path
+(:mod:`.compiled`, numba kernels) or on the reference path (:mod:`.reference_step`).
 """
 
 from __future__ import annotations
@@ -23,18 +24,20 @@ import mujoco
 import numpy as np
 
 from nhmm.control.base import RobotController
-from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments, starred_terms
+from nhmm.control.dynamic import ExactLinearization, Starred, actuator_moments
 from nhmm.control.governor import GovernedController
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
+from nhmm.plants.mujoco.compiled import FastConfiguration, StepKernels, kernels
+from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
 from nhmm.plants.mujoco.configuration import Configuration
-from nhmm.plants.mujoco.divergence import check_upright, diverged, unstable_count
+from nhmm.plants.mujoco.divergence import unstable_count
 from nhmm.plants.mujoco.governing import Governing
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
+from nhmm.plants.mujoco.reference_step import ReferenceStep
 from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
 from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep
@@ -58,6 +61,8 @@ class MujocoPlant(Plant):
         sensing: Encoder noise and command delay (:class:`.sensing.Sensing`); None: exact.
         margins: The governor's torque and friction margins (:mod:`.traction`), used when
             the controller is a governed one with limits.
+        compiled: The per-step arithmetic in numba kernels (:mod:`.compiled`); None: if
+            they load and ``NHMM_COMPILED`` is not 0; False: the reference (NumPy) path.
     """
 
     name = "mujoco"
@@ -75,6 +80,7 @@ class MujocoPlant(Plant):
         scales: ModelScales | None = None,
         sensing: Sensing | None = None,
         margins: Margins | None = None,
+        compiled: bool | None = None,
     ) -> None:
         if arm_feedback not in ARM_FEEDBACK:
             raise NhmmError(f"arm_feedback {arm_feedback!r}: allowed are {list(ARM_FEEDBACK)}")
@@ -94,15 +100,24 @@ class MujocoPlant(Plant):
         )
         """The auxiliary velocities this model has, in the order of its motors."""
         self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self.slip = SlipMeter(self.n, self._elliptic)
         self.motors = Motors(self.model, self.n, servo or ServoGains())
         self.admissible = AdmissibleVelocities(self.model, self.n, ratios)
-        self.configuration = Configuration(self.model, self.n, ratios, self.data)
-        self._compensator = RollingCompensator(self.model, self.n.rolling_bodies)
+        k = kernels(compiled)
+        config = Configuration if k is None else FastConfiguration
+        self.configuration = config(self.model, self.n, ratios, self.data)
         self.B = actuator_moments(self.model, self.data, self.motors.actuators)
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
+        self.fast = StepKernels(self, k) if k is not None else None
+        """The compiled path (:mod:`.compiled`); None: the reference path."""
+        self.stepper = self.fast or ReferenceStep(self)
+        """Takes the physics steps: the compiled path or the reference (:mod:`.reference_step`)."""
+        if isinstance(self.configuration, FastConfiguration) and self.fast is not None:
+            self.configuration.bind(self.fast)
+        self.reset_slip()
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
-        self._unstable = unstable_count(self.data)
+        self.unstable = unstable_count(self.data)
+        """MuJoCo's diverged-state warnings on the data at the last reset (a step that adds one
+        stops the run)."""
         self.governing = Governing(self, margins or Margins())
         """The governor's side of the plant: its limits and its choice of λ̇ (:mod:`.governing`)."""
 
@@ -110,13 +125,13 @@ class MujocoPlant(Plant):
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
         self.set_state(q0, np.zeros(NZETA) if zeta0 is None else np.asarray(zeta0, dtype=float))
         self.reset_slip()
-        self._compensator.reset()
+        self.stepper.reset()
         self.motors.reset()
         self.sensing.reset()
 
     def reset_slip(self) -> None:
         """Start the slip metrics afresh (e.g. after a transient a test ignores)."""
-        self.slip = SlipMeter(self.n, self._elliptic)
+        self.slip: SlipMeter | CompiledSlipMeter = self.stepper.slip_meter(self.n, self._elliptic)
 
     def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
         """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
@@ -126,7 +141,7 @@ class MujocoPlant(Plant):
         mujoco.mj_kinematics(m, d)
         d.qvel[:] = self.G() @ zeta
         mujoco.mj_forward(m, d)
-        self._unstable = unstable_count(d)
+        self.unstable = unstable_count(d)
 
     def set_qpos(self, q: np.ndarray) -> None:
         """Write configuration q (8,) into qpos (:meth:`Configuration.write_qpos`)."""
@@ -198,9 +213,7 @@ class MujocoPlant(Plant):
 
     def starred(self, zeta: np.ndarray) -> Starred:
         """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
-        G, gdz = self.G_and_Gdot(zeta)
-        acts = self.motors.actuators
-        return starred_terms(self.model, self.data, G[:, self.active], gdz, acts, self.B)
+        return self.stepper.starred_terms(self, zeta)
 
     # ----- stepping ------------------------------------------------------------------------
     def substeps(self, dt: float) -> int:
@@ -229,26 +242,7 @@ class MujocoPlant(Plant):
         A step in which MuJoCo reset a diverged state (its clock went back) or flagged a bad
         value (read on measured and controlled steps, the clock on every step), or after
         which the platform tipped over (measured steps), raises :class:`SimulationError`."""
-        m, d = self.model, self.data
-        t0 = d.time
-        mujoco.mj_step1(m, d)
-        c = Contacts.of(d) if (measure or self.compensate) else None
-        if self.compensate:
-            self._compensator(m, d, c)
-        if control is not None:
-            control()
-        mujoco.mj_step2(m, d)
-        if d.time <= t0 or (
-            (measure or control is not None) and unstable_count(d) > self._unstable
-        ):
-            err = diverged(d, t0, self._unstable)
-            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
-            raise err
-        if measure:
-            assert c is not None
-            self.slip.measure(d, c)
-            if self.n.has_platform:
-                check_upright(d, self.n.chassis)
+        self.stepper.advance(self, control, measure)
 
     def step(self, controller: RobotController, dt: float) -> None:
         """One control step of ``dt``: k = dt / h physics steps with the command held; the
@@ -277,7 +271,8 @@ class MujocoPlant(Plant):
                 tau = self.dynamic.torque(s, z[a], ref[a], ref_dot[a])
             self.data.ctrl[self.motors.actuators] = self.sensing.command(tau)
 
-        self.advance(torque, True)
+        fast = self.fast is not None and gov is None
+        self.advance(self.fast.torque_step(self, controller) if fast else torque, True)  # type: ignore[union-attr]
         for _ in range(k - 1):
             self.advance(None, False)
 

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
 from nhmm.plants.mujoco.rolling import Contacts
 from nhmm.plants.mujoco.slip import SlipMeter
 
@@ -56,7 +57,11 @@ class TractionLimits:
     """
 
     def __init__(
-        self, m: mujoco.MjModel, actuators: list[int], meter: SlipMeter, margins: Margins
+        self,
+        m: mujoco.MjModel,
+        actuators: list[int],
+        meter: SlipMeter | CompiledSlipMeter,
+        margins: Margins,
     ) -> None:
         self.m = m
         self.actuators = actuators

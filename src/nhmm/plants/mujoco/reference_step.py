@@ -1,0 +1,65 @@
+"""One physics step of the mujoco plant on the reference path (NumPy), the twin of
+:meth:`.compiled.StepKernels.advance`: ``mj_step1``, the J̇q̇ compensation
+(:mod:`.rolling`) and the control, ``mj_step2``, then the checks and the slip metrics."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from nhmm.control.dynamic import Starred, starred_terms
+from nhmm.plants.mujoco.divergence import check_upright, diverged, unstable_count
+from nhmm.plants.mujoco.index import ModelIndex
+from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
+from nhmm.plants.mujoco.slip import SlipMeter
+
+if TYPE_CHECKING:
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+
+class ReferenceStep:
+    """The reference path's physics step of one plant (its compensator's memory)."""
+
+    def __init__(self, plant: MujocoPlant) -> None:
+        self.compensator = RollingCompensator(plant.model, plant.n.rolling_bodies)
+
+    def reset(self) -> None:
+        self.compensator.reset()
+
+    def slip_meter(self, n: ModelIndex, elliptic: bool) -> SlipMeter:
+        """A fresh slip meter."""
+        return SlipMeter(n, elliptic)
+
+    def starred_terms(self, plant: MujocoPlant, zeta: np.ndarray) -> Starred:
+        """:meth:`MujocoPlant.starred` (:func:`nhmm.control.dynamic.starred_terms`)."""
+        G, gdz = plant.G_and_Gdot(zeta)
+        acts = plant.motors.actuators
+        return starred_terms(plant.model, plant.data, G[:, plant.active], gdz, acts, plant.B)
+
+    def advance(
+        self, plant: MujocoPlant, control: Callable[[], None] | None, measure: bool
+    ) -> None:
+        """:meth:`MujocoPlant.advance` (its doc)."""
+        m, d = plant.model, plant.data
+        t0 = d.time
+        mujoco.mj_step1(m, d)
+        c = Contacts.of(d) if (measure or plant.compensate) else None
+        if plant.compensate:
+            self.compensator(m, d, c)
+        if control is not None:
+            control()
+        mujoco.mj_step2(m, d)
+        if d.time <= t0 or (
+            (measure or control is not None) and unstable_count(d) > plant.unstable
+        ):
+            err = diverged(d, t0, plant.unstable)
+            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
+            raise err
+        if measure:
+            assert c is not None and isinstance(plant.slip, SlipMeter)
+            plant.slip.measure(d, c)
+            if plant.n.has_platform:
+                check_upright(d, plant.n.chassis)

@@ -1,0 +1,101 @@
+"""The compiled path (numba kernels) against the reference (NumPy) path.
+
+As MuJoCo tests its rollout against a Python loop: every bundled scenario runs on the
+mujoco plant both ways, and every logged array (q, ζ, ζr, ζ̇r, torques, λ) and the slip
+summary must agree to 1e-12 of the array's own scale. Both paths do the same arithmetic
+in another order (loops against BLAS, one dense M Ġζ against MuJoCo's recursion), so
+they differ by rounding, ~1e-16 at the first step; the closed loop (Km = 200, stiff
+contacts) carries that along, measured ≤ 3e-13 of the torque's scale over 50 control
+steps. A governed run (the 7.2 files on mujoco) amplifies it faster: its λ̇ comes from a
+root search on MuJoCo's constraint solves, whose iterates magnify a rounding difference
+(ζ̇r and τ: 1e-13 of their scale after 10 steps, 1e-12 after 20, 1e-11 after 100,
+measured); those runs are compared over 10 steps. The kernels' parts are also compared one
+by one at a state.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nhmm.bundled import bundled_scenario_dir, bundled_scenarios
+from nhmm.controllers import build_controller, governor_enabled
+from nhmm.kinematics.ncs_arm import GearRatios
+from nhmm.model import Parts
+from nhmm.plants import make_plant
+from nhmm.plants.mujoco.plant import MujocoPlant
+from nhmm.run import simulate
+from nhmm.scenario import load_scenario
+
+pytest.importorskip("numba")
+
+STEPS = 50
+GOVERNED_STEPS = 10
+TOL = 1e-12
+
+
+def _close(a: np.ndarray, b: np.ndarray, what: str) -> None:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape, what
+    scale = max(float(np.abs(b).max(initial=0.0)), 1e-300)
+    err = float(np.abs(a - b).max(initial=0.0)) / scale
+    assert err <= TOL, f"{what}: compiled vs reference differ by {err:.3g} of their scale"
+
+
+@pytest.mark.parametrize("path", bundled_scenarios(), ids=lambda p: p.stem)
+def test_every_bundled_scenario_runs_the_same_compiled(path, monkeypatch):
+    sc = load_scenario(path)
+    name = path.stem
+    dt = sc.integration.control_dt or sc.integration.dt
+    steps = GOVERNED_STEPS if governor_enabled(sc, "mujoco") else STEPS
+    runs = {}
+    for flag in ("1", "0"):
+        monkeypatch.setenv("NHMM_COMPILED", flag)
+        runs[flag] = simulate(sc, plant="mujoco", duration=steps * dt, progress=False)
+    fast, ref = runs["1"], runs["0"]
+    assert fast.status == ref.status == "ok"
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque"):
+        _close(getattr(fast, field), getattr(ref, field), f"{name} {field}")
+    if ref.governor is not None:
+        _close(fast.governor, ref.governor, f"{name} governor")
+    sf, sr = fast.extra["slip"], ref.extra["slip"]
+    assert sf.keys() == sr.keys()
+    _close([sf[k] for k in sr], [sr[k] for k in sr], f"{name} slip")
+
+
+def test_the_compiled_path_is_taken():
+    """The plant and the laws load their kernels here (numba is a dependency)."""
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    plant = make_plant("mujoco", sc)
+    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    ctrl = build_controller(sc, "mujoco")
+    assert ctrl.compiled_laws() is not None
+    assert plant.fast.fused(plant, ctrl)
+
+
+def test_the_kernels_parts_match_the_reference_at_a_state():
+    """G, Ġζ, q, ζ and the starred terms at a moving state with the arm off home."""
+    fast = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH)
+    ref = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH, compiled=False)
+    assert fast.fast is not None and ref.fast is None
+    q = np.array([0.3, -0.2, 0.7, 0.4, -0.3, 0.2, 0.5, 0.1])
+    zeta = np.array([0.4, -0.6, 0.3, 0.8])
+    for p in (fast, ref):
+        p.reset(q, zeta)
+        for _ in range(7):
+            p.advance(None, True)
+        import mujoco
+
+        mujoco.mj_step1(p.model, p.data)
+    _close(fast.data.qpos, ref.data.qpos, "qpos")
+    _close(fast.read_q(), ref.read_q(), "q")
+    _close(fast.read_zeta(), ref.read_zeta(), "zeta")
+    _close(fast.q_feedback, ref.q_feedback, "q_feedback")
+    z = ref.read_zeta()
+    fast.fast.read(fast.data, z)  # type: ignore[union-attr]
+    G, gdz = ref.G_and_Gdot(z)
+    _close(fast.fast.G, G, "G")  # type: ignore[union-attr]
+    _close(fast.fast.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
+    sf, sr = fast.starred(z), ref.starred(z)
+    for a, b, what in ((sf.Q, sr.Q, "Q*"), (sf.B, sr.B, "B*"), (sf.CD, sr.CD, "C*zeta + D*")):
+        _close(a, b, what)
