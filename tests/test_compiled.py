@@ -99,3 +99,49 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
     sf, sr = fast.starred(z), ref.starred(z)
     for a, b, what in ((sf.Q, sr.Q, "Q*"), (sf.B, sr.B, "B*"), (sf.CD, sr.CD, "C*zeta + D*")):
         _close(a, b, what)
+
+
+def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
+    """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native`) make the
+    same calls in the same order as the per-step kernels: the same bits."""
+    from nhmm.plants.mujoco import capi
+    from nhmm.plants.mujoco.native import NativeSteps
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    native = simulate(sc, plant="mujoco", duration=0.2, progress=False)
+    monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
+    per_step = simulate(sc, plant="mujoco", duration=0.2, progress=False)
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque"):
+        np.testing.assert_array_equal(getattr(native, field), getattr(per_step, field), field)
+    assert native.extra["slip"] == per_step.extra["slip"]
+
+
+def test_the_native_path_is_taken_and_its_layout_checked():
+    """The C compiler reads mjData's layout from the wheel's headers; every offset agrees
+    with the bindings' own views (capi._check), and the bench scenario steps natively."""
+    from nhmm.plants.mujoco import capi
+
+    lay = capi.layout()
+    assert lay is not None, capi.WHY_NOT
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    plant = make_plant("mujoco", sc)
+    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    ctrl = build_controller(sc, "mujoco")
+    assert plant.fast.fused(plant, ctrl) and plant.fast.native is not None
+
+
+def test_the_native_path_stops_a_run_as_the_reference_does(monkeypatch, tmp_path):
+    """7.1 NCS with the platform 1 m off its circle tips the sprung chassis over
+    (test_bad_input): the native path stops it at the same instant, with the same words."""
+    text = (bundled_scenario_dir() / "paper_7_1_arm_ncs.toml").read_text()
+    path = tmp_path / "lurch.toml"
+    path.write_text(text.replace("start = [0.0, 0.0, 0.0]", "start = [0.0, -1.0, 0.0]"))
+    sc = load_scenario(path)
+    statuses = []
+    for flag in ("1", "0"):
+        monkeypatch.setenv("NHMM_COMPILED", flag)
+        statuses.append(simulate(sc, plant="mujoco", duration=0.6, progress=False).status)
+    assert "tipped over" in statuses[0]
+    assert statuses[0] == statuses[1]

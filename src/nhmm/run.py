@@ -220,24 +220,24 @@ def simulate(
 
     def log() -> None:
         nonlocal i_log
-        q = the_plant.q
+        t = the_plant.t
         # ζ̇r along the actual motion, as the dynamic controller sees it (ζ = ζr if kinematic)
-        actual = None if the_plant.zeta_is_reference else the_plant.zeta
-        zr, zrd = controller.reference(the_plant.t, the_plant.q_feedback, actual)
-        t_log[i_log] = the_plant.t
+        q, actual, q_feedback = the_plant.observe()
+        zr, zrd = controller.reference(t, q_feedback, actual)
+        t_log[i_log] = t
         q_log[i_log] = q
         z_log[i_log] = zr if actual is None else actual
         zr_log[i_log] = zr
         zrd_log[i_log] = zrd
         if tau_names:
-            tau_log[i_log] = list(the_plant.torques().values())
+            tau_log[i_log] = the_plant.torque_values()
         if gov is not None:
-            s_now, lam_now = gov.clock.at(the_plant.t)
+            s_now, lam_now = gov.clock.at(t)
             gov_log[i_log] = lam_now, s_now
         i_log += 1
-        check_state(the_plant.t, q, z_log[i_log - 1], has_arm)
+        check_state(t, q, z_log[i_log - 1], has_arm)
         if session is not None:
-            session.write(i_log - 1, the_plant.t, q, z_log[i_log - 1], zr, zrd)
+            session.write(i_log - 1, t, q, z_log[i_log - 1], zr, zrd)
 
     has_arm = sc.arm is not None
     replans = controller.replans  # a part re-plans from measurements (at_step)

@@ -72,6 +72,15 @@ class Plant(ABC):
         Only a plant with motors and contacts to limit has them (the mujoco plant)."""
         raise NhmmError(f"the {self.name} plant has no limits for the governor to keep")
 
+    def observe(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """What a run logs at an instant: (q, ζ, q_feedback); ζ is None for a plant that
+        realizes ζr exactly (:attr:`zeta_is_reference`). Treat them as read-only."""
+        return self.q, None if self.zeta_is_reference else self.zeta, self.q_feedback
+
+    def torque_values(self) -> np.ndarray:
+        """The motor torques of :meth:`torques`, in its order (an array)."""
+        return np.array(list(self.torques().values()), dtype=float)
+
     def torques(self) -> dict[str, float]:
         """Motor torques [N m] of the last step by actuator name; {} for a plant without
         motors (the kinematic plant)."""

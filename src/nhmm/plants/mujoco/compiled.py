@@ -23,15 +23,22 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
+from nhmm.plants.mujoco import contact_kernels as ck
 from nhmm.plants.mujoco.compiled_slip import UNSTABLE_IDX, CompiledSlipMeter
-from nhmm.plants.mujoco.configuration import Configuration
+from nhmm.plants.mujoco.compiled_state import pack
 from nhmm.plants.mujoco.divergence import TIP_OVER_RAD, check_upright, diverged
 from nhmm.plants.mujoco.index import ModelIndex
+from nhmm.plants.mujoco.native import NativeSteps
+from nhmm.plants.mujoco.reference_step import reference_torque
 
 if TYPE_CHECKING:
+    from nhmm.control.governor import GovernedController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
 KERNELS = "nhmm.plants.mujoco.kernels"
+CONTACT_CAP = 128
+"""Contacts the compiled path's buffers hold (the robot makes about 10; more stops a run
+with a message, see :mod:`.native_kernels`)."""
 COS_TIP = math.cos(TIP_OVER_RAD)
 
 
@@ -77,13 +84,18 @@ class StepKernels:
         self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
         self.xmat = d.xmat.reshape(-1)
         self.bias, self.passive = d.qfrc_bias, d.qfrc_passive
+        self.acc = np.zeros(ck.S_LEN)
+        self.part = n.part.astype(np.int64)
         self._fused_for: RobotController | None = None
         self._fused = False
-        self._grow(16)
+        self._grow(CONTACT_CAP)
+        self.native: NativeSteps | None = None
+        """Whole control steps in compiled code (:mod:`.native`), when it loads."""
         self.reset()
 
     def _grow(self, ncon: int) -> None:
         self.cap = ncon
+        self._fused_for = None  # the native path's table holds the old buffers' addresses
         self.rows = np.zeros(2 * ncon, dtype=np.int32)
         self.key = np.zeros(2 * ncon, dtype=np.int32)
         self.prev_key = np.zeros(2 * ncon, dtype=np.int32)
@@ -121,6 +133,21 @@ class StepKernels:
             err = diverged(d, t0, plant.unstable)
             d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
             raise err
+
+    def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
+        """A whole control step of ``k`` physics steps with a compiled law: one call of the
+        native path (:mod:`.native`), or, where it cannot load, :meth:`fused_control`
+        between the per-step kernels."""
+        native = self.native
+        if native is not None:
+            native.ints[0, native.N_UNSTABLE0] = plant.unstable
+            native.step(native.ONE, k)
+            if native.status[0]:
+                native.fail(0, plant, controller)
+            return
+        self.advance(plant, lambda: self.fused_control(plant, controller), True)
+        for _ in range(k - 1):
+            self.advance(plant, None, False)
 
     def compensate(self, d: mujoco.MjData) -> None:
         """:class:`.rolling.RollingCompensator` on the contacts of ``d`` (after mj_step1)."""
@@ -187,11 +214,18 @@ class StepKernels:
             raise np.linalg.LinAlgError("the exact-linearization torque is singular or not finite")
         return self.tau.copy()
 
-    def torque_step(self, plant: MujocoPlant, controller: RobotController) -> Callable[[], None]:
-        """The control of one step without a governor: :meth:`fused_control`, or the
-        compiled arithmetic around the Python law (:meth:`control`)."""
-        if self.fused(plant, controller):
-            return lambda: self.fused_control(plant, controller)
+    def torque_step(
+        self,
+        plant: MujocoPlant,
+        controller: RobotController,
+        gov: GovernedController | None,
+        dt: float,
+    ) -> Callable[[], None]:
+        """The control of one step that is not :meth:`fused`: a governed one as the
+        reference (on the compiled starred terms), else the compiled arithmetic around the
+        Python law (:meth:`control`)."""
+        if gov is not None:
+            return lambda: reference_torque(plant, controller, gov, dt)
 
         def control() -> None:
             tau = self.control(plant, controller)
@@ -209,6 +243,7 @@ class StepKernels:
             if laws is not None:
                 (kp, self.pp), (ka, self.pa) = laws
                 self.law_i = np.array([kp, ka], dtype=np.int64)
+            self.native = NativeSteps.of([plant]) if self._fused else None
         return self._fused
 
     def fused_control(self, plant: MujocoPlant, controller: RobotController) -> None:
@@ -230,55 +265,4 @@ class StepKernels:
 
     def slip_meter(self, n: ModelIndex, elliptic: bool) -> CompiledSlipMeter:
         """A fresh slip meter of the compiled path."""
-        return CompiledSlipMeter(n, elliptic, self.warn)
-
-
-class FastConfiguration(Configuration):
-    """:class:`.configuration.Configuration` whose reads of q and ζ are one kernel call
-    (:func:`.kernels.read_qz`); writing and settling are the reference's."""
-
-    def bind(self, kernels: StepKernels) -> FastConfiguration:
-        self._k = kernels
-        return self
-
-    def _read(self, d: mujoco.MjData, gear_wheels: bool) -> tuple[np.ndarray, np.ndarray]:
-        k = self._k
-        q, z = np.empty(8), np.empty(4)
-        k.k.read_qz(d.qpos, d.qvel, k.ip, k.fp, gear_wheels, q, z)
-        return q, z
-
-    def read_q(self, d: mujoco.MjData) -> np.ndarray:
-        return self._read(d, False)[0]
-
-    def q_feedback(self, d: mujoco.MjData, arm_feedback: str) -> np.ndarray:
-        return self._read(d, arm_feedback == "gear_wheels")[0]
-
-    def read_zeta(self, d: mujoco.MjData) -> np.ndarray:
-        return self._read(d, False)[1]
-
-
-def pack(n: ModelIndex, plant: MujocoPlant) -> tuple[np.ndarray, np.ndarray]:
-    """The model's indices and lengths for :func:`.kernels.admissible` (its I_* / F_*)."""
-    from nhmm.plants.mujoco import kernels as k
-
-    ip = np.zeros(k.I_LEN, dtype=np.int64)
-    fp = np.zeros(k.F_LEN)
-    ip[k.I_PLATFORM], ip[k.I_ARM] = n.has_platform, n.has_arm
-    ip[k.I_GEAR_WHEELS] = plant.arm_feedback == "gear_wheels"
-    fp[k.F_A2], fp[k.F_A3] = plant.ratios.a2, plant.ratios.a3
-    if n.has_platform:
-        ip[k.I_ROOT_Q], ip[k.I_ROOT_V], ip[k.I_CHASSIS] = n.root_q, n.root_v, n.chassis
-        ip[k.I_WHEEL_V0], ip[k.I_WHEEL_V1] = n.wheel_v
-        fp[k.F_WHEEL_R], fp[k.F_HALF_TRACK] = n.wheel_radius, n.half_track
-    if n.has_arm:
-        ip[k.I_JOINT_Q : k.I_JOINT_Q + 3] = n.joint_q
-        ip[k.I_JOINT_V0] = n.joint_v[0]
-        ip[k.I_PHI_Q], ip[k.I_RHO_Q] = n.jq("gear2_cos_wheel"), n.jq("gear1_input_wheel")
-        ip[k.I_SIN1_Q], ip[k.I_SIN2_Q] = n.jq("gear1_sin_wheel"), n.jq("gear2_sin_wheel")
-        ip[k.I_BALL_Q0], ip[k.I_BALL_Q1] = n.ball_q
-        ip[k.I_BALL_V0], ip[k.I_BALL_V1] = n.ball_v
-        ip[k.I_ETA2_ROWS : k.I_ETA2_ROWS + 8] = n.eta2_rows
-        ip[k.I_SLIDE_Q : k.I_SLIDE_Q + 6] = n.slide_q
-        fp[k.F_BALL_R], fp[k.F_GEAR_R] = n.ball_radius, n.gear_wheel_radius
-        fp[k.F_SLIDE_GAP : k.F_SLIDE_GAP + 6] = n.slide_gap
-    return ip, fp
+        return CompiledSlipMeter(n, elliptic, self.warn, self.acc)

@@ -19,9 +19,14 @@ class CompiledSlipMeter:
     """:class:`.slip.SlipMeter` measured by :func:`.kernels.measure_slip` (the same
     ``summary()``, ``last`` and ``rows``; the accumulators live in one array)."""
 
-    def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray) -> None:
+    def __init__(
+        self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray | None = None
+    ) -> None:
         self.n, self.elliptic, self.k = n, elliptic, ck
-        self.acc = np.zeros(ck.S_LEN)
+        self.acc = np.zeros(ck.S_LEN) if acc is None else acc
+        """The accumulators (``contact_kernels.S_*``); the plant's compiled path owns them
+        (the native path writes them in place), a new meter starts them at zero."""
+        self.acc[:] = 0.0
         self.part = n.part.astype(np.int64)
         self.chassis = n.chassis if n.has_platform else 0
         self._ref = SlipMeter(n, elliptic)  # its rows() for the governor's limits

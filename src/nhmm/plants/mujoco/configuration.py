@@ -131,6 +131,10 @@ class Configuration:
             q[Q.THETA3] = -self.ratios.a3 * d.qpos[n.jq("gear2_sin_wheel")]
         return q
 
+    def read_q_zeta(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`read_q`, :meth:`read_zeta`)."""
+        return self.read_q(d), self.read_zeta(d)
+
     def read_zeta(self, d: mujoco.MjData) -> np.ndarray:
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
         n = self.n

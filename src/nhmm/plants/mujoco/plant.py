@@ -31,8 +31,9 @@ from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
-from nhmm.plants.mujoco.compiled import FastConfiguration, StepKernels, kernels
+from nhmm.plants.mujoco.compiled import StepKernels, kernels
 from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled_state import FastConfiguration
 from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.divergence import unstable_count
 from nhmm.plants.mujoco.governing import Governing
@@ -171,6 +172,15 @@ class MujocoPlant(Plant):
         """Motor torques [N m] applied over the last step, by actuator name."""
         return dict(zip(self._actuator_names, self.data.actuator_force.tolist(), strict=True))
 
+    def torque_values(self) -> np.ndarray:
+        return self.data.actuator_force.copy()
+
+    def observe(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        q, z = self.configuration.read_q_zeta(self.data)
+        if self.arm_feedback == "joints" and self.sensing.exact:
+            return q, z, q
+        return q, z, self.q_feedback
+
     def slip_summary(self) -> dict[str, float]:
         return self.slip.summary()
 
@@ -260,19 +270,10 @@ class MujocoPlant(Plant):
         if gov is not None and gov.limits is None:
             gov = None  # a fixed λ: the controller is called as any other
 
-        def torque() -> None:  # the control step: torque held over the k physics steps
-            assert self.dynamic is not None
-            z, q, a = self.read_zeta(), self.q_feedback, self.active
-            s = self.starred(z)
-            if gov is not None:
-                tau = self.governing.torque(gov, s, q, z, dt)
-            else:
-                ref, ref_dot = controller.reference(self.t, q, z)
-                tau = self.dynamic.torque(s, z[a], ref[a], ref_dot[a])
-            self.data.ctrl[self.motors.actuators] = self.sensing.command(tau)
-
-        fast = self.fast is not None and gov is None
-        self.advance(self.fast.torque_step(self, controller) if fast else torque, True)  # type: ignore[union-attr]
+        fast = self.fast
+        if fast is not None and gov is None and fast.fused(self, controller):
+            return fast.fused_step(self, controller, k)
+        self.advance(self.stepper.torque_step(self, controller, gov, dt), True)
         for _ in range(k - 1):
             self.advance(None, False)
 

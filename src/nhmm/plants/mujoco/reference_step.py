@@ -17,6 +17,8 @@ from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
 from nhmm.plants.mujoco.slip import SlipMeter
 
 if TYPE_CHECKING:
+    from nhmm.control.base import RobotController
+    from nhmm.control.governor import GovernedController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
 
@@ -38,6 +40,17 @@ class ReferenceStep:
         G, gdz = plant.G_and_Gdot(zeta)
         acts = plant.motors.actuators
         return starred_terms(plant.model, plant.data, G[:, plant.active], gdz, acts, plant.B)
+
+    def torque_step(
+        self,
+        plant: MujocoPlant,
+        controller: RobotController,
+        gov: GovernedController | None,
+        dt: float,
+    ) -> Callable[[], None]:
+        """The control of one step: the exact-linearization torque (governed by ``gov``,
+        :mod:`.governing`), held over the control step."""
+        return lambda: reference_torque(plant, controller, gov, dt)
 
     def advance(
         self, plant: MujocoPlant, control: Callable[[], None] | None, measure: bool
@@ -63,3 +76,19 @@ class ReferenceStep:
             plant.slip.measure(d, c)
             if plant.n.has_platform:
                 check_upright(d, plant.n.chassis)
+
+
+def reference_torque(
+    plant: MujocoPlant, controller: RobotController, gov: GovernedController | None, dt: float
+) -> None:
+    """Set ``ctrl`` to the step's torque: read ζ and q, the starred terms, the law's
+    (ζr, ζ̇r) (or the governor's choice, :meth:`.Governing.torque`), the solve."""
+    assert plant.dynamic is not None
+    z, q, a = plant.read_zeta(), plant.q_feedback, plant.active
+    s = plant.starred(z)
+    if gov is not None:
+        tau = plant.governing.torque(gov, s, q, z, dt)
+    else:
+        ref, ref_dot = controller.reference(plant.t, q, z)
+        tau = plant.dynamic.torque(s, z[a], ref[a], ref_dot[a])
+    plant.data.ctrl[plant.motors.actuators] = plant.sensing.command(tau)

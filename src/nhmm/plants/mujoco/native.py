@@ -1,0 +1,139 @@
+"""The native path: whole control steps of one robot or a batch in one compiled call.
+
+:class:`NativeSteps` gathers, for each robot, the raw addresses of its ``MjModel``,
+``MjData`` and the workspace arrays of its :class:`.compiled.StepKernels` into one table
+and calls :func:`.native_kernels.control_steps` on rows of it (:mod:`.capi` gives the
+layout). It serves a control step of the exact linearization with a compiled law, exact
+sensing and no governor (``StepKernels.fused``); the rest keeps the per-step paths. The
+kernels repeat the per-step compiled path's calls in the same order, so trajectories are
+bit-identical to it (``tests/test_compiled.py``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from nhmm.compiled import load
+from nhmm.errors import SimulationError
+from nhmm.plants.mujoco import capi
+from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, diverged
+
+if TYPE_CHECKING:
+    from types import ModuleType
+
+    from nhmm.control.base import RobotController
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+KERNELS = "nhmm.plants.mujoco.native_kernels"
+
+
+def _addr(a: np.ndarray, dtype: type) -> int:
+    if a.dtype != np.dtype(dtype) or not a.flags.c_contiguous:
+        raise TypeError(f"native path: a workspace array is {a.dtype}, not contiguous {dtype}")
+    return int(a.ctypes.data)
+
+
+class NativeSteps:
+    """Control steps of B robots through :mod:`.native_kernels` (module doc).
+
+    Build with :meth:`of`, which returns None where the native path cannot load."""
+
+    ONE = np.zeros(1, dtype=np.int64)
+    """The ids of a single robot's table."""
+
+    def __init__(self, plants: list[MujocoPlant], lay: capi.Layout, k: ModuleType) -> None:
+        self.k = k
+        self.N_UNSTABLE0 = k.N_UNSTABLE0
+        self.plants = plants
+        self.o = capi.offsets_array(lay).astype(np.uint64)
+        m0 = plants[0].model
+        fast0 = plants[0].fast
+        assert fast0 is not None
+        sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
+        self.nd = np.array([*sizes, len(mujoco.mjtWarning.__members__) - 1], dtype=np.int64)
+        self.nd[k.D_NWARN] = int(mujoco.mjtWarning.mjNWARNING)
+        step, number = lay.warning_size, lay.warning_number
+        self.unstable = np.array([(w * step + number) // 4 for w in UNSTABLE], dtype=np.int64)
+        b = len(plants)
+        self.table = np.zeros((b, k.T_LEN), dtype=np.uint64)
+        self.ints = np.zeros((b, k.N_LEN), dtype=np.int64)
+        self.nums = np.zeros((b, k.S_LEN))
+        self.status = np.zeros(b, dtype=np.int64)
+        self.t0s = np.zeros(b)
+        for i, p in enumerate(plants):
+            self._fill(i, p)
+
+    @classmethod
+    def of(cls, plants: list[MujocoPlant]) -> NativeSteps | None:
+        """The native steps of these plants (each already ``fused`` for its controller, all
+        of one model structure), or None where the layout or the kernels cannot load."""
+        lay = capi.layout()
+        k = load(KERNELS)
+        if lay is None or k is None:
+            return None
+        return cls(plants, lay, k)
+
+    def _fill(self, i: int, p: MujocoPlant) -> None:
+        f, k = p.fast, self.k
+        assert f is not None
+        m0 = self.plants[0].model
+        if (p.model.nq, p.model.nv, p.model.nu, p.model.ngeom) != (m0.nq, m0.nv, m0.nu, m0.ngeom):
+            raise ValueError("native path: a batch's robots must share one model structure")
+        row = self.table[i]
+        row[k.T_M], row[k.T_D] = p.model._address, p.data._address
+        f64 = {
+            k.T_FP: f.fp, k.T_G: f.G, k.T_GDZ: f.gdz, k.T_R: f.R, k.T_MM: f.M, k.T_Q: f.q,
+            k.T_Z: f.z, k.T_QS: f.Q, k.T_BS: f.Bs, k.T_CD: f.CD, k.T_TMP: f.tmp,
+            k.T_RHS: f.rhs, k.T_TAU: f.tau, k.T_ZR: f.zr, k.T_ZRD: f.zrd, k.T_B: f.B,
+            k.T_PP: f.pp, k.T_PA: f.pa, k.T_PREVJ: f.prevJ, k.T_ACC: f.acc,
+        }  # fmt: skip
+        i64 = {
+            k.T_IP: f.ip, k.T_ACT: f.act, k.T_MOTORS: f.motors, k.T_LAW: f.law_i,
+            k.T_PART: f.part, k.T_STATE: f.state_i, k.T_UNSTABLE: self.unstable,
+        }  # fmt: skip
+        i32 = {k.T_ROWS: f.rows, k.T_KEY: f.key, k.T_PKEY: f.prev_key}
+        for slots, dtype in ((f64, np.float64), (i64, np.int64), (i32, np.int32)):
+            for slot, a in slots.items():
+                row[slot] = _addr(a, dtype)
+        row[k.T_MASK] = _addr(f.geom_mask, np.bool_)
+        n = self.ints[i]
+        n[k.N_COMPENSATE] = p.compensate
+        n[k.N_CHASSIS] = p.n.chassis if p.n.has_platform else 0
+        n[k.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        n[k.N_UNSTABLE0] = p.unstable
+        n[k.N_PP], n[k.N_PA] = len(f.pp), len(f.pa)
+        n[k.N_PLATFORM] = p.n.has_platform
+        n[k.N_NUNSTABLE] = len(self.unstable)
+        assert p.dynamic is not None
+        self.nums[i, k.S_KM] = p.dynamic.Km
+        self.nums[i, k.S_INV_H] = f.inv_h
+
+    def step(self, ids: np.ndarray, k: int) -> None:
+        """One control step of k physics steps for the robots ``ids`` (their statuses in
+        :attr:`status`)."""
+        self.k.control_steps(
+            ids, self.o, self.table, self.ints, self.nums, self.nd, k, self.status, self.t0s
+        )
+
+    def fail(self, i: int, plant: MujocoPlant, controller: RobotController) -> None:
+        """Raise the error of robot i's status (the reference code's own, where it has one)."""
+        k, code, d = self.k, int(self.status[i]), plant.data
+        if code == k.DIVERGED:
+            err = diverged(d, float(self.t0s[i]), plant.unstable)
+            d.time = self.t0s[i]  # MuJoCo may have reset the data; keep the failed step's clock
+            raise err
+        if code == k.TIPPED:
+            check_upright(d, plant.n.chassis)
+        f = plant.fast
+        assert f is not None
+        if code == k.CHART:  # the reference law raises the chart's error, naming the values
+            controller.reference(float(d.time), f.q.copy(), f.z.copy())
+        if code == k.CONTACTS:
+            raise SimulationError(
+                f"{d.ncon} contacts: more than the compiled path holds ({f.cap}); run with "
+                "NHMM_COMPILED=0 for the reference path"
+            )
+        raise np.linalg.LinAlgError("the exact-linearization torque is singular or not finite")
