@@ -33,7 +33,7 @@ from hypothesis import strategies as st
 from conftest import SCENARIOS
 from nhmm.controllers import build_controller
 from nhmm.errors import ScenarioError
-from nhmm.run import check_step, step_of
+from nhmm.run_plan import check_step, step_of
 from nhmm.scenario import load_scenario
 
 BUNDLED = sorted(SCENARIOS.glob("*.toml"))

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import sys
 import time
 from pathlib import Path
@@ -10,75 +9,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nhmm.control.base import RobotController
 from nhmm.control.governor import GovernedController
-from nhmm.control.zhang_hirschorn import ZhangHirschorn
-from nhmm.controllers import build_controller, initial_q
-from nhmm.errors import NhmmError, ScenarioError, SimulationError
-from nhmm.kinematics.ncs_arm import check_in_chart
+from nhmm.controllers import build_controller
+from nhmm.errors import NhmmError
 from nhmm.metrics import governor_summary
-from nhmm.plants import Plant, applied_perturbation, make_plant
+from nhmm.native_run import NativeRun, Robot, native_capable
+from nhmm.plants import applied_perturbation, make_plant
+from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.result import RunResult
+from nhmm.run_plan import check_plant_step, check_state, failure_status, plan_steps, start
 from nhmm.scenario import Scenario
-from nhmm.state import NQ, NZETA, Q_NAMES, ZETA_NAMES, Q
+from nhmm.state import NQ, NZETA
 
 if TYPE_CHECKING:
     from nhmm.recording.session import RecordOptions
-
-
-MAX_STEPS = 10_000_000
-"""Most steps (of dt, or control_dt on mujoco) a run may take: about an hour of wall time."""
-MAX_LOG_SAMPLES = 2_000_000
-"""Most logged instants a run may keep in memory (about 400 MB of arrays)."""
-
-CONTINUOUS_PLANTS = ("kinematic", "ideal")
-"""Plants that integrate the continuous closed loop (controller at the RK4 stages) with dt."""
-
-
-def step_of(sc: Scenario, plant_name: str) -> float:
-    """The step a plant advances by: dt for the continuous plants, else control_dt (default dt)."""
-    if plant_name in CONTINUOUS_PLANTS:
-        return sc.integration.dt
-    return sc.integration.control_dt or sc.integration.dt
-
-
-def check_step(sc: Scenario, controller: RobotController, plant_name: str = "kinematic") -> None:
-    """Refuse a step the scenario's laws cannot be resolved with, or that logging cannot use.
-
-    The Zhang-Hirschorn bound applies where ``dt`` integrates the continuous law (the
-    kinematic and ideal plants); the mujoco plant samples the law every ``control_dt``.
-    """
-    dt = step_of(sc, plant_name)
-    if plant_name in CONTINUOUS_PLANTS and isinstance(controller.platform, ZhangHirschorn):
-        hmax = controller.platform.max_step()
-        if dt > hmax * (1 + 1e-9):
-            raise ScenarioError(
-                f"scenario '{sc.name}': key 'integration.dt' = {dt}: Zhang-Hirschorn with "
-                f"k1 = {controller.platform.k1}, epsilon = {controller.platform.epsilon} needs "
-                f"dt <= epsilon / k1 = {hmax:.6g} s to resolve its band"
-            )
-    log_dt = sc.integration.log_dt or dt
-    ratio = log_dt / dt
-    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-        key = (
-            "integration.dt"
-            if plant_name in CONTINUOUS_PLANTS
-            else "integration.control_dt (or dt)"
-        )
-        raise ScenarioError(
-            f"scenario '{sc.name}': key 'integration.log_dt' = {log_dt}: must be a whole "
-            f"multiple of {key} = {dt} (ratio {ratio:.6g})"
-        )
-
-
-def check_plant_step(plant: Plant, dt: float, sc: Scenario | None = None) -> None:
-    """Refuse a control step the plant cannot take (mujoco: a whole number of physics steps)."""
-    try:
-        plant.check_step(dt)
-    except NhmmError as err:
-        key = "integration.control_dt (default integration.dt)"
-        where = f"scenario '{sc.name}': " if sc is not None else ""
-        raise ScenarioError(f"{where}key '{key}' = {dt}: {err}") from None
 
 
 class LineProgress:
@@ -112,19 +56,6 @@ class LineProgress:
         self._line(time.perf_counter())
 
 
-def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> None:
-    """Stop a run whose state is non-finite, or whose arm left its chart (θ1, θ2 ∉ (−π/2, π/2)).
-
-    Every plant is checked the same way at each logged instant, so a mujoco arm that falls
-    over stops the run as the kinematic plant's chart does (not status "ok")."""
-    values = q.tolist() + zeta.tolist()  # a dozen numbers: plain floats beat numpy here
-    if not all(map(math.isfinite, values)):
-        bad = [n for n, v in zip(Q_NAMES + ZETA_NAMES, values, strict=True) if not math.isfinite(v)]
-        raise SimulationError(f"the state turned non-finite ({', '.join(bad)})")
-    if has_arm:
-        check_in_chart(values[Q.THETA1], values[Q.THETA2])
-
-
 def simulate(
     sc: Scenario,
     *,
@@ -150,45 +81,11 @@ def simulate(
         early (an error in the run or Ctrl-C); the arrays then hold what was done.
     """
     plant_name = sc.plant if plant is None else plant
-    T = sc.duration if duration is None else duration
-    if not (T > 0 and math.isfinite(T)):
-        raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
     controller = build_controller(sc, plant_name)
-    check_step(sc, controller, plant_name)
-    dt = step_of(sc, plant_name)
-    log_every = round((sc.integration.log_dt or dt) / dt)
-    steps = math.ceil(T / dt - 1e-9)
-    n_log = steps // log_every + 1
-    step_key = "integration.dt" if plant_name in CONTINUOUS_PLANTS else "integration.control_dt"
-    if steps > MAX_STEPS:
-        raise ScenarioError(
-            f"scenario '{sc.name}': duration {T} s with key '{step_key}' = {dt} s is "
-            f"{steps:.3g} steps; at most {MAX_STEPS:.0e} are allowed (a longer step or a shorter "
-            "duration)"
-        )
-    if n_log > MAX_LOG_SAMPLES:
-        raise ScenarioError(
-            f"scenario '{sc.name}': key 'integration.log_dt' = {log_every * dt} s logs "
-            f"{n_log:.3g} samples over {T} s; at most {MAX_LOG_SAMPLES:.0e} are allowed"
-        )
+    dt, log_every, steps, n_log = plan_steps(sc, controller, plant_name, duration)
     the_plant = make_plant(plant_name, sc)
     check_plant_step(the_plant, dt, sc)
-    q0 = initial_q(sc)
-    zeta0 = None
-    try:
-        if plant_name != "kinematic" and sc.dynamics.start_at_reference:
-            zeta0 = controller.reference(0.0, q0)[0]
-        if isinstance(controller, GovernedController) and controller.limits is not None:
-            the_plant.start_governed(controller, q0, zeta0, dt)
-        else:
-            the_plant.reset(q0, zeta0)
-    except NhmmError:
-        raise
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
-        raise ScenarioError(
-            f"scenario '{sc.name}': the run cannot start from its [platform] / [arm] start "
-            f"({type(err).__name__}: {err})"
-        ) from None
+    start(sc, plant_name, controller, the_plant, dt)
     session = None
     if record_dir is not None or (record is not None and record.view):
         from nhmm.recording.session import RecordingSession
@@ -215,6 +112,10 @@ def simulate(
         from tqdm import tqdm
 
         bar = tqdm(total=steps, unit="step", desc=sc.name, file=sys.stderr, mininterval=0.5)
+    if session is None and native_capable(the_plant, controller) is None:
+        assert isinstance(the_plant, MujocoPlant)
+        robot = Robot(sc, controller, the_plant, dt, log_every, steps, n_log)
+        return _native(robot, bar)
     i_log = 0
     k = 0
 
@@ -252,13 +153,8 @@ def simulate(
                 log()
                 if bar is not None:
                     bar.update(log_every)
-    except NhmmError as err:
-        status = f"error at t = {the_plant.t:.6g} s: {err}"
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
-        status = (
-            f"error at t = {the_plant.t:.6g} s: numerical failure "
-            f"({type(err).__name__}: {err}); the state is likely huge or non-finite"
-        )
+    except (NhmmError, ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
+        status = failure_status(err, the_plant.t)
     except KeyboardInterrupt:
         status = f"interrupted at t = {the_plant.t:.6g} s"
     finally:
@@ -297,3 +193,32 @@ def simulate(
         extra=extra,
         governor=gov_log[:n] if gov is not None else None,
     )
+
+
+NATIVE_STRETCH_S = 0.25
+"""Simulated time [s] a native run goes between progress updates (and Ctrl-C checks)."""
+
+
+def _native(robot: Robot, bar: Any) -> RunResult:
+    """:func:`simulate` of a run whose every step is compiled (:mod:`nhmm.native_run`):
+    the same result, in stretches of :data:`NATIVE_STRETCH_S`."""
+    run = NativeRun([robot])
+    stretch = max(robot.log_every, round(NATIVE_STRETCH_S / robot.dt))
+    wall0 = time.perf_counter()
+    interrupted = False
+    try:
+        k = 0
+        while not run.finished:
+            k += stretch
+            run.advance(until=k)
+            if bar is not None:
+                bar.update(min(k, robot.steps) - bar.n)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if bar is not None:
+            bar.close()
+    res = run.results(time.perf_counter() - wall0)[0]
+    if interrupted and res.status == "ok":
+        res.status = f"interrupted at t = {robot.plant.t:.6g} s"
+    return res

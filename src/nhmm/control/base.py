@@ -57,8 +57,10 @@ class Hold:
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         return (0.0, 0.0), (0.0, 0.0)
 
-    def compiled(self) -> tuple[int, np.ndarray]:
+    def compiled(self) -> tuple[int, np.ndarray] | None:
         """The law's number for :mod:`nhmm.control.kernels`."""
+        if type(self) is not Hold:  # a subclass may change the law: it is not compiled
+            return None
         from nhmm.control.kernels import HOLD
 
         return HOLD, np.zeros(1)

@@ -137,6 +137,8 @@ class NCSPolynomial:
     def compiled(self) -> tuple[int, np.ndarray] | None:
         """The law's number and numbers for :mod:`nhmm.control.kernels` (the arm's plan;
         None for another chart)."""
+        if type(self) is not NCSPolynomial:  # a subclass may change the law: it is not compiled
+            return None
         from nhmm.control.kernels import NCS_ARM
         from nhmm.kinematics.ncs_arm import ArmChart
 

@@ -63,8 +63,10 @@ class CircleTracking:
                     f"circle tracking {name} = {getattr(self, name)!r}: must be > 0"
                 )
 
-    def compiled(self) -> tuple[int, np.ndarray]:
+    def compiled(self) -> tuple[int, np.ndarray] | None:
         """The law's number and numbers for :mod:`nhmm.control.kernels`."""
+        if type(self) is not CircleTracking:  # a subclass may change the law: it is not compiled
+            return None
         from nhmm.control.kernels import CIRCLE
 
         cx, cy = self.center

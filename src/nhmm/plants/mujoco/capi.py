@@ -170,16 +170,16 @@ def layout() -> Layout | None:
 
 def offsets_array(lay: Layout) -> np.ndarray:
     """The layout as the int64 array the native kernels index (:mod:`.native_kernels`)."""
-    from nhmm.plants.mujoco import native_kernels as nk
+    from nhmm.plants.mujoco import native_layout as L
 
-    out = np.zeros(nk.O_LEN, dtype=np.int64)
+    out = np.zeros(L.O_LEN, dtype=np.int64)
     for f in DATA_FIELDS:
-        out[getattr(nk, "O_" + f.upper())] = lay.data[f]
+        out[getattr(L, "O_" + f.upper())] = lay.data[f]
     for f in CONTACT_FIELDS:
-        out[getattr(nk, "OC_" + f.upper())] = lay.contact[f]
-    out[nk.OC_SIZE] = lay.contact_size
-    out[nk.OW_SIZE], out[nk.OW_NUMBER] = lay.warning_size, lay.warning_number
-    out[nk.F_STEP1] = lay.functions["mj_step1"]
-    out[nk.F_STEP2] = lay.functions["mj_step2"]
-    out[nk.F_FULLM] = lay.functions["mj_fullM"]
+        out[getattr(L, "OC_" + f.upper())] = lay.contact[f]
+    out[L.OC_SIZE] = lay.contact_size
+    out[L.OW_SIZE], out[L.OW_NUMBER] = lay.warning_size, lay.warning_number
+    out[L.F_STEP1] = lay.functions["mj_step1"]
+    out[L.F_STEP2] = lay.functions["mj_step2"]
+    out[L.F_FULLM] = lay.functions["mj_fullM"]
     return out

@@ -19,6 +19,7 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
 from nhmm.plants.mujoco import capi
+from nhmm.plants.mujoco import native_layout as L
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, diverged
 
 if TYPE_CHECKING:
@@ -27,7 +28,7 @@ if TYPE_CHECKING:
     from nhmm.control.base import RobotController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
-KERNELS = "nhmm.plants.mujoco.native_kernels"
+KERNELS = "nhmm.plants.mujoco.native_loop"
 
 
 def _addr(a: np.ndarray, dtype: type) -> int:
@@ -46,7 +47,7 @@ class NativeSteps:
 
     def __init__(self, plants: list[MujocoPlant], lay: capi.Layout, k: ModuleType) -> None:
         self.k = k
-        self.N_UNSTABLE0 = k.N_UNSTABLE0
+        self.N_UNSTABLE0 = L.N_UNSTABLE0
         self.plants = plants
         self.o = capi.offsets_array(lay).astype(np.uint64)
         m0 = plants[0].model
@@ -54,13 +55,13 @@ class NativeSteps:
         assert fast0 is not None
         sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
         self.nd = np.array([*sizes, len(mujoco.mjtWarning.__members__) - 1], dtype=np.int64)
-        self.nd[k.D_NWARN] = int(mujoco.mjtWarning.mjNWARNING)
+        self.nd[L.D_NWARN] = int(mujoco.mjtWarning.mjNWARNING)
         step, number = lay.warning_size, lay.warning_number
         self.unstable = np.array([(w * step + number) // 4 for w in UNSTABLE], dtype=np.int64)
         b = len(plants)
-        self.table = np.zeros((b, k.T_LEN), dtype=np.uint64)
-        self.ints = np.zeros((b, k.N_LEN), dtype=np.int64)
-        self.nums = np.zeros((b, k.S_LEN))
+        self.table = np.zeros((b, L.T_LEN), dtype=np.uint64)
+        self.ints = np.zeros((b, L.N_LEN), dtype=np.int64)
+        self.nums = np.zeros((b, L.S_LEN))
         self.status = np.zeros(b, dtype=np.int64)
         self.t0s = np.zeros(b)
         for i, p in enumerate(plants):
@@ -77,39 +78,41 @@ class NativeSteps:
         return cls(plants, lay, k)
 
     def _fill(self, i: int, p: MujocoPlant) -> None:
-        f, k = p.fast, self.k
+        f = p.fast
         assert f is not None
         m0 = self.plants[0].model
         if (p.model.nq, p.model.nv, p.model.nu, p.model.ngeom) != (m0.nq, m0.nv, m0.nu, m0.ngeom):
             raise ValueError("native path: a batch's robots must share one model structure")
         row = self.table[i]
-        row[k.T_M], row[k.T_D] = p.model._address, p.data._address
+        row[L.T_M], row[L.T_D] = p.model._address, p.data._address
         f64 = {
-            k.T_FP: f.fp, k.T_G: f.G, k.T_GDZ: f.gdz, k.T_R: f.R, k.T_MM: f.M, k.T_Q: f.q,
-            k.T_Z: f.z, k.T_QS: f.Q, k.T_BS: f.Bs, k.T_CD: f.CD, k.T_TMP: f.tmp,
-            k.T_RHS: f.rhs, k.T_TAU: f.tau, k.T_ZR: f.zr, k.T_ZRD: f.zrd, k.T_B: f.B,
-            k.T_PP: f.pp, k.T_PA: f.pa, k.T_PREVJ: f.prevJ, k.T_ACC: f.acc,
+            L.T_FP: f.fp, L.T_G: f.G, L.T_GDZ: f.gdz, L.T_R: f.R, L.T_MM: f.M, L.T_Q: f.q,
+            L.T_Z: f.z, L.T_QS: f.Q, L.T_BS: f.Bs, L.T_CD: f.CD, L.T_TMP: f.tmp,
+            L.T_RHS: f.rhs, L.T_TAU: f.tau, L.T_ZR: f.zr, L.T_ZRD: f.zrd, L.T_B: f.B,
+            L.T_PP: f.pp, L.T_PA: f.pa, L.T_PREVJ: f.prevJ, L.T_ACC: f.acc,
         }  # fmt: skip
+        f.npp = np.array([len(f.pp), len(f.pa)], dtype=np.int64)
         i64 = {
-            k.T_IP: f.ip, k.T_ACT: f.act, k.T_MOTORS: f.motors, k.T_LAW: f.law_i,
-            k.T_PART: f.part, k.T_STATE: f.state_i, k.T_UNSTABLE: self.unstable,
+            L.T_IP: f.ip, L.T_ACT: f.act, L.T_MOTORS: f.motors, L.T_LAW: f.law_i,
+            L.T_PART: f.part, L.T_STATE: f.state_i, L.T_UNSTABLE: self.unstable,
+            L.T_NPP: f.npp,
         }  # fmt: skip
-        i32 = {k.T_ROWS: f.rows, k.T_KEY: f.key, k.T_PKEY: f.prev_key}
+        i32 = {L.T_ROWS: f.rows, L.T_KEY: f.key, L.T_PKEY: f.prev_key}
         for slots, dtype in ((f64, np.float64), (i64, np.int64), (i32, np.int32)):
             for slot, a in slots.items():
                 row[slot] = _addr(a, dtype)
-        row[k.T_MASK] = _addr(f.geom_mask, np.bool_)
+        row[L.T_MASK] = _addr(f.geom_mask, np.bool_)
         n = self.ints[i]
-        n[k.N_COMPENSATE] = p.compensate
-        n[k.N_CHASSIS] = p.n.chassis if p.n.has_platform else 0
-        n[k.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        n[k.N_UNSTABLE0] = p.unstable
-        n[k.N_PP], n[k.N_PA] = len(f.pp), len(f.pa)
-        n[k.N_PLATFORM] = p.n.has_platform
-        n[k.N_NUNSTABLE] = len(self.unstable)
+        n[L.N_COMPENSATE] = p.compensate
+        n[L.N_CHASSIS] = p.n.chassis if p.n.has_platform else 0
+        n[L.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        n[L.N_UNSTABLE0] = p.unstable
+        n[L.N_PP], n[L.N_PA] = len(f.pp), len(f.pa)
+        n[L.N_PLATFORM] = p.n.has_platform
+        n[L.N_NUNSTABLE] = len(self.unstable)
         assert p.dynamic is not None
-        self.nums[i, k.S_KM] = p.dynamic.Km
-        self.nums[i, k.S_INV_H] = f.inv_h
+        self.nums[i, L.S_KM] = p.dynamic.Km
+        self.nums[i, L.S_INV_H] = f.inv_h
 
     def step(self, ids: np.ndarray, k: int) -> None:
         """One control step of k physics steps for the robots ``ids`` (their statuses in
@@ -117,6 +120,24 @@ class NativeSteps:
         self.k.control_steps(
             ids, self.o, self.table, self.ints, self.nums, self.nd, k, self.status, self.t0s
         )
+
+    def run(
+        self,
+        ids: np.ndarray,
+        k_sub: int,
+        until: np.ndarray,
+        log_every: int,
+        logs: tuple[np.ndarray, ...],
+        arm: np.ndarray,
+        done: np.ndarray,
+        logged: np.ndarray,
+    ) -> None:
+        """Run the robots ``ids`` on to control step ``until[b]``, logging into ``logs`` =
+        (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...) (:func:`.native_kernels.run_robots`)."""
+        self.k.run_robots(
+            ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
+            *logs, arm, self.status, self.t0s, done, logged,
+        )  # fmt: skip
 
     def fail(self, i: int, plant: MujocoPlant, controller: RobotController) -> None:
         """Raise the error of robot i's status (the reference code's own, where it has one)."""
@@ -131,6 +152,8 @@ class NativeSteps:
         assert f is not None
         if code == k.CHART:  # the reference law raises the chart's error, naming the values
             controller.reference(float(d.time), f.q.copy(), f.z.copy())
+        if code == k.LOG_CHART:  # the same, at a logged instant
+            controller.reference(float(d.time), plant.q_feedback, plant.zeta)
         if code == k.CONTACTS:
             raise SimulationError(
                 f"{d.ncon} contacts: more than the compiled path holds ({f.cap}); run with "

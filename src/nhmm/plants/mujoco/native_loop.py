@@ -1,0 +1,192 @@
+# mypy: disable-error-code="call-arg, var-annotated"
+"""Whole runs in compiled code: robots run on, control step after control step, with their
+logged instants (:func:`run_robots`), over :func:`.native_kernels.robot_step`. The module
+the native path loads (:mod:`.native`): it re-exports the step kernel and its statuses."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from nhmm.control.kernels import robot_reference
+from nhmm.plants.mujoco import native_layout as L
+from nhmm.plants.mujoco.kernels import F_LEN, I_GEAR_WHEELS, I_LEN, read_qz
+from nhmm.plants.mujoco.native_kernels import (  # noqa: F401 (re-exported: statuses, steps)
+    CHART,
+    CONTACTS,
+    DIVERGED,
+    LOG_CHART,
+    LOG_STATE,
+    OK,
+    SINGULAR,
+    TIPPED,
+    control_steps,
+    robot_step,
+)
+from nhmm.plants.mujoco.native_memory import _f64, _field, _i64p
+
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+@_jit
+def observe_one(o, row, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
+    """What a run logs of the robot of table row ``row``: its time, q, ζ, the law's
+    (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False if the law's
+    state is off the arm's chart (ζr, ζ̇r are then not written)."""
+    nq, nv, nu = nd[L.D_NQ], nd[L.D_NV], nd[L.D_NU]
+    d = row[L.T_D]
+    qpos, qvel = _field(d, o[L.O_QPOS], nq), _field(d, o[L.O_QVEL], nv)
+    ip = numba.carray(_i64p(row[L.T_IP]), I_LEN)
+    fp = _f64(row[L.T_FP], F_LEN)
+    t[0] = _f64(d + o[L.O_TIME], 1)[0]
+    read_qz(qpos, qvel, ip, fp, False, q, z)
+    read_qz(qpos, qvel, ip, fp, ip[I_GEAR_WHEELS], qfb, zfb)
+    law = numba.carray(_i64p(row[L.T_LAW]), 2)
+    npp = numba.carray(_i64p(row[L.T_NPP]), 2)
+    pp, pa = _f64(row[L.T_PP], npp[0]), _f64(row[L.T_PA], npp[1])
+    force = _field(d, o[L.O_ACTUATOR_FORCE], nu)
+    for i in range(nu):
+        tau[i] = force[i]
+    return robot_reference(law[0], pp, law[1], pa, t[0], qfb, z, True, zr, zrd) == 0
+
+
+@_jit
+def _state_ok(q, z, arm):  # pragma: no cover - compiled
+    """nhmm.run_plan.check_state's test: finite, and the arm inside its chart."""
+    for v in q:
+        if not math.isfinite(v):
+            return False
+    for v in z:
+        if not math.isfinite(v):
+            return False
+    h = 0.5 * math.pi
+    return not arm or (-h < q[3] < h and -h < q[4] < h)
+
+
+@_jit
+def run_robots(
+    ids,
+    o,
+    table,
+    ints,
+    nums,
+    nd,
+    k_sub,
+    until,
+    log_every,
+    logs_t,
+    logs_q,
+    logs_z,
+    logs_zr,
+    logs_zrd,
+    logs_tau,
+    arm,
+    status,
+    t0s,
+    done,
+    logged,
+):  # pragma: no cover - compiled
+    """Run each robot of ``ids`` on from control step ``done[b]`` to ``until[b]``,
+    logging every ``log_every`` steps into row k // log_every of the ``logs_*`` arrays
+    (row 0 at the start); a robot stops at its first failed step or log (``status[b]``:
+    the step's codes, or :data:`LOG_CHART` / :data:`LOG_STATE` for its log). Robot after
+    robot, each for its whole stretch (its data stays in the cache, as MuJoCo's rollout)."""
+    qfb = np.empty(8)
+    zfb = np.empty(4)
+    for b in ids:
+        if status[b] != OK:
+            continue
+        k = done[b]
+        if k == 0 and logged[b] == 0:
+            if not _log(
+                o,
+                table[b],
+                nd,
+                qfb,
+                zfb,
+                0,
+                b,
+                logs_t,
+                logs_q,
+                logs_z,
+                logs_zr,
+                logs_zrd,
+                logs_tau,
+                logged,
+            ):
+                status[b] = LOG_CHART
+                continue
+            if not _state_ok(logs_q[0, b], logs_z[0, b], arm[b]):
+                status[b] = LOG_STATE
+                continue
+        while k < until[b]:
+            st = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
+            if st != OK:
+                status[b] = st
+                break
+            k += 1
+            done[b] = k
+            if k % log_every == 0:
+                r = k // log_every
+                if not _log(
+                    o,
+                    table[b],
+                    nd,
+                    qfb,
+                    zfb,
+                    r,
+                    b,
+                    logs_t,
+                    logs_q,
+                    logs_z,
+                    logs_zr,
+                    logs_zrd,
+                    logs_tau,
+                    logged,
+                ):
+                    status[b] = LOG_CHART
+                    break
+                if not _state_ok(logs_q[r, b], logs_z[r, b], arm[b]):
+                    status[b] = LOG_STATE
+                    break
+
+
+@_jit
+def _log(o, row, nd, qfb, zfb, r, b, lt, lq, lz, lzr, lzrd, ltau, logged):  # pragma: no cover
+    ok = observe_one(
+        o,
+        row,
+        nd,
+        qfb,
+        zfb,
+        lt[r, b : b + 1],
+        lq[r, b],
+        lz[r, b],
+        lzr[r, b],
+        lzrd[r, b],
+        ltau[r, b],
+    )
+    if ok:
+        logged[b] = r + 1
+    return ok
+
+
+def warm() -> None:
+    """Load the kernels from numba's cache (or compile them) before the first step."""
+    ids = np.zeros(0, dtype=np.int64)
+    z = np.zeros((0, L.T_LEN), dtype=np.uint64)
+    zi = np.zeros((0, L.N_LEN), dtype=np.int64)
+    zf = np.zeros((0, L.S_LEN))
+    control_steps(
+        ids,
+        np.zeros(L.O_LEN, dtype=np.uint64),
+        z,
+        zi,
+        zf,
+        np.zeros(L.D_LEN, dtype=np.int64),
+        1,
+        np.zeros(0, dtype=np.int64),
+        np.zeros(0),
+    )

@@ -1,0 +1,106 @@
+# mypy: disable-error-code="call-arg, var-annotated"
+"""Raw memory for the native kernels (:mod:`.native_kernels`): addresses turned into
+pointers and arrays, MuJoCo's functions called by address, and the reads of ``mjData``
+and its contacts at the offsets of :mod:`.capi`. Addresses are uint64 throughout (numba
+turns uint64 mixed with int64 into a float)."""
+
+from __future__ import annotations
+
+import numba
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+from nhmm.plants.mujoco import native_layout as L
+
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+
+
+def _pointer_to(item: types.Type, ir_item: ir.Type):
+    """An intrinsic that turns an address (uint64) into a pointer to ``item``."""
+
+    @intrinsic
+    def pointer(typingctx, addr):
+        def codegen(context, builder, sig, args):
+            return builder.inttoptr(args[0], ir_item.as_pointer())
+
+        return types.CPointer(item)(types.uint64), codegen
+
+    return pointer
+
+
+_f64p = _pointer_to(types.float64, ir.DoubleType())
+_i32p = _pointer_to(types.int32, ir.IntType(32))
+_i64p = _pointer_to(types.int64, ir.IntType(64))
+_u8p = _pointer_to(types.uint8, ir.IntType(8))
+
+
+@intrinsic
+def _u64(typingctx, addr):
+    """The 8-byte word at an address (a pointer field of mjData)."""
+
+    def codegen(context, builder, sig, args):
+        return builder.load(builder.inttoptr(args[0], ir.IntType(64).as_pointer()))
+
+    return types.uint64(types.uint64), codegen
+
+
+@intrinsic
+def _call2(typingctx, fn, a, b):
+    """fn(a, b) for a C function void(const mjModel*, mjData*) at address fn."""
+
+    def codegen(context, builder, sig, args):
+        vp = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [vp, vp])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(f, [builder.inttoptr(args[1], vp), builder.inttoptr(args[2], vp)])
+        return context.get_dummy_value()
+
+    return types.void(types.uint64, types.uint64, types.uint64), codegen
+
+
+@intrinsic
+def _call3(typingctx, fn, a, b, c):
+    """fn(a, b, c) for a C function void(const mjModel*, const mjData*, mjtNum*)."""
+
+    def codegen(context, builder, sig, args):
+        vp = ir.IntType(8).as_pointer()
+        fnty = ir.FunctionType(ir.VoidType(), [vp, vp, vp])
+        f = builder.inttoptr(args[0], fnty.as_pointer())
+        builder.call(f, [builder.inttoptr(a_, vp) for a_ in args[1:]])
+        return context.get_dummy_value()
+
+    return types.void(types.uint64, types.uint64, types.uint64, types.uint64), codegen
+
+
+@_jit
+def _f64(addr, n):  # pragma: no cover - compiled
+    return numba.carray(_f64p(addr), n)
+
+
+@_jit
+def _field(d, off, n):  # pragma: no cover - compiled
+    """The mjtNum array of n entries that mjData field at byte offset ``off`` points to."""
+    return numba.carray(_f64p(_u64(d + off)), n)
+
+
+@_jit
+def _count(d, off):  # pragma: no cover - compiled
+    return numba.carray(_i32p(d + off), 1)[0]
+
+
+@_jit
+def _contacts(d, o, ncon, geom, adr, dim, frame, friction):  # pragma: no cover - compiled
+    """The contacts' geoms, efc addresses, dimensions, frames and μ into arrays."""
+    base = _u64(d + o[L.O_CONTACT])
+    size = o[L.OC_SIZE]
+    for i in range(ncon):
+        c = base + numba.uint64(i) * size
+        g = numba.carray(_i32p(c + o[L.OC_GEOM]), 2)
+        geom[i, 0], geom[i, 1] = g[0], g[1]
+        adr[i] = numba.carray(_i32p(c + o[L.OC_EFC_ADDRESS]), 1)[0]
+        dim[i] = numba.carray(_i32p(c + o[L.OC_DIM]), 1)[0]
+        fr = numba.carray(_f64p(c + o[L.OC_FRAME]), 9)
+        for j in range(9):
+            frame[i, j] = fr[j]
+        friction[i, 0] = numba.carray(_f64p(c + o[L.OC_FRICTION]), 1)[0]
