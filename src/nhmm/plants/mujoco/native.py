@@ -136,7 +136,7 @@ class NativeSteps:
         (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...) (:func:`.native_kernels.run_robots`)."""
         self.k.run_robots(
             ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
-            *logs, arm, self.status, self.t0s, done, logged,
+            logs, arm, self.status, self.t0s, done, logged,
         )  # fmt: skip
 
     def fail(self, i: int, plant: MujocoPlant, controller: RobotController) -> None:

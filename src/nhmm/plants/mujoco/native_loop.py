@@ -67,32 +67,14 @@ def _state_ok(q, z, arm):  # pragma: no cover - compiled
 
 @_jit
 def run_robots(
-    ids,
-    o,
-    table,
-    ints,
-    nums,
-    nd,
-    k_sub,
-    until,
-    log_every,
-    logs_t,
-    logs_q,
-    logs_z,
-    logs_zr,
-    logs_zrd,
-    logs_tau,
-    arm,
-    status,
-    t0s,
-    done,
-    logged,
+    ids, o, table, ints, nums, nd, k_sub, until, log_every, logs, arm, status, t0s, done, logged
 ):  # pragma: no cover - compiled
     """Run each robot of ``ids`` on from control step ``done[b]`` to ``until[b]``,
-    logging every ``log_every`` steps into row k // log_every of the ``logs_*`` arrays
-    (row 0 at the start); a robot stops at its first failed step or log (``status[b]``:
-    the step's codes, or :data:`LOG_CHART` / :data:`LOG_STATE` for its log). Robot after
-    robot, each for its whole stretch (its data stays in the cache, as MuJoCo's rollout)."""
+    logging every ``log_every`` steps into row k // log_every of ``logs`` = (t, q, ζ, ζr,
+    ζ̇r, τ), each (rows, B, ...) (row 0 at the start); a robot stops at its first failed
+    step or log (``status[b]``: the step's codes, or :data:`LOG_CHART` /
+    :data:`LOG_STATE` for its log). Robot after robot, each for its whole stretch (its data
+    stays in the cache, as MuJoCo's rollout)."""
     qfb = np.empty(8)
     zfb = np.empty(4)
     for b in ids:
@@ -100,77 +82,31 @@ def run_robots(
             continue
         k = done[b]
         if k == 0 and logged[b] == 0:
-            if not _log(
-                o,
-                table[b],
-                nd,
-                qfb,
-                zfb,
-                0,
-                b,
-                logs_t,
-                logs_q,
-                logs_z,
-                logs_zr,
-                logs_zrd,
-                logs_tau,
-                logged,
-            ):
-                status[b] = LOG_CHART
-                continue
-            if not _state_ok(logs_q[0, b], logs_z[0, b], arm[b]):
-                status[b] = LOG_STATE
-                continue
-        while k < until[b]:
-            st = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
-            if st != OK:
-                status[b] = st
+            status[b] = _log(o, table[b], nd, qfb, zfb, 0, b, logs, logged, arm[b])
+        while status[b] == OK and k < until[b]:
+            status[b] = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
+            if status[b] != OK:
                 break
             k += 1
             done[b] = k
             if k % log_every == 0:
-                r = k // log_every
-                if not _log(
-                    o,
-                    table[b],
-                    nd,
-                    qfb,
-                    zfb,
-                    r,
-                    b,
-                    logs_t,
-                    logs_q,
-                    logs_z,
-                    logs_zr,
-                    logs_zrd,
-                    logs_tau,
-                    logged,
-                ):
-                    status[b] = LOG_CHART
-                    break
-                if not _state_ok(logs_q[r, b], logs_z[r, b], arm[b]):
-                    status[b] = LOG_STATE
-                    break
+                status[b] = _log(o, table[b], nd, qfb, zfb, k // log_every, b, logs, logged, arm[b])
 
 
 @_jit
-def _log(o, row, nd, qfb, zfb, r, b, lt, lq, lz, lzr, lzrd, ltau, logged):  # pragma: no cover
-    ok = observe_one(
-        o,
-        row,
-        nd,
-        qfb,
-        zfb,
-        lt[r, b : b + 1],
-        lq[r, b],
-        lz[r, b],
-        lzr[r, b],
-        lzrd[r, b],
+def _log(o, row, nd, qfb, zfb, r, b, logs, logged, arm):  # pragma: no cover - compiled
+    """Log robot b at row r; its status: OK, LOG_CHART (not logged) or LOG_STATE (logged,
+    as :func:`nhmm.run.simulate` logs the row before it checks it)."""
+    lt, lq, lz, lzr, lzrd, ltau = logs
+    if not observe_one(
+        o, row, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
         ltau[r, b],
-    )
-    if ok:
-        logged[b] = r + 1
-    return ok
+    ):  # fmt: skip
+        return LOG_CHART
+    logged[b] = r + 1
+    if not _state_ok(lq[r, b], lz[r, b], arm):
+        return LOG_STATE
+    return OK
 
 
 def warm() -> None:
