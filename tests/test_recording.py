@@ -430,3 +430,28 @@ def test_foxglove_layout_plots_fields_nhmm_writes(tmp_path):
     _, msgs = read_mcap(tmp_path / "run.mcap")
     frames = {t["child_frame_id"] for t in msgs["/tf"][0][1]["transforms"]}
     assert layout["configById"]["3D!robot"]["followTf"] in frames
+
+
+def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch):
+    """A compiled run hands its recorders the logged rows (they draw the frames on their
+    thread, poses from the logged qpos); the MCAP it writes holds the same messages, to
+    the bit, as the Python loop's, which reads the live plant at each frame."""
+    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.recording.session import RecordingSession
+
+    calls = []
+    drawn = RecordingSession.write_logged
+    monkeypatch.setattr(
+        RecordingSession, "write_logged", lambda self, rows: calls.append(1) or drawn(self, rows)
+    )
+    sc = load_scenario(SCENARIOS / "paper_7_1_arm_ncs.toml")
+    native = simulate(sc, plant="mujoco", duration=0.6, progress=False, record_dir=tmp_path / "n")
+    assert calls  # the native run drew its frames from the log
+    monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
+    loop = simulate(sc, plant="mujoco", duration=0.6, progress=False, record_dir=tmp_path / "p")
+    assert native.status == loop.status == "ok"
+    np.testing.assert_array_equal(native.q, loop.q)
+    a, b = read_mcap(tmp_path / "n" / "run.mcap")[1], read_mcap(tmp_path / "p" / "run.mcap")[1]
+    assert a.keys() == b.keys() and len(a["/tf"]) == 61
+    for topic in a:
+        assert a[topic] == b[topic], topic

@@ -20,6 +20,7 @@ import numpy as np
 from nhmm.control.base import RobotController
 from nhmm.control.governor import GovernedController
 from nhmm.plants import applied_perturbation
+from nhmm.plants.mujoco.compiled_slip import LAST_LEN
 from nhmm.plants.mujoco.native import NativeSteps
 from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.result import RunResult
@@ -59,7 +60,7 @@ def native_capable(plant: Any, controller: RobotController) -> str | None:
 class NativeRun:
     """A group of robots of one model structure, control step and log step (module doc)."""
 
-    def __init__(self, robots: list[Robot]) -> None:
+    def __init__(self, robots: list[Robot], record_every: int = 0) -> None:
         self.robots = robots
         plants = [r.plant for r in robots]
         native = NativeSteps.of(plants)
@@ -76,6 +77,13 @@ class NativeRun:
             np.full((rows, b, NZETA), np.nan),
             np.full((rows, b, nu), np.nan),
         )
+        n_rec = rows // record_every + 1 if record_every else 0
+        self.rec = (
+            record_every,
+            np.full((n_rec, b, plants[0].model.nq), np.nan),
+            np.full((n_rec, b, LAST_LEN), np.nan),
+        )
+        """Every ``record_every``-th logged row: qpos and the slip sample (for recorders)."""
         self.arm = np.array([r.sc.arm is not None for r in robots])
         self.steps = np.array([r.steps for r in robots], dtype=np.int64)
         self.done = np.zeros(b, dtype=np.int64)
@@ -95,8 +103,8 @@ class NativeRun:
         ids = np.arange(len(self.robots), dtype=np.int64)
 
         def run(chunk: np.ndarray) -> None:
-            self.native.run(chunk, self.k_sub, stop, self.log_every, self.logs, self.arm,
-                            self.done, self.logged)  # fmt: skip
+            self.native.run(chunk, self.k_sub, stop, self.log_every, self.logs, self.rec,
+                            self.arm, self.done, self.logged)  # fmt: skip
 
         chunks = [c for c in np.array_split(ids, threads) if c.size]
         if len(chunks) <= 1:

@@ -22,7 +22,7 @@ from nhmm.scenario import Scenario
 from nhmm.state import NQ, NZETA
 
 if TYPE_CHECKING:
-    from nhmm.recording.session import RecordOptions
+    from nhmm.recording.session import RecordingSession, RecordOptions
 
 
 class LineProgress:
@@ -112,10 +112,10 @@ def simulate(
         from tqdm import tqdm
 
         bar = tqdm(total=steps, unit="step", desc=sc.name, file=sys.stderr, mininterval=0.5)
-    if session is None and native_capable(the_plant, controller) is None:
+    if native_capable(the_plant, controller) is None:
         assert isinstance(the_plant, MujocoPlant)
         robot = Robot(sc, controller, the_plant, dt, log_every, steps, n_log)
-        return _native(robot, bar)
+        return _native(robot, bar, session)
     i_log = 0
     k = 0
 
@@ -199,26 +199,68 @@ NATIVE_STRETCH_S = 0.25
 """Simulated time [s] a native run goes between progress updates (and Ctrl-C checks)."""
 
 
-def _native(robot: Robot, bar: Any) -> RunResult:
+def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResult:
     """:func:`simulate` of a run whose every step is compiled (:mod:`nhmm.native_run`):
-    the same result, in stretches of :data:`NATIVE_STRETCH_S`."""
-    run = NativeRun([robot])
+    the same result, in stretches of :data:`NATIVE_STRETCH_S`. A recorded run hands the
+    recorders its recorded rows after each stretch (they draw the frames on their thread,
+    :meth:`.RecordingSession.write_logged`), or, with MuJoCo's viewer watching, stops at
+    each recorded instant for it."""
+    per_frame = session is not None and not session.from_log
+    every = session.every if session is not None else 0
+    run = NativeRun([robot], record_every=every if session is not None and not per_frame else 0)
     stretch = max(robot.log_every, round(NATIVE_STRETCH_S / robot.dt))
+    if per_frame:
+        stretch = every * robot.log_every
     wall0 = time.perf_counter()
-    interrupted = False
+    status = None
+    sent = 0  # recorded rows handed to the recorders
     try:
         k = 0
-        while not run.finished:
+        run.advance(until=0)  # the first logged instant
+        while True:
+            if session is not None:
+                sent = _record(run, session, per_frame, sent)
+            if run.finished:
+                break
             k += stretch
             run.advance(until=k)
             if bar is not None:
                 bar.update(min(k, robot.steps) - bar.n)
     except KeyboardInterrupt:
-        interrupted = True
+        status = f"interrupted at t = {robot.plant.t:.6g} s"
+    except NhmmError as err:  # a recorder that failed
+        status = failure_status(err, robot.plant.t)
     finally:
         if bar is not None:
             bar.close()
+        if session is not None:
+            session.close()
     res = run.results(time.perf_counter() - wall0)[0]
-    if interrupted and res.status == "ok":
-        res.status = f"interrupted at t = {robot.plant.t:.6g} s"
+    if status is not None and res.status == "ok":
+        res.status = status
+    if session is not None:
+        res.extra["recordings"] = [p.name for p in session.paths]
     return res
+
+
+def _record(run: NativeRun, session: RecordingSession, per_frame: bool, sent: int) -> int:
+    """Hand the rows recorded since ``sent`` to the session; returns the new count. A row
+    whose state check failed is not recorded (as :func:`simulate` checks before it
+    records)."""
+    last = int(run.logged[0]) - 1 - (int(run.native.status[0]) == run.native.k.LOG_STATE)
+    if last < 0:
+        return sent
+    if per_frame:
+        if last % session.every == 0 and last // session.every >= sent:
+            session.write(last, *(a[last, 0] for a in run.logs[:5]))
+            return last // session.every + 1
+        return sent
+    upto = last // session.every + 1
+    if upto > sent:
+        rows = np.arange(sent, upto) * session.every
+        names = ("t", "q", "zeta", "zeta_ref", "zeta_ref_dot", "torque")
+        data = {n: a[rows, 0].copy() for n, a in zip(names, run.logs, strict=True)}
+        data["qpos"] = run.rec[1][sent:upto, 0].copy()
+        data["slip"] = run.rec[2][sent:upto, 0].copy()
+        session.write_logged(data)
+    return upto

@@ -7,7 +7,7 @@ import platform
 import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -19,15 +19,10 @@ from nhmm.model import Parts
 from nhmm.plants import plant_ratios
 from nhmm.plants.base import Plant
 from nhmm.recording.frames import Frame, scene_geometry
+from nhmm.recording.writer_thread import Recorder, WriterThread
 from nhmm.scenario import Scenario
 from nhmm.targets import errors as target_errors
 from nhmm.targets import platform_target
-
-
-class Recorder(Protocol):
-    def write(self, frame: Frame) -> None: ...
-
-    def close(self) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -56,7 +51,11 @@ def record_every(sc: Scenario, rate_hz: float, log_dt: float) -> int:
 
 
 class RecordingSession:
-    """The recorders of one run and what they need (geometry, body poses, targets)."""
+    """The recorders of one run and what they need (geometry, body poses, targets).
+
+    The MCAP and Rerun writers run on a thread of their own (``threaded``, the default;
+    :mod:`.writer_thread`); the MuJoCo viewer, which shows the plant's live data, in the
+    run's."""
 
     def __init__(
         self,
@@ -67,6 +66,7 @@ class RecordingSession:
         options: RecordOptions | None = None,
         *,
         log_dt: float | None = None,
+        threaded: bool = True,
     ) -> None:
         opts = options or RecordOptions()
         cfg = sc.record
@@ -81,6 +81,8 @@ class RecordingSession:
         self.paths: list[Path] = []
         self.poser: Any = None
         """A model to pose a kinematic run's bodies (None: the plant has its own)."""
+        self._scratch: mujoco.MjData | None = None
+        """Data to pose bodies from logged qpos in (:meth:`write_logged`)."""
         if not (want_mcap or want_rrd or opts.view):
             return
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
@@ -138,7 +140,9 @@ class RecordingSession:
                 )
                 if rrd is not None:
                     self.paths.append(rrd)
-            if opts.view == "mujoco":
+            if self.recorders and threaded:  # the file writers on a thread of their own
+                self.recorders = [WriterThread(self.recorders)]
+            if opts.view == "mujoco":  # the viewer shows the plant's own data: in step
                 from nhmm.recording.mujoco_view import MujocoView
 
                 self.recorders.append(MujocoView(plant, self.poser))
@@ -174,6 +178,60 @@ class RecordingSession:
             signals(t) if signals is not None else {},
             target,
         )
+
+    @property
+    def from_log(self) -> bool:
+        """Whether frames can be drawn from logged rows (:meth:`write_logged`): the file
+        writers are on their thread and no viewer shows the plant's live data."""
+        return bool(self.recorders) and all(isinstance(r, WriterThread) for r in self.recorders)
+
+    def write_logged(self, rows: dict[str, np.ndarray]) -> None:
+        """The frames of recorded rows of a native run (:mod:`nhmm.native_run`), drawn on
+        the writers' thread: ``rows`` holds, per frame, ``t``, ``q``, ``zeta``,
+        ``zeta_ref``, ``zeta_ref_dot``, ``torque`` (as logged), ``qpos`` (for the bodies'
+        poses) and ``slip`` (the slip meter's sample, :func:`.compiled_slip.slip_last`)."""
+        assert self.from_log and isinstance(self.recorders[0], WriterThread)
+        self.recorders[0].write(lambda: self._frames_of(rows))
+
+    def _frames_of(self, rows: dict[str, np.ndarray]) -> list[Frame]:
+        from nhmm.plants.mujoco.compiled_slip import slip_last
+
+        robot = self.plant.robot_model
+        assert robot is not None
+        m = robot.model
+        if self._scratch is None:
+            self._scratch = mujoco.MjData(m)
+        d = self._scratch
+        t, q = rows["t"], rows["q"]
+        errs = target_errors(self.sc, self.controller.platform, t, q)
+        names = list(self.plant.torques())
+        out = []
+        for i in range(len(t)):
+            d.qpos[:] = rows["qpos"][i]
+            mujoco.mj_kinematics(m, d)
+            ti = float(t[i])
+            target = (
+                platform_target(self.sc, self.controller.platform, ti)
+                if self.sc.platform is not None
+                else None
+            )
+            out.append(
+                Frame(
+                    ti,
+                    q[i],
+                    rows["zeta"][i],
+                    rows["zeta_ref"][i],
+                    rows["zeta_ref_dot"][i],
+                    d.xpos[1:].copy(),
+                    d.xquat[1:].copy(),
+                    dict(zip(names, rows["torque"][i].tolist(), strict=True)),
+                    {k: float(v[i]) for k, v in errs.items()},
+                    slip_last(rows["slip"][i]),
+                    {},
+                    target,
+                )
+            )
+        return out
 
     def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:
         if not self.recorders or i_log % self.every:

@@ -70,23 +70,7 @@ class CompiledSlipMeter:
     @property
     def last(self) -> dict[str, float]:
         """The latest step's values, keyed as :attr:`.slip.SlipMeter.last`."""
-        k, a = self.k, self.acc
-        seen = int(a[k.S_SEEN])
-        out: dict[str, float] = {}
-        if seen & 4:
-            out["train_deflection_rad"] = float(a[k.L_DEFL])
-        if seen & 1:
-            out["platform_lateral_mps"] = float(a[k.L_LAT])
-            out["platform_longitudinal_mps"] = float(a[k.L_LON])
-            if seen & 8:
-                out["wheel_friction_use"] = float(a[k.L_WUSE])
-        if seen & 2:
-            out["gear_tangential_mps"] = float(a[k.L_GEAR])
-            if seen & 8:
-                out["gear_friction_use"] = float(a[k.L_GUSE])
-        if seen & 16:
-            out["constraint_residual"] = float(a[k.L_RES])
-        return out
+        return slip_last(self.acc[ck.L_LAT :])
 
     @property
     def wheel_friction_use_max(self) -> float:
@@ -95,3 +79,40 @@ class CompiledSlipMeter:
     @property
     def gear_friction_use_max(self) -> float:
         return float(self.acc[self.k.S_GUSE_MAX])
+
+
+LAST_LEN = ck.S_LEN - ck.L_LAT
+"""The accumulators' tail that holds a step's values and what was seen (``L_*``, ``S_SEEN``)."""
+
+
+def slip_last(tail: np.ndarray) -> dict[str, float]:
+    """:attr:`.slip.SlipMeter.last` from the tail ``acc[L_LAT:]`` of the accumulators (the
+    keys in the order the reference meter makes them)."""
+    a = {name: float(tail[i - ck.L_LAT]) for i, name in _LAST}
+    seen = int(tail[ck.S_SEEN - ck.L_LAT])
+    out: dict[str, float] = {}
+    if seen & 4:
+        out["train_deflection_rad"] = a["train_deflection_rad"]
+    if seen & 1:
+        out["platform_lateral_mps"] = a["platform_lateral_mps"]
+        out["platform_longitudinal_mps"] = a["platform_longitudinal_mps"]
+        if seen & 8:
+            out["wheel_friction_use"] = a["wheel_friction_use"]
+    if seen & 2:
+        out["gear_tangential_mps"] = a["gear_tangential_mps"]
+        if seen & 8:
+            out["gear_friction_use"] = a["gear_friction_use"]
+    if seen & 16:
+        out["constraint_residual"] = a["constraint_residual"]
+    return out
+
+
+_LAST = (
+    (ck.L_LAT, "platform_lateral_mps"),
+    (ck.L_LON, "platform_longitudinal_mps"),
+    (ck.L_GEAR, "gear_tangential_mps"),
+    (ck.L_RES, "constraint_residual"),
+    (ck.L_WUSE, "wheel_friction_use"),
+    (ck.L_GUSE, "gear_friction_use"),
+    (ck.L_DEFL, "train_deflection_rad"),
+)

@@ -128,15 +128,17 @@ class NativeSteps:
         until: np.ndarray,
         log_every: int,
         logs: tuple[np.ndarray, ...],
+        rec: tuple[int, np.ndarray, np.ndarray],
         arm: np.ndarray,
         done: np.ndarray,
         logged: np.ndarray,
     ) -> None:
         """Run the robots ``ids`` on to control step ``until[b]``, logging into ``logs`` =
-        (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...) (:func:`.native_kernels.run_robots`)."""
+        (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...), and every ``rec[0]``-th row the qpos and
+        slip sample into ``rec[1:]`` (:func:`.native_loop.run_robots`)."""
         self.k.run_robots(
             ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
-            logs, arm, self.status, self.t0s, done, logged,
+            logs, rec, arm, self.status, self.t0s, done, logged,
         )  # fmt: skip
 
     def fail(self, i: int, plant: MujocoPlant, controller: RobotController) -> None:

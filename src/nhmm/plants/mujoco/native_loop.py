@@ -12,6 +12,7 @@ import numpy as np
 
 from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco import native_layout as L
+from nhmm.plants.mujoco.contact_kernels import S_LEN as ACC_LEN
 from nhmm.plants.mujoco.kernels import F_LEN, I_GEAR_WHEELS, I_LEN, read_qz
 from nhmm.plants.mujoco.native_kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
@@ -67,11 +68,28 @@ def _state_ok(q, z, arm):  # pragma: no cover - compiled
 
 @_jit
 def run_robots(
-    ids, o, table, ints, nums, nd, k_sub, until, log_every, logs, arm, status, t0s, done, logged
+    ids,
+    o,
+    table,
+    ints,
+    nums,
+    nd,
+    k_sub,
+    until,
+    log_every,
+    logs,
+    rec,
+    arm,
+    status,
+    t0s,
+    done,
+    logged,
 ):  # pragma: no cover - compiled
     """Run each robot of ``ids`` on from control step ``done[b]`` to ``until[b]``,
     logging every ``log_every`` steps into row k // log_every of ``logs`` = (t, q, ζ, ζr,
-    ζ̇r, τ), each (rows, B, ...) (row 0 at the start); a robot stops at its first failed
+    ζ̇r, τ), each (rows, B, ...) (row 0 at the start), and every ``rec[0]``-th row also the
+    robot's qpos and slip sample into ``rec[1]``, ``rec[2]`` (what a recorder draws a frame
+    from; ``rec[0]`` = 0: none); a robot stops at its first failed
     step or log (``status[b]``: the step's codes, or :data:`LOG_CHART` /
     :data:`LOG_STATE` for its log). Robot after robot, each for its whole stretch (its data
     stays in the cache, as MuJoCo's rollout)."""
@@ -82,7 +100,7 @@ def run_robots(
             continue
         k = done[b]
         if k == 0 and logged[b] == 0:
-            status[b] = _log(o, table[b], nd, qfb, zfb, 0, b, logs, logged, arm[b])
+            status[b] = _log(o, table[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
         while status[b] == OK and k < until[b]:
             status[b] = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
             if status[b] != OK:
@@ -90,20 +108,27 @@ def run_robots(
             k += 1
             done[b] = k
             if k % log_every == 0:
-                status[b] = _log(o, table[b], nd, qfb, zfb, k // log_every, b, logs, logged, arm[b])
+                r = k // log_every
+                status[b] = _log(o, table[b], nd, qfb, zfb, r, b, logs, rec, logged, arm[b])
 
 
 @_jit
-def _log(o, row, nd, qfb, zfb, r, b, logs, logged, arm):  # pragma: no cover - compiled
+def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
     """Log robot b at row r; its status: OK, LOG_CHART (not logged) or LOG_STATE (logged,
     as :func:`nhmm.run.simulate` logs the row before it checks it)."""
     lt, lq, lz, lzr, lzrd, ltau = logs
+    every, rec_qpos, rec_slip = rec
     if not observe_one(
         o, row, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
     logged[b] = r + 1
+    if every > 0 and r % every == 0:
+        j = r // every
+        rec_qpos[j, b, :] = _field(row[L.T_D], o[L.O_QPOS], nd[L.D_NQ])
+        acc = _f64(row[L.T_ACC], ACC_LEN)
+        rec_slip[j, b, :] = acc[ACC_LEN - rec_slip.shape[2] :]
     if not _state_ok(lq[r, b], lz[r, b], arm):
         return LOG_STATE
     return OK
