@@ -40,7 +40,12 @@ def frames_of_a_run() -> list[Frame]:
         if self.recorders and not i_log % self.every:
             got.append(self.frame(t, q, zeta, zr, zrd))
 
+    def capture_logged(self, rows):  # type: ignore[no-untyped-def]
+        got.extend(self._frames_of(rows))  # a compiled run's frames, drawn from its log
+
+    logged = RecordingSession.write_logged
     RecordingSession.write = capture  # type: ignore[method-assign]
+    RecordingSession.write_logged = capture_logged  # type: ignore[method-assign]
     try:
         with tempfile.TemporaryDirectory() as d:
             simulate(
@@ -53,6 +58,7 @@ def frames_of_a_run() -> list[Frame]:
             )
     finally:
         RecordingSession.write = orig  # type: ignore[method-assign]
+        RecordingSession.write_logged = logged  # type: ignore[method-assign]
     return got
 
 

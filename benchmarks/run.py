@@ -6,8 +6,11 @@ are given beside them for reference only.
 
 (a) raw ``mj_step`` of the full mobile manipulator (the limit);
 (b) the mujoco plant's physics step (J̇q̇ compensation + slip metrics + PI servo);
-(c) the closed loop: 7.1 NCS with exact linearization, control every 2 physics steps;
+(c) the closed loop: 7.1 NCS with exact linearization, control every 2 physics steps, a
+    log every control step (the compiled path's native loop, nhmm.native_run);
 (d) (c) with MCAP + Rerun recording at the default 100 Hz;
+(d') 64 such robots in one batch (nhmm.run_batch), on 1 and 2 threads, against raw
+    mj_step and against MuJoCo's own threaded rollout of 64 robots (the machine's ceiling);
 (e) the kinematic plant: one run, and batched over many initial conditions,
     against Peter Corke's Robotics Toolbox (``roboticstoolbox-python``) on the
     same Astolfi platform run, in its own environment (``.venv-peer``);
@@ -43,7 +46,10 @@ from nhmm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 REPEATS = 5
-CLOSED_LOOP_S = 2.0
+CLOSED_LOOP_S = 5.0
+"""Simulated seconds the closed-loop ratios difference out (runs of 2× and 1× it)."""
+BATCH_ROBOTS = 64
+BATCH_S = 0.5
 BATCH_N = 10_000
 BATCH_STEPS = 200
 
@@ -119,44 +125,199 @@ def mujoco_rates() -> dict[str, float]:
     return out
 
 
-def closed_loop_breakdown() -> dict[str, float]:
+def snapshot(m: mujoco.MjModel, d: mujoco.MjData) -> np.ndarray:
+    """The full physics state (with the warm start), to time loops from one state."""
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    out = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, out, spec)
+    return out
+
+
+def restore(m: mujoco.MjModel, d: mujoco.MjData, state: np.ndarray) -> None:
+    mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
+    mujoco.mj_forward(m, d)
+
+
+def closed_loop_breakdown(compiled: bool) -> dict[str, float]:
     """Where a control step of the 7.1 NCS closed loop goes [µs], measured on a live plant
-    (1 ms control step = 2 physics steps of 0.5 ms): what keeps the ratio above 1."""
+    (1 ms control step = 2 physics steps of 0.5 ms), on the reference (NumPy) path (what
+    the loop was before issue 12) or on the per-step kernels (the compiled path where the
+    native one cannot load: no C compiler); the native path is off for both."""
     from nhmm.controllers import build_controller, initial_q
     from nhmm.plants import make_plant
+    from nhmm.plants.mujoco.native import NativeSteps
+
+    os.environ["NHMM_COMPILED"] = "1" if compiled else "0"
+    native_of = NativeSteps.of
+    NativeSteps.of = classmethod(lambda cls, plants: None)  # type: ignore[method-assign,assignment]
+    try:
+        sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
+        ctrl = build_controller(sc)
+        plant = make_plant("mujoco", sc)
+        assert isinstance(plant, MujocoPlant)
+        q0 = initial_q(sc)
+        plant.reset(q0, ctrl.reference(0.0, q0)[0])
+        for _ in range(200):
+            plant.step(ctrl, 1e-3)
+        m, d = plant.model, plant.data
+        n = 500
+        saved = snapshot(m, d)
+
+        def per_call(fn: Callable[[], object]) -> float:
+            """Median over REPEATS of the mean time of one call in a loop of n [µs], each
+            loop from the same controlled state (uncontrolled, the arm falls over)."""
+
+            def loop() -> None:
+                restore(m, d, saved)
+                for _ in range(n):
+                    fn()
+
+            return 1e6 / median_rate(loop, n)
+
+        raw = per_call(lambda: (mujoco.mj_step(m, d), mujoco.mj_step(m, d)))
+        bare = per_call(lambda: (plant.advance(None, False), plant.advance(None, False)))
+        measured = per_call(lambda: (plant.advance(None, True), plant.advance(None, False)))
+        step = per_call(lambda: plant.step(ctrl, 1e-3))
+        mujoco.mj_step1(m, d)
+        z = plant.read_zeta()
+
+        def law() -> None:
+            ctrl.forget()  # no memo: the law itself
+            ctrl.reference(plant.t, plant.q_feedback, z)
+
+        return {
+            "raw_2_mj_step_us": raw,
+            "compensation_and_checks_us": bare - raw,
+            "slip_metrics_us": measured - bare,
+            "control_us": step - measured,
+            "of_which_starred_terms_us": per_call(lambda: plant.starred(z)),
+            "of_which_kinematic_law_us": per_call(law),
+        }
+    finally:
+        os.environ.pop("NHMM_COMPILED", None)
+        NativeSteps.of = native_of  # type: ignore[method-assign]
+
+
+def native_breakdown() -> dict[str, float]:
+    """The native loop's control step [µs]: raw, the compiled step (mj_step1/2 and every
+    kernel between them, one call, no log), and the loop with its log every step."""
+    from nhmm.controllers import build_controller
+    from nhmm.native_run import NativeRun, Robot, native_capable
+    from nhmm.plants import make_plant
+    from nhmm.run_plan import plan_steps, start
 
     sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
-    ctrl = build_controller(sc)
-    plant = make_plant("mujoco", sc)
-    q0 = initial_q(sc)
-    plant.reset(q0, ctrl.reference(0.0, q0)[0])
-    for _ in range(200):
-        plant.step(ctrl, 1e-3)
+
+    def robot() -> NativeRun:
+        ctrl = build_controller(sc, "mujoco")
+        plant = make_plant("mujoco", sc)
+        start(sc, "mujoco", ctrl, plant, 1e-3)
+        assert native_capable(plant, ctrl) is None and isinstance(plant, MujocoPlant)
+        dt, every, steps, n_log = plan_steps(sc, ctrl, "mujoco", 2 * CLOSED_LOOP_S)
+        return NativeRun([Robot(sc, ctrl, plant, dt, every, steps, n_log)])
+
+    n = 500
+    run = robot()
+    run.advance(until=200)
+    plant = run.robots[0].plant
     m, d = plant.model, plant.data
-    n = 2000
+    fast = plant.fast
+    assert fast is not None and fast.native is not None
+    ids = np.zeros(1, dtype=np.int64)
+    native = fast.native
+    saved = snapshot(m, d)
 
-    def per_call(fn: Callable[[], object]) -> float:
-        """Median over REPEATS of the mean time of one call in a loop of n [µs]."""
-        return 1e6 / median_rate(lambda: [fn() for _ in range(n)], n)
+    def steps() -> None:
+        restore(m, d, saved)
+        for _ in range(n):
+            native.step(ids, 2)
+        assert native.status[0] == 0
 
-    raw = per_call(lambda: (mujoco.mj_step(m, d), mujoco.mj_step(m, d)))
-    bare = per_call(lambda: (plant.advance(None, False), plant.advance(None, False)))
-    measured = per_call(lambda: (plant.advance(None, True), plant.advance(None, False)))
-    step = per_call(lambda: plant.step(ctrl, 1e-3))
-    mujoco.mj_step1(m, d)
-    z = plant.read_zeta()
+    def raw() -> None:
+        restore(m, d, saved)
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+            mujoco.mj_step(m, d)
 
-    def law() -> None:
-        ctrl.forget()  # no memo: the law itself
-        ctrl.reference(plant.t, plant.q_feedback, z)
+    runs = iter([robot() for _ in range(REPEATS)])
 
+    def loop() -> None:
+        next(runs).advance(until=n)
+
+    per = {k: 1e6 / median_rate(f, n) for k, f in (("raw", raw), ("step", steps), ("loop", loop))}
     return {
-        "raw_2_mj_step_us": raw,
-        "compensation_and_checks_us": bare - raw,
-        "slip_metrics_us": measured - bare,
-        "control_us": step - measured,
-        "of_which_starred_terms_us": per_call(lambda: plant.starred(z)),
-        "of_which_kinematic_law_us": per_call(law),
+        "raw_2_mj_step_us": per["raw"],
+        "compiled_step_us": per["step"],
+        "of_which_kernels_and_calls_us": per["step"] - per["raw"],
+        "loop_with_log_us": per["loop"],
+        "of_which_log_us": per["loop"] - per["step"],
+    }
+
+
+def batch_rates() -> dict[str, float]:
+    """BATCH_ROBOTS robots of 7.1 NCS (starts 1 mm apart) in one batch, 1 and 2 threads,
+    against raw mj_step and MuJoCo's rollout of as many robots (1 and 2 threads): per
+    robot physics step [µs] (medians of 3 interleaved repeats)."""
+    from mujoco import rollout
+
+    from nhmm.run_batch import simulate_batch
+
+    text = (ROOT / "scenarios" / "paper_7_1_arm_ncs.toml").read_text()
+    scs = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(BATCH_ROBOTS):
+            p = Path(tmp) / f"r{i}.toml"
+            p.write_text(text.replace("start = [0.0, 0.0, 0.0]", f"start = [0.0, {i * 1e-3}, 0.0]"))
+            scs.append(load_scenario(p))
+    plant = MujocoPlant(GearRatios(1.0, 1.0), Parts.BOTH)
+    m, d = plant.model, plant.data
+    plant.reset(np.zeros(8))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    s0 = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, s0, spec)
+    init = np.tile(s0, (BATCH_ROBOTS, 1))
+    n_roll = round(BATCH_S / m.opt.timestep)
+
+    def batch(threads: int) -> float:
+        res = simulate_batch(scs, duration=BATCH_S, threads=threads)
+        assert all(r.status == "ok" for r in res)
+        return res[0].wall_s / (res[0].steps * 2)  # each run's share of the batch's wall
+
+    def roll(threads: int) -> float:
+        datas = [mujoco.MjData(m) for _ in range(threads)]
+        with rollout.Rollout(nthread=threads) as r:
+            t0 = time.perf_counter()
+            r.rollout([m] * BATCH_ROBOTS, datas, init, nstep=n_roll)
+            return (time.perf_counter() - t0) / (n_roll * BATCH_ROBOTS)
+
+    def raw() -> float:
+        plant.reset(np.zeros(8))
+        t0 = time.perf_counter()
+        for _ in range(n_roll):
+            mujoco.mj_step(m, d)
+        return (time.perf_counter() - t0) / n_roll
+
+    runs: dict[str, list[float]] = {k: [] for k in ("raw", "b1", "b2", "r1", "r2")}
+    for _ in range(3):
+        runs["raw"].append(raw())
+        runs["b1"].append(batch(1))
+        runs["b2"].append(batch(2))
+        runs["r1"].append(roll(1))
+        runs["r2"].append(roll(2))
+    med = {k: statistics.median(v) for k, v in runs.items()}
+    return {
+        "batched_closed_loop_ratio_to_raw": med["b1"] / med["raw"],
+        "batch_thread_scaling": statistics.median(
+            a / b for a, b in zip(runs["b1"], runs["b2"], strict=True)
+        ),
+        "batched_closed_loop_ratio_to_mujoco_rollout": med["b1"] / med["r1"],
+        "mujoco_rollout_thread_scaling": statistics.median(
+            a / b for a, b in zip(runs["r1"], runs["r2"], strict=True)
+        ),
+        "batch_robot_step_us_1_thread": med["b1"] * 1e6,
+        "batch_robot_step_us_2_threads": med["b2"] * 1e6,
+        "raw_mj_step_us": med["raw"] * 1e6,
+        "mujoco_rollout_step_us_1_thread": med["r1"] * 1e6,
     }
 
 
@@ -285,6 +446,7 @@ def governor_overhead() -> dict[str, float]:
 def main() -> None:
     study = study_rates()
     gov = governor_overhead()
+    batched = batch_rates()
     mj = mujoco_rates()
     kin = kinematic_rates()
     peer = peer_rate()
@@ -303,12 +465,15 @@ def main() -> None:
         "study_scaling_2_workers": study["study_scaling_2_workers"],
         "study_overhead_ratio": study["study_overhead_ratio"],
         **gov,
+        **batched,
     }
     results = {
         **ratios,
         "realtime_factor_raw_mj_step": raw * mj["physics_timestep_s"],
         **mj,
-        "closed_loop_breakdown_per_control_step": closed_loop_breakdown(),
+        "closed_loop_breakdown_per_control_step_reference": closed_loop_breakdown(False),
+        "closed_loop_breakdown_per_control_step_compiled": closed_loop_breakdown(True),
+        "closed_loop_breakdown_per_control_step_native": native_breakdown(),
         **kin,
         **peer,
         "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
@@ -316,6 +481,8 @@ def main() -> None:
         **study,
         "goals": {
             "closed_loop_ratio_to_raw": "<= 1.5",
+            "batched_closed_loop_ratio_to_raw": "<= 1.2",
+            "batch_thread_scaling": ">= 1.8",
             "recording_overhead_ratio": "<= 1.1",
             "kinematic_batch_ratio_to_peer": ">= 100",
             "study_scaling_2_workers": ">= 1.8",

@@ -107,6 +107,36 @@ def test_same_table_with_two_workers(reference, tmp_path):
     assert table_without_wall(tmp_path / "out") == table_without_wall(ref)
 
 
+ARM_STUDY = """
+version = 1
+name = "arm"
+base = "paper_7_1_arm_ncs"
+plants = ["mujoco"]
+samples = 4
+seed = 2
+duration = {duration}
+
+[laws.ncs]
+
+[vary."perturbation.link_mass"]
+uniform = [0.9, 1.1]
+
+[vary."platform.start"]
+ring = [0.0, 0.01]
+"""
+
+
+def test_same_table_in_batches(tmp_path):
+    """A study's mujoco runs in batches of robots (``--batch``: the compiled runs stepped
+    together, nhmm.run_batch) give the table the one-run-at-a-time engine gives."""
+    plan = load_study(write_study(tmp_path, ARM_STUDY, duration=0.1))
+    execute(plan, tmp_path / "one", workers=1, progress=False)
+    execute(plan, tmp_path / "batched", workers=2, progress=False, batch=3)
+    one, batched = table_without_wall(tmp_path / "one"), table_without_wall(tmp_path / "batched")
+    assert len(one) == 4 and not any(r["failed"] for r in one)  # 0.1 s: targets not reached
+    assert sorted(batched, key=lambda r: r["index"]) == sorted(one, key=lambda r: r["index"])
+
+
 def test_same_table_on_a_dask_cluster(reference, tmp_path):
     from distributed import Client, LocalCluster
 

@@ -13,7 +13,7 @@ The Python API (see the README's "Python API" section)::
 
 __version__ = "0.1.0"
 
-from nhmm.api import load_scenario, scenario_names, simulate
+from nhmm.api import load_scenario, scenario_names, simulate, simulate_batch
 from nhmm.comparison import Comparison, compare
 from nhmm.errors import (
     ChartError,
@@ -46,5 +46,6 @@ __all__ = [
     "run_to_folder",
     "scenario_names",
     "simulate",
+    "simulate_batch",
     "summarize",
 ]

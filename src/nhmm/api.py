@@ -67,3 +67,27 @@ def simulate(
     return run_simulate(
         sc, plant=plant, duration=duration, progress=progress, record_dir=record_dir
     )
+
+
+def simulate_batch(
+    scenarios: list[Scenario | str | Path],
+    *,
+    duration: float | None = None,
+    threads: int = 1,
+) -> list[RunResult]:
+    """Run many scenarios on the mujoco plant at once; one result each, in order, equal
+    to what :func:`simulate` gives for it (:mod:`nhmm.run_batch`).
+
+    The runs whose every step compiles (the exact linearization with compiled laws: circle
+    tracking, the NCS polynomial plan, a part held; exact encoders; no governor) run as
+    one batch of robots in compiled code, on ``threads`` threads; the others one by one.
+
+    Args:
+        scenarios: :class:`Scenario` objects, bundled scenarios' names or files' paths.
+        duration: Simulated time [s] of every run (default: each scenario's).
+        threads: Threads that run the batch, each a share of the robots.
+    """
+    from nhmm.run_batch import simulate_batch as run_batch
+
+    scs = [s if isinstance(s, Scenario) else load_scenario(s) for s in scenarios]
+    return run_batch(scs, duration=duration, threads=threads)

@@ -197,6 +197,15 @@ def simulate(
 
 NATIVE_STRETCH_S = 0.25
 """Simulated time [s] a native run goes between progress updates (and Ctrl-C checks)."""
+RECORDED_STRETCH_S = 0.1
+"""The same for a recorded run: what it hands its recorders at once (what a kill -9 can
+lose is at most two such stretches queued, the one being written and the writers' last
+0.5 s chunk)."""
+SWITCH_S = 5e-5
+"""Python's GIL switch interval while a native run records (default 5 ms): the compiled
+steps run without the GIL, and at the end of each stretch the run needs it back from the
+recorders' thread; with 5 ms that wait cost 1.21× the unrecorded run, with 50 µs 1.07×
+(7.1 NCS, MCAP + RRD at 100 Hz, medians of 5; restored after the run)."""
 
 
 def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResult:
@@ -208,12 +217,16 @@ def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResu
     per_frame = session is not None and not session.from_log
     every = session.every if session is not None else 0
     run = NativeRun([robot], record_every=every if session is not None and not per_frame else 0)
-    stretch = max(robot.log_every, round(NATIVE_STRETCH_S / robot.dt))
+    span = NATIVE_STRETCH_S if session is None else RECORDED_STRETCH_S
+    stretch = max(robot.log_every, round(span / robot.dt))
     if per_frame:
         stretch = every * robot.log_every
     wall0 = time.perf_counter()
     status = None
     sent = 0  # recorded rows handed to the recorders
+    switch = sys.getswitchinterval()
+    if session is not None:  # the recorders' thread hands the GIL back within SWITCH_S
+        sys.setswitchinterval(SWITCH_S)
     try:
         k = 0
         run.advance(until=0)  # the first logged instant
@@ -231,6 +244,7 @@ def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResu
     except NhmmError as err:  # a recorder that failed
         status = failure_status(err, robot.plant.t)
     finally:
+        sys.setswitchinterval(switch)
         if bar is not None:
             bar.close()
         if session is not None:

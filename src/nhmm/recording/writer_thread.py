@@ -17,8 +17,8 @@ from typing import Protocol, TypeAlias
 
 from nhmm.recording.frames import Frame
 
-QUEUE = 8
-"""Frames that may wait for the recorders (80 ms of simulated time at 100 Hz)."""
+QUEUE = 2
+"""Frames, or stretches of a run's logged rows, that may wait for the recorders."""
 
 
 class Recorder(Protocol):

@@ -40,6 +40,7 @@ def cmd_study_run(args: argparse.Namespace) -> int:
         out,
         workers=args.workers,
         scheduler=args.scheduler,
+        batch=args.batch,
         limit=args.limit,
         progress=not args.quiet,
     )
@@ -99,6 +100,14 @@ def add_study_commands(command: Any) -> None:
     run.add_argument("--out", metavar="DIR", help="study folder (default recordings/study_<name>)")
     run.add_argument(
         "--workers", metavar="N", type=positive_int, help="local processes (default: the cores)"
+    )
+    run.add_argument(
+        "--batch",
+        metavar="N",
+        type=positive_int,
+        default=1,
+        help="runs a worker takes at once, stepped together as one batch of robots on the "
+        "mujoco plant (default 1)",
     )
     run.add_argument(
         "--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.1:8786"

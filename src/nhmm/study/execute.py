@@ -29,6 +29,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
+from nhmm.study.jobs import jobs_of, run_batch_jobs, run_job
 from nhmm.study.results import Results
 from nhmm.study.spec import Run, StudyPlan
 
@@ -36,76 +37,6 @@ WALL_COLUMNS = ("wall_s", "summary.wall_s")
 """Wall-clock columns: the only ones that differ between two runs of a study."""
 FLUSH_S = 2.0
 """Finished rows are written out at least this often [s of wall time]."""
-
-
-def flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """A nested dict as one level with dotted names: scalars as they are, lists as JSON
-    text (one table cell)."""
-    out: dict[str, Any] = {}
-    for k, v in d.items():
-        key = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten(v, key + "."))
-        elif isinstance(v, list):
-            out[key] = json.dumps(v)
-        elif isinstance(v, bool | int | float | str) or v is None:
-            out[key] = v
-    return out
-
-
-def is_failure(status: str) -> bool:
-    """A run that did not complete (a completed run that missed its target is not one)."""
-    return not (status == "ok" or status.startswith("target not reached"))
-
-
-def run_job(job: dict[str, Any]) -> dict[str, Any]:
-    """One run, from a self-contained job (scenario as data: a cluster worker needs no
-    files): the row of the results table. Never raises for a run's own failure."""
-    from nhmm.metrics import summarize
-    from nhmm.run import simulate
-    from nhmm.scenario import parse_scenario
-
-    row: dict[str, Any] = {
-        "index": job["index"],
-        "run_id": job["run_id"],
-        "sample": job["sample"],
-        "law": job["law"],
-        "plant": job["plant"],
-    }
-    row.update({f"param.{k}": _param(v) for k, v in job["params"].items()})
-    t0 = time.perf_counter()
-    try:
-        sc = parse_scenario(job["scenario"], job["run_id"])
-        res = simulate(sc, plant=job["plant"], progress=False)
-        summary = summarize(res)
-        row["status"] = summary["status"]
-        row["message"] = ""
-        row.update({f"summary.{k}": v for k, v in flatten(summary).items()})
-    except Exception as err:  # a run's failure is a row, not the study's end
-        row["status"] = f"error: {type(err).__name__}"
-        row["message"] = str(err)[:2000]
-    row["failed"] = is_failure(row["status"])
-    row["wall_s"] = time.perf_counter() - t0
-    return row
-
-
-def _param(v: Any) -> Any:
-    """A parameter value for a table cell: numbers as they are, arrays as JSON text."""
-    return json.dumps(v) if isinstance(v, list) else v
-
-
-def jobs_of(plan: StudyPlan, runs: list[Run]) -> Iterator[dict[str, Any]]:
-    for run in runs:
-        sc = plan.scenario_of(run)
-        yield {
-            "index": run.index,
-            "run_id": run.run_id,
-            "sample": run.sample,
-            "law": run.law,
-            "plant": run.plant,
-            "params": run.params,
-            "scenario": sc.model_dump(mode="json", exclude_none=True),
-        }
 
 
 def prepare(plan: StudyPlan, out: Path) -> None:
@@ -157,10 +88,13 @@ def execute(
     scheduler: Any = None,
     limit: int | None = None,
     progress: bool = True,
+    batch: int = 1,
 ) -> dict[str, Any]:
     """Run the study's unfinished runs (the first ``limit`` of the plan if given) and
     return counts. ``scheduler``: a Dask scheduler address (``tcp://…``) or an existing
-    ``distributed.Client``; default a local process pool of ``workers`` processes."""
+    ``distributed.Client``; default a local process pool of ``workers`` processes.
+    ``batch``: runs each local worker (or Dask task) takes at once, as one batch of robots
+    (:func:`run_batch_jobs`; 1: one run at a time)."""
     prepare(plan, out)
     results = Results(out)
     wanted = plan.runs if limit is None else plan.runs[:limit]
@@ -181,7 +115,7 @@ def execute(
     last = time.monotonic()
     failed = 0
     try:
-        for row in _engine(plan, todo, workers, scheduler):
+        for row in _engine(plan, todo, workers, scheduler, batch):
             pending.append(row)
             failed += bool(row["failed"])
             if bar is not None:
@@ -204,37 +138,48 @@ def execute(
 
 
 def _engine(
-    plan: StudyPlan, todo: list[Run], workers: int | None, scheduler: Any
+    plan: StudyPlan, todo: list[Run], workers: int | None, scheduler: Any, batch: int = 1
 ) -> Iterator[dict[str, Any]]:
-    """Rows as runs finish: on a Dask cluster, or in a local process pool."""
+    """Rows as runs (or batches of ``batch`` runs) finish: on a Dask cluster, or in a
+    local process pool."""
     if not todo:
         return
+    jobs = list(jobs_of(plan, todo))
+    if batch > 1:
+        tasks: list[Any] = [jobs[i : i + batch] for i in range(0, len(jobs), batch)]
+        fn: Any = run_batch_jobs
+    else:
+        tasks, fn = jobs, run_job
     if scheduler is not None:
         from distributed import Client
         from distributed import as_completed as dask_completed
 
         client = scheduler if isinstance(scheduler, Client) else Client(scheduler)
         try:
-            dask_futures = client.map(run_job, list(jobs_of(plan, todo)), pure=False)
+            dask_futures = client.map(fn, tasks, pure=False)
             for dfut in dask_completed(dask_futures):
-                yield dfut.result()
+                yield from _rows(dfut.result())
         finally:
             if client is not scheduler:
                 client.close()
         return
     n = workers or os.cpu_count() or 1
     if n == 1:
-        for job in jobs_of(plan, todo):
-            yield run_job(job)
+        for task in tasks:
+            yield from _rows(fn(task))
         return
     with ProcessPoolExecutor(max_workers=n) as pool:
-        futures = [pool.submit(run_job, job) for job in jobs_of(plan, todo)]
+        futures = [pool.submit(fn, task) for task in tasks]
         try:
             for fut in as_completed(futures):
-                yield fut.result()
+                yield from _rows(fut.result())
         finally:
             for fut in futures:
                 fut.cancel()
+
+
+def _rows(out: dict[str, Any] | list[dict[str, Any]]) -> list[dict[str, Any]]:
+    return out if isinstance(out, list) else [out]
 
 
 def worst_runs(plan: StudyPlan, rows: list[dict[str, Any]], n: int) -> list[dict[str, Any]]:
