@@ -145,3 +145,46 @@ def test_the_native_path_stops_a_run_as_the_reference_does(monkeypatch, tmp_path
         statuses.append(simulate(sc, plant="mujoco", duration=0.6, progress=False).status)
     assert "tipped over" in statuses[0]
     assert statuses[0] == statuses[1]
+
+
+def test_without_a_c_compiler_the_run_says_so_once_and_runs_the_per_step_kernels(
+    monkeypatch, tmp_path
+):
+    """No C compiler to read mjData's layout with (and no cached layout): one warning
+    naming why, and the run goes on the per-step kernels, bit for bit the native result."""
+    import warnings
+
+    from nhmm.plants.mujoco import capi, native
+
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    with_native = simulate(sc, plant="mujoco", duration=0.1, progress=False)
+    monkeypatch.setattr(capi, "_CACHE", [])
+    monkeypatch.setattr(capi, "WHY_NOT", [])
+    monkeypatch.setattr(native, "_WARNED", [])
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))  # no cached layout
+    monkeypatch.setenv("CC", "no-such-compiler")
+    monkeypatch.setattr(capi.shutil, "which", lambda name: None)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        first = simulate(sc, plant="mujoco", duration=0.1, progress=False)
+        second = simulate(sc, plant="mujoco", duration=0.1, progress=False)
+    said = [w for w in caught if "native path is unavailable" in str(w.message)]
+    assert len(said) == 1 and "C compiler" in str(said[0].message)
+    for res in (first, second):
+        np.testing.assert_array_equal(res.q, with_native.q)
+        np.testing.assert_array_equal(res.torque, with_native.torque)
+
+
+def test_a_kernel_module_that_cannot_load_is_said_once(monkeypatch):
+    """numba missing or unable to compile: a warning, and None (the reference path)."""
+    import warnings
+
+    from nhmm import compiled
+
+    monkeypatch.setattr(compiled, "_LOADED", {})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert compiled.load("nhmm.no_such_kernels") is None
+        assert compiled.load("nhmm.no_such_kernels") is None
+    assert sum("compiled path could not load" in str(w.message) for w in caught) == 1
+    assert compiled.load("nhmm.no_such_kernels", False) is None

@@ -11,6 +11,7 @@ bit-identical to it (``tests/test_compiled.py``).
 
 from __future__ import annotations
 
+import warnings
 from typing import TYPE_CHECKING
 
 import mujoco
@@ -29,6 +30,7 @@ if TYPE_CHECKING:
     from nhmm.plants.mujoco.plant import MujocoPlant
 
 KERNELS = "nhmm.plants.mujoco.native_loop"
+_WARNED: list[bool] = []
 
 
 def _addr(a: np.ndarray, dtype: type) -> int:
@@ -74,6 +76,15 @@ class NativeSteps:
         lay = capi.layout()
         k = load(KERNELS)
         if lay is None or k is None:
+            if lay is None and not _WARNED:
+                _WARNED.append(True)
+                warnings.warn(
+                    f"nhmm: the native path is unavailable ({'; '.join(capi.WHY_NOT)}); the "
+                    "mujoco plant runs its per-step kernels instead (about 1.4x raw mj_step "
+                    "rather than 1.1x)",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
             return None
         return cls(plants, lay, k)
 
