@@ -188,3 +188,20 @@ def test_a_kernel_module_that_cannot_load_is_said_once(monkeypatch):
         assert compiled.load("nhmm.no_such_kernels") is None
     assert sum("compiled path could not load" in str(w.message) for w in caught) == 1
     assert compiled.load("nhmm.no_such_kernels", False) is None
+
+
+def test_a_re_timed_controller_is_not_compiled(monkeypatch):
+    """A fixed λ (``governor.lambda_fixed``) re-times the laws: its controller is a
+    subclass, which the compiled laws do not know; the run takes the per-step kernels
+    around the Python laws and matches the reference (it once took the native path and
+    ran the laws un-timed)."""
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    sc = sc.with_overrides({"governor.lambda_fixed": 0.5})
+    assert build_controller(sc, "mujoco").compiled_laws() is None
+    runs = {}
+    for flag in ("1", "0"):
+        monkeypatch.setenv("NHMM_COMPILED", flag)
+        runs[flag] = simulate(sc, plant="mujoco", duration=STEPS * 1e-3, progress=False)
+    assert runs["1"].status == runs["0"].status == "ok"
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque"):
+        _close(getattr(runs["1"], field), getattr(runs["0"], field), field)

@@ -214,6 +214,10 @@ def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResu
     recorders its recorded rows after each stretch (they draw the frames on their thread,
     :meth:`.RecordingSession.write_logged`), or, with MuJoCo's viewer watching, stops at
     each recorded instant for it."""
+    paths = None if session is None else session.paths
+    if session is not None and not session.recorders:  # nothing to record (--no-record)
+        session.close()
+        session = None
     per_frame = session is not None and not session.from_log
     every = session.every if session is not None else 0
     run = NativeRun([robot], record_every=every if session is not None and not per_frame else 0)
@@ -252,8 +256,8 @@ def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResu
     res = run.results(time.perf_counter() - wall0)[0]
     if status is not None and res.status == "ok":
         res.status = status
-    if session is not None:
-        res.extra["recordings"] = [p.name for p in session.paths]
+    if paths is not None:
+        res.extra["recordings"] = [p.name for p in paths]
     return res
 
 

@@ -75,6 +75,6 @@ def _groups(robots: list[tuple[int, Robot]]) -> list[list[tuple[int, Robot]]]:
     groups: dict[tuple[Any, ...], list[tuple[int, Robot]]] = {}
     for i, r in robots:
         m = r.plant.model
-        key = (m.nq, m.nv, m.nu, m.ngeom, r.dt, r.log_every, r.plant.substeps(r.dt))
+        key = (m.nq, m.nv, m.nu, m.nbody, m.ngeom, r.dt, r.log_every, r.plant.substeps(r.dt))
         groups.setdefault(key, []).append((i, r))
     return list(groups.values())

@@ -150,8 +150,13 @@ class RobotController:
 
     def compiled_laws(self) -> tuple[tuple[int, np.ndarray], tuple[int, np.ndarray]] | None:
         """The parts' (law number, numbers) for :mod:`nhmm.control.kernels`, if both laws
-        can be compiled, neither re-plans, and the kernels load; else None."""
+        can be compiled, neither re-plans, and the kernels load; else None. Only for this
+        class itself: a subclass (the governor's re-timed controller) changes what the
+        parts' laws give."""
         from nhmm.compiled import load
+
+        if type(self) is not RobotController:
+            return None
 
         laws = [getattr(part, "compiled", lambda: None)() for part in (self.platform, self.arm)]
         if laws[0] is None or laws[1] is None or self.replans:

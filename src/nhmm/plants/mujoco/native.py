@@ -92,7 +92,8 @@ class NativeSteps:
         f = p.fast
         assert f is not None
         m0 = self.plants[0].model
-        if (p.model.nq, p.model.nv, p.model.nu, p.model.ngeom) != (m0.nq, m0.nv, m0.nu, m0.ngeom):
+        shape = (p.model.nq, p.model.nv, p.model.nu, p.model.nbody, p.model.ngeom)
+        if shape != (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom):
             raise ValueError("native path: a batch's robots must share one model structure")
         row = self.table[i]
         row[L.T_M], row[L.T_D] = p.model._address, p.data._address
