@@ -6,8 +6,8 @@ and the reference path). The reference is the NumPy code of :mod:`.rolling`, :mo
 compiled path is tested against (``tests/test_compiled.py``).
 
 :class:`StepKernels` binds the kernels to one plant: its packed indices, its scratch
-arrays, the compensator's memory of the last step's rows. :class:`CompiledSlipMeter` is
-:class:`.slip.SlipMeter`'s compiled twin (the same ``summary``, ``last`` and ``rows``).
+arrays, the compensator's memory of the last step's rows, its slip meter's accumulators
+(:mod:`.compiled_slip`), and, where it loads, its native path (:mod:`.native`).
 """
 
 from __future__ import annotations
