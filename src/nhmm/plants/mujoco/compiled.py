@@ -12,7 +12,6 @@ arrays, the compensator's memory of the last step's rows, its slip meter's accum
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from types import ModuleType
 from typing import TYPE_CHECKING
@@ -24,9 +23,14 @@ from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
 from nhmm.plants.mujoco import contact_kernels as ck
-from nhmm.plants.mujoco.compiled_slip import UNSTABLE_IDX, CompiledSlipMeter
+from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
 from nhmm.plants.mujoco.compiled_state import pack
-from nhmm.plants.mujoco.divergence import TIP_OVER_RAD, check_upright, diverged
+from nhmm.plants.mujoco.divergence import (
+    COS_TIP,
+    check_upright,
+    stop_diverged,
+    unstable_count,
+)
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.native import NativeSteps
 from nhmm.plants.mujoco.reference_step import reference_torque
@@ -39,7 +43,6 @@ KERNELS = "nhmm.plants.mujoco.kernels"
 CONTACT_CAP = 128
 """Contacts the compiled path's buffers hold (the robot makes about 10; more stops a run
 with a message, see :mod:`.native_kernels`)."""
-COS_TIP = math.cos(TIP_OVER_RAD)
 
 
 def kernels(choice: bool | None = None) -> ModuleType | None:
@@ -129,11 +132,9 @@ class StepKernels:
             if not bad and plant.n.has_platform and cos_tilt < COS_TIP:
                 check_upright(d, plant.n.chassis)
         elif not bad and control is not None:
-            bad = int(self.warn[UNSTABLE_IDX].sum()) > plant.unstable
+            bad = unstable_count(d) > plant.unstable
         if bad:
-            err = diverged(d, t0, plant.unstable)
-            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
-            raise err
+            stop_diverged(d, t0, plant.unstable)
 
     def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the

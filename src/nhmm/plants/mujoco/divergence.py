@@ -8,6 +8,7 @@ reset state as its result. The plant counts these warnings and stops.
 from __future__ import annotations
 
 import math
+from typing import NoReturn
 
 import mujoco
 
@@ -52,8 +53,18 @@ def diverged(d: mujoco.MjData, t0: float, counted: int) -> SimulationError:
     )
 
 
+def stop_diverged(d: mujoco.MjData, t0: float, counted: int) -> NoReturn:
+    """Raise :func:`diverged`'s error for the step from ``t0``, the data's clock put back at
+    ``t0`` (MuJoCo may have reset the data)."""
+    err = diverged(d, t0, counted)
+    d.time = t0
+    raise err
+
+
 TIP_OVER_RAD = math.radians(30.0)
 """A chassis tilted more than this has tipped over (it rests pitched 7.6e-5 rad)."""
+COS_TIP = math.cos(TIP_OVER_RAD)
+"""The cosine of :data:`TIP_OVER_RAD` (the compiled checks compare the chassis' z-z entry)."""
 
 
 def check_upright(d: mujoco.MjData, chassis: int) -> None:
@@ -61,7 +72,7 @@ def check_upright(d: mujoco.MjData, chassis: int) -> None:
     :data:`TIP_OVER_RAD` from the vertical (the platform's chart assumes it upright; a
     flipped chassis reads as θ + π and −v, and the run would go on from there)."""
     cos_tilt = float(d.xmat[chassis, 8])
-    if cos_tilt < math.cos(TIP_OVER_RAD):
+    if cos_tilt < COS_TIP:
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))
         raise SimulationError(
             f"the platform tipped over (chassis tilted {tilt:.0f} deg from upright, more "

@@ -21,7 +21,7 @@ from nhmm.compiled import load
 from nhmm.errors import SimulationError
 from nhmm.plants.mujoco import capi
 from nhmm.plants.mujoco import native_layout as L
-from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, diverged
+from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -56,8 +56,7 @@ class NativeSteps:
         fast0 = plants[0].fast
         assert fast0 is not None
         sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
-        self.nd = np.array([*sizes, len(mujoco.mjtWarning.__members__) - 1], dtype=np.int64)
-        self.nd[L.D_NWARN] = int(mujoco.mjtWarning.mjNWARNING)
+        self.nd = np.array([*sizes, int(mujoco.mjtWarning.mjNWARNING)], dtype=np.int64)
         step, number = lay.warning_size, lay.warning_number
         self.unstable = np.array([(w * step + number) // 4 for w in UNSTABLE], dtype=np.int64)
         b = len(plants)
@@ -157,9 +156,7 @@ class NativeSteps:
         """Raise the error of robot i's status (the reference code's own, where it has one)."""
         k, code, d = self.k, int(self.status[i]), plant.data
         if code == k.DIVERGED:
-            err = diverged(d, float(self.t0s[i]), plant.unstable)
-            d.time = self.t0s[i]  # MuJoCo may have reset the data; keep the failed step's clock
-            raise err
+            stop_diverged(d, float(self.t0s[i]), plant.unstable)
         if code == k.TIPPED:
             check_upright(d, plant.n.chassis)
         f = plant.fast

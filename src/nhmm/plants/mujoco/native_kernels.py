@@ -23,15 +23,13 @@ contacts than the workspace holds); the Python side raises the matching error.
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from nhmm.plants.mujoco import native_layout as L
 from nhmm.plants.mujoco.contact_kernels import S_LEN as ACC_LEN
 from nhmm.plants.mujoco.contact_kernels import compensate, measure_slip
-from nhmm.plants.mujoco.divergence import TIP_OVER_RAD
+from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.kernels import F_LEN, I_LEN, control
 from nhmm.plants.mujoco.native_memory import (
     _call2,
@@ -47,7 +45,6 @@ from nhmm.plants.mujoco.native_memory import (
 )
 
 OK, DIVERGED, TIPPED, CHART, SINGULAR, CONTACTS, LOG_CHART, LOG_STATE = range(8)
-COS_TIP = math.cos(TIP_OVER_RAD)
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 

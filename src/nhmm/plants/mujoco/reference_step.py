@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from nhmm.control.dynamic import Starred, starred_terms
-from nhmm.plants.mujoco.divergence import check_upright, diverged, unstable_count
+from nhmm.plants.mujoco.divergence import check_upright, stop_diverged, unstable_count
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
 from nhmm.plants.mujoco.slip import SlipMeter
@@ -68,9 +68,7 @@ class ReferenceStep:
         if d.time <= t0 or (
             (measure or control is not None) and unstable_count(d) > plant.unstable
         ):
-            err = diverged(d, t0, plant.unstable)
-            d.time = t0  # MuJoCo may have reset the data; keep the clock at the failed step
-            raise err
+            stop_diverged(d, t0, plant.unstable)
         if measure:
             assert c is not None and isinstance(plant.slip, SlipMeter)
             plant.slip.measure(d, c)
