@@ -81,7 +81,6 @@ class StepKernels:
         self.motors = np.array(plant.motors.actuators, dtype=np.int64)
         self.zr = np.zeros(4)
         self.zrd = np.zeros(4)
-        self.npp = np.zeros(2, dtype=np.int64)  # the laws' parameter counts (native path)
         d = plant.data
         self.warn = d.warning.number  # a view: MuJoCo's counts as they grow
         # views of the data's fixed arrays (not the per-step arena), taken once

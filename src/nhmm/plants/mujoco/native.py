@@ -102,11 +102,9 @@ class NativeSteps:
             L.T_RHS: f.rhs, L.T_TAU: f.tau, L.T_ZR: f.zr, L.T_ZRD: f.zrd, L.T_B: f.B,
             L.T_PP: f.pp, L.T_PA: f.pa, L.T_PREVJ: f.prevJ, L.T_ACC: f.acc,
         }  # fmt: skip
-        f.npp = np.array([len(f.pp), len(f.pa)], dtype=np.int64)
         i64 = {
             L.T_IP: f.ip, L.T_ACT: f.act, L.T_MOTORS: f.motors, L.T_LAW: f.law_i,
             L.T_PART: f.part, L.T_STATE: f.state_i, L.T_UNSTABLE: self.unstable,
-            L.T_NPP: f.npp,
         }  # fmt: skip
         i32 = {L.T_ROWS: f.rows, L.T_KEY: f.key, L.T_PKEY: f.prev_key}
         for slots, dtype in ((f64, np.float64), (i64, np.int64), (i32, np.int32)):

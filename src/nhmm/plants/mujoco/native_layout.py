@@ -13,8 +13,8 @@ O_LEN = 29
 # ----- a robot's row of addresses (T) --------------------------------------------------------
 (T_M, T_D, T_IP, T_FP, T_G, T_GDZ, T_R, T_MM, T_Q, T_Z, T_QS, T_BS, T_CD, T_TMP) = range(14)
 (T_RHS, T_TAU, T_ZR, T_ZRD, T_B, T_ACT, T_MOTORS, T_LAW, T_PP, T_PA, T_MASK) = range(14, 25)
-(T_PART, T_STATE, T_ROWS, T_KEY, T_PKEY, T_PREVJ, T_ACC, T_UNSTABLE, T_NPP) = range(25, 34)
-T_LEN = 34
+(T_PART, T_STATE, T_ROWS, T_KEY, T_PKEY, T_PREVJ, T_ACC, T_UNSTABLE) = range(25, 33)
+T_LEN = 33
 # ----- a robot's integers (N) and numbers (S) ------------------------------------------------
 N_COMPENSATE, N_CHASSIS, N_ELLIPTIC, N_UNSTABLE0, N_PP, N_PA, N_PLATFORM, N_NUNSTABLE = range(8)
 N_LEN = 8

@@ -32,10 +32,10 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 @_jit
-def observe_one(o, row, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
-    """What a run logs of the robot of table row ``row``: its time, q, ζ, the law's
-    (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False if the law's
-    state is off the arm's chart (ζr, ζ̇r are then not written)."""
+def observe_one(o, row, n, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
+    """What a run logs of the robot of table row ``row`` (its integers ``n``): its time,
+    q, ζ, the law's (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False
+    if the law's state is off the arm's chart (ζr, ζ̇r are then not written)."""
     nq, nv, nu = nd[L.D_NQ], nd[L.D_NV], nd[L.D_NU]
     d = row[L.T_D]
     qpos, qvel = _field(d, o[L.O_QPOS], nq), _field(d, o[L.O_QVEL], nv)
@@ -45,8 +45,7 @@ def observe_one(o, row, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cove
     read_qz(qpos, qvel, ip, fp, False, q, z)
     read_qz(qpos, qvel, ip, fp, ip[I_GEAR_WHEELS], qfb, zfb)
     law = numba.carray(_i64p(row[L.T_LAW]), 2)
-    npp = numba.carray(_i64p(row[L.T_NPP]), 2)
-    pp, pa = _f64(row[L.T_PP], npp[0]), _f64(row[L.T_PA], npp[1])
+    pp, pa = _f64(row[L.T_PP], n[L.N_PP]), _f64(row[L.T_PA], n[L.N_PA])
     force = _field(d, o[L.O_ACTUATOR_FORCE], nu)
     for i in range(nu):
         tau[i] = force[i]
@@ -100,7 +99,7 @@ def run_robots(
             continue
         k = done[b]
         if k == 0 and logged[b] == 0:
-            status[b] = _log(o, table[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
+            status[b] = _log(o, table[b], ints[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
         while status[b] == OK and k < until[b]:
             status[b] = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
             if status[b] != OK:
@@ -109,17 +108,19 @@ def run_robots(
             done[b] = k
             if k % log_every == 0:
                 r = k // log_every
-                status[b] = _log(o, table[b], nd, qfb, zfb, r, b, logs, rec, logged, arm[b])
+                status[b] = _log(
+                    o, table[b], ints[b], nd, qfb, zfb, r, b, logs, rec, logged, arm[b]
+                )
 
 
 @_jit
-def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
+def _log(o, row, n, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
     """Log robot b at row r; its status: OK, LOG_CHART (not logged) or LOG_STATE (logged,
     as :func:`nhmm.run.simulate` logs the row before it checks it)."""
     lt, lq, lz, lzr, lzrd, ltau = logs
     every, rec_qpos, rec_slip = rec
     if not observe_one(
-        o, row, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
+        o, row, n, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
