@@ -51,11 +51,13 @@ def simulate_batch(
     robots: list[tuple[int, Robot]] = []
     for i, sc in enumerate(scenarios):
         ctrl = build_controller(sc, PLANT)
-        dt, log_every, steps, n_log = plan_steps(sc, ctrl, PLANT, duration)
-        plant = make_plant(PLANT, sc)
-        check_plant_step(plant, dt, sc)
-        start(sc, PLANT, ctrl, plant, dt)
-        if native_capable(plant, ctrl) is None:
+        plant = None
+        if ctrl.compiled_laws() is not None:  # else a law in Python: no plant built for it here
+            dt, log_every, steps, n_log = plan_steps(sc, ctrl, PLANT, duration)
+            plant = make_plant(PLANT, sc)
+            check_plant_step(plant, dt, sc)
+            start(sc, PLANT, ctrl, plant, dt)
+        if plant is not None and native_capable(plant, ctrl) is None:
             assert isinstance(plant, MujocoPlant)
             robots.append((i, Robot(sc, ctrl, plant, dt, log_every, steps, n_log)))
         else:  # the batch's reference: one by one

@@ -53,9 +53,8 @@ def record_every(sc: Scenario, rate_hz: float, log_dt: float) -> int:
 class RecordingSession:
     """The recorders of one run and what they need (geometry, body poses, targets).
 
-    The MCAP and Rerun writers run on a thread of their own (``threaded``, the default;
-    :mod:`.writer_thread`); the MuJoCo viewer, which shows the plant's live data, in the
-    run's."""
+    The MCAP and Rerun writers run on a thread of their own (:mod:`.writer_thread`); the
+    MuJoCo viewer, which shows the plant's live data, in the run's."""
 
     def __init__(
         self,
@@ -66,7 +65,6 @@ class RecordingSession:
         options: RecordOptions | None = None,
         *,
         log_dt: float | None = None,
-        threaded: bool = True,
     ) -> None:
         opts = options or RecordOptions()
         cfg = sc.record
@@ -140,7 +138,7 @@ class RecordingSession:
                 )
                 if rrd is not None:
                     self.paths.append(rrd)
-            if self.recorders and threaded:  # the file writers on a thread of their own
+            if self.recorders:  # the file writers on a thread of their own
                 self.recorders = [WriterThread(self.recorders)]
             if opts.view == "mujoco":  # the viewer shows the plant's own data: in step
                 from nhmm.recording.mujoco_view import MujocoView

@@ -34,6 +34,7 @@ from nhmm.plants.mujoco.divergence import (
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.native import NativeSteps
 from nhmm.plants.mujoco.reference_step import reference_torque
+from nhmm.plants.mujoco.rolling import rolling_geoms
 
 if TYPE_CHECKING:
     from nhmm.control.governor import GovernedController
@@ -58,9 +59,7 @@ class StepKernels:
         m, n = plant.model, plant.n
         self.model, self.n = m, n
         self.inv_h = 1.0 / m.opt.timestep
-        self.mask = np.zeros(m.nbody, dtype=np.bool_)
-        self.mask[list(n.rolling_bodies)] = True
-        self.geom_mask = self.mask[m.geom_bodyid].copy()
+        self.geom_mask = rolling_geoms(m, n.rolling_bodies)
         self.ip, self.fp = pack(n, plant)
         nv = m.nv
         self.q = np.zeros(8)
@@ -179,7 +178,7 @@ class StepKernels:
         ``self.q``, ``self.z``, ``self.G``, ``self.gdz``."""
         zg = self.z if zeta is None else np.asarray(zeta, dtype=float)
         self.k.admissible(
-            d.qpos, d.qvel, d.xmat.reshape(-1), self.ip, self.fp, self.q, self.z, zg, self.G,
+            self.qpos, self.qvel, self.xmat, self.ip, self.fp, self.q, self.z, zg, self.G,
             self.gdz, self.R,
         )  # fmt: skip
 
@@ -188,7 +187,7 @@ class StepKernels:
         :meth:`read`, into ``self.Q``, ``self.Bs``, ``self.CD``."""
         mujoco.mj_fullM(self.model, d, self.M)
         self.k.starred(
-            self.M, d.qfrc_bias, self.gdz, d.qfrc_passive, self.G, self.act, self.B, self.Q,
+            self.M, self.bias, self.gdz, self.passive, self.G, self.act, self.B, self.Q,
             self.Bs, self.CD, self.tmp,
         )  # fmt: skip
 

@@ -19,11 +19,9 @@ class CompiledSlipMeter:
     """:class:`.slip.SlipMeter` measured by :func:`.kernels.measure_slip` (the same
     ``summary()``, ``last`` and ``rows``; the accumulators live in one array)."""
 
-    def __init__(
-        self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray | None = None
-    ) -> None:
+    def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray) -> None:
         self.n, self.elliptic, self.k = n, elliptic, ck
-        self.acc = np.zeros(ck.S_LEN) if acc is None else acc
+        self.acc = acc
         """The accumulators (``contact_kernels.S_*``); the plant's compiled path owns them
         (the native path writes them in place), a new meter starts them at zero."""
         self.acc[:] = 0.0
@@ -71,14 +69,6 @@ class CompiledSlipMeter:
     def last(self) -> dict[str, float]:
         """The latest step's values, keyed as :attr:`.slip.SlipMeter.last`."""
         return slip_last(self.acc[ck.L_LAT :])
-
-    @property
-    def wheel_friction_use_max(self) -> float:
-        return float(self.acc[self.k.S_WUSE_MAX])
-
-    @property
-    def gear_friction_use_max(self) -> float:
-        return float(self.acc[self.k.S_GUSE_MAX])
 
 
 LAST_LEN = ck.S_LEN - ck.L_LAT

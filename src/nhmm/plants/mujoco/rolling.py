@@ -25,6 +25,13 @@ class Contacts:
         return cls(con.geom[:ncon], adr, (con.dim[:ncon] >= 3) & (adr >= 0), con.frame[:ncon])
 
 
+def rolling_geoms(m: mujoco.MjModel, rolling_bodies: set[int]) -> np.ndarray:
+    """Per geom: whether it belongs to a rolling body (its contacts are compensated)."""
+    on_body = np.zeros(m.nbody, dtype=bool)
+    on_body[list(rolling_bodies)] = True
+    return on_body[m.geom_bodyid]
+
+
 class RollingCompensator:
     r"""Add the J̇q̇ term that MuJoCo omits for contacts to the friction rows' reference.
 
@@ -44,9 +51,7 @@ class RollingCompensator:
     """
 
     def __init__(self, m: mujoco.MjModel, rolling_bodies: set[int]) -> None:
-        body_mask = np.zeros(m.nbody, dtype=bool)
-        body_mask[list(rolling_bodies)] = True
-        self.mask = body_mask[m.geom_bodyid]  # per geom: on a rolling body
+        self.mask = rolling_geoms(m, rolling_bodies)
         self.sparse = bool(mujoco.mj_isSparse(m))
         self.reset()
 
