@@ -156,11 +156,7 @@ class RecordingSession:
         xpos, xquat = poses if poses is not None else self.poser.pose(q)
         err = target_errors(self.sc, self.controller.platform, np.array([t]), q)
         errors = {k: float(v[0]) for k, v in err.items()}
-        target = (
-            platform_target(self.sc, self.controller.platform, t)
-            if self.sc.platform is not None
-            else None
-        )
+        target = self._target(t)
         signals = getattr(self.controller, "signals", None)
         return Frame(
             t,
@@ -176,6 +172,12 @@ class RecordingSession:
             signals(t) if signals is not None else {},
             target,
         )
+
+    def _target(self, t: float) -> tuple[float, ...] | None:
+        """The platform's target at t, for the frame (None without a platform)."""
+        if self.sc.platform is None:
+            return None
+        return platform_target(self.sc, self.controller.platform, t)
 
     @property
     def from_log(self) -> bool:
@@ -208,11 +210,7 @@ class RecordingSession:
             d.qpos[:] = rows["qpos"][i]
             mujoco.mj_kinematics(m, d)
             ti = float(t[i])
-            target = (
-                platform_target(self.sc, self.controller.platform, ti)
-                if self.sc.platform is not None
-                else None
-            )
+            target = self._target(ti)
             out.append(
                 Frame(
                     ti,
