@@ -117,7 +117,6 @@ def ncs_arm(t, p, zr, zrd):  # pragma: no cover - compiled
     z[0] = x1 + zt[0]
     for i in range(1, 4):
         acc = x[i]
-        f = 1.0
         for j in range(1, i + 1):
             # z_target[j] x1^(i-j) / (i-j)!
             k = i - j
