@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -102,18 +100,3 @@ def test_a_run_that_stops_early_says_why_and_not_the_targets():
     assert not res.completed
     assert res.status == res.outcome == nhmm.summarize(res)["status"]
     assert not res.status.startswith(("ok", "target"))
-
-
-def test_examples_run(tmp_path):
-    for script, args in (
-        ("quickstart.py", ["0.05"]),
-        ("open_loop_vs_feedback.py", ["0.2", str(tmp_path / "cmp")]),
-    ):
-        proc = subprocess.run(
-            [sys.executable, str(ROOT / "examples" / script), *args],
-            capture_output=True,
-            text=True,
-            cwd=tmp_path,
-        )
-        assert proc.returncode == 0, proc.stderr[-2000:]
-    assert (tmp_path / "cmp" / "errors_arm.png").read_bytes()[:4] == b"\x89PNG"

@@ -17,6 +17,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 SHORT_S = "0.2"  # long enough for a compare to have a few logged samples
+WRITES = {"open_loop_vs_feedback.py": ["recordings/open_loop_vs_feedback/errors_arm.png"]}
+"""Figures an example writes by default, relative to its working folder."""
 
 
 def test_there_are_examples():
@@ -36,3 +38,5 @@ def test_example_runs(script, tmp_path):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert proc.stdout.strip(), "an example prints what it shows"
+    for png in WRITES.get(script.name, ()):
+        assert (tmp_path / png).read_bytes()[:4] == b"\x89PNG", png
