@@ -433,3 +433,38 @@ def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch
     assert a.keys() == b.keys() and len(a["/tf"]) == 61
     for topic in a:
         assert a[topic] == b[topic], topic
+
+
+def test_the_rerun_path_stays_bounded_on_a_long_run(tmp_path, monkeypatch):
+    """The chassis' path is re-sent whole at each flush: bounded, it grows the file
+    linearly with the run, not with its square. It keeps its start and its newest point."""
+    from nhmm.kinematics.ncs_arm import GearRatios
+    from nhmm.model import Parts
+    from nhmm.plants.mujoco.plant import MujocoPlant
+    from nhmm.recording import rerun_writer
+    from nhmm.recording.frames import Frame, scene_geometry
+    from nhmm.recording.rerun_writer import RerunRecorder
+
+    monkeypatch.setattr(rerun_writer, "TRAIL_POINTS", 50)  # the rule, not its size
+
+    plant = MujocoPlant(GearRatios(1.0, 1.0), Parts.PLATFORM)
+    scene = scene_geometry(plant.model)
+    rec = RerunRecorder(
+        tmp_path / "run.rrd",
+        scene,
+        name="trail",
+        properties={},
+        has_platform=True,
+        has_arm=False,
+        flush_s=10.0,
+    )
+    nb = len(scene.bodies)
+    n = 3 * 50 + 7
+    z = np.zeros(4)
+    for i in range(n):
+        q = np.array([np.cos(i / 100), np.sin(i / 100), 0.0])
+        rec.write(Frame(i * 0.01, q, z, z, z, np.zeros((nb, 3)), np.tile([1.0, 0, 0, 0], (nb, 1))))
+        assert len(rec._trail) <= 50
+    rec.close()
+    assert rec._trail[0][:2] == [1.0, 0.0]
+    assert rec._trail[-1][:2] == [float(np.cos((n - 1) / 100)), float(np.sin((n - 1) / 100))]

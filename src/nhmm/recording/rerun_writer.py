@@ -41,6 +41,11 @@ ERROR_SIGNALS = ("platform_position_m", "platform_heading_rad", "arm_max_joint_r
 LOG_FLOOR = 1e-16
 """Errors below this are logged as log10 = -16 (rounding leaves about 1e-16)."""
 
+TRAIL_POINTS = 4000
+"""Most points of the chassis' drawn path: beyond it every other point is dropped (the
+path is re-sent whole at each flush, so an unbounded one would grow the file with the
+square of the run's length; 4000 points draw one lap of the 5 m circle 8 mm apart)."""
+
 ZETA_COLORS = {
     "v": (31, 119, 180),
     "omega": (255, 127, 14),
@@ -193,6 +198,8 @@ class RerunRecorder:
             put(f"signals/torque/{k.replace('/', '.')}", v)
         if self.has_platform:
             self._trail.append([float(q[0]), float(q[1]), 0.01])
+            if len(self._trail) > TRAIL_POINTS:
+                self._trail = self._trail[::2]
             self._target = f.platform_target
         if self._t[-1] - self._t[0] >= self.flush_s:
             self.flush()
