@@ -30,8 +30,8 @@ REPEATS = 5
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def frames_of_a_run() -> list[Frame]:
-    """The frames a 5 s recorded 7.1 NCS mujoco run hands its recorders."""
+def frames_of_a_run(duration: float = 5.0) -> list[Frame]:
+    """The frames a recorded 7.1 NCS mujoco run of ``duration`` [s] hands its recorders."""
     got: list[Frame] = []
     sc = load_scenario(ROOT / "scenarios" / "paper_7_1_arm_ncs.toml")
     orig = RecordingSession.write
@@ -51,7 +51,7 @@ def frames_of_a_run() -> list[Frame]:
             simulate(
                 sc,
                 plant="mujoco",
-                duration=5.0,
+                duration=duration,
                 progress=False,
                 record_dir=Path(d),
                 record=RecordOptions(rrd=False),
@@ -161,20 +161,20 @@ def write_sdk(frames: list[Frame], path: Path, bodies: tuple[str, ...]) -> float
     return (time.perf_counter() - t0) / len(frames) * 1e6
 
 
-def measure() -> dict[str, float]:
+def measure(repeats: int = REPEATS, duration: float = 5.0) -> dict[str, float]:
     """The two writers on the same frames: µs per frame (medians), file sizes, the ratio."""
     from nhmm.kinematics.ncs_arm import GearRatios
     from nhmm.model import Parts
     from nhmm.plants.mujoco.plant import MujocoPlant
     from nhmm.recording.frames import scene_geometry
 
-    frames = frames_of_a_run()
+    frames = frames_of_a_run(duration)
     scene = scene_geometry(MujocoPlant(GearRatios(1.0, 1.0), Parts.BOTH).model)
     meta = {"scenario": {"name": "paper_7_1_arm_ncs"}}
     nhmm_us, json_us, sdk_us = [], [], []
     with tempfile.TemporaryDirectory() as d:
         pn, pj, ps = Path(d) / "nhmm.mcap", Path(d) / "json.mcap", Path(d) / "sdk.mcap"
-        for _ in range(REPEATS):
+        for _ in range(repeats):
             nhmm_us.append(write_nhmm(frames, pn, scene, meta))
             json_us.append(write_nhmm(frames, pj, scene, meta, JsonTfRecorder))
             sdk_us.append(write_sdk(frames, ps, scene.bodies))

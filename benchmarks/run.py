@@ -11,7 +11,7 @@ its load.
 (b) the mujoco plant's physics step (J̇q̇ compensation + slip metrics + PI servo);
 (c) the closed loop: 7.1 NCS with exact linearization, control every 2 physics steps, a
     log every control step (the compiled path's native loop, nhmm.native_run);
-(d) (c) with MCAP + Rerun recording at the default 100 Hz;
+(d) (c) with MCAP + Rerun recording at the default 100 Hz (wall, and CPU time of every thread);
 (d') 64 such robots in one batch (nhmm.run_batch), on 1 and 2 threads, against raw
     mj_step and against MuJoCo's own threaded rollout of 64 robots (the machine's ceiling);
 (e) the kinematic plant: one run, and batched over many initial conditions,
@@ -56,6 +56,26 @@ BATCH_ROBOTS = 64
 BATCH_S = 0.5
 BATCH_N = 10_000
 BATCH_STEPS = 200
+GOVERNOR_RUN_S = 5.0
+MEMORY_RUN_S = 10.0
+KINEMATIC_STEPS = 2000
+QUICK = {
+    "REPEATS": 1,
+    "CLOSED_LOOP_S": 0.6,  # the native breakdown steps 700 control steps into a 2× run
+    "BATCH_ROBOTS": 2,
+    "BATCH_S": 0.02,
+    "BATCH_N": 50,
+    "BATCH_STEPS": 5,
+    "GOVERNOR_RUN_S": 0.1,
+    "MEMORY_RUN_S": 0.1,
+    "KINEMATIC_STEPS": 20,
+    "STUDY_RUNS": 2,
+    "STUDY_REPEATS": 1,
+    "STUDY_RUN_S": 0.1,
+}
+"""``--quick OUT``: every measurement once, on tiny runs, written to OUT (not results.json):
+what the test suite runs so that a broken benchmark is caught before ``make bench``. Its
+numbers measure nothing."""
 
 
 def wall(fn: Callable[[], object]) -> float:
@@ -113,13 +133,17 @@ def mujoco_rates() -> dict[str, Any]:
         for _ in range(n_phys):
             plant.physics_step(rates)
 
+    cpu: dict[bool, list[float]] = {False: [], True: []}
+
     def closed(record: bool) -> Callable[[], float]:
         """The closed loop's wall time per D seconds simulated: runs of D and 2D seconds,
-        difference taken, so that building the model and the recorders cancels out."""
+        difference taken, so that building the model and the recorders cancels out. The
+        same difference of the process's CPU time (every thread: the recorders' too) goes
+        to ``cpu[record]``: what recording costs when no core is free to overlap it."""
 
-        def run(seconds: float) -> float:
+        def run(seconds: float) -> tuple[float, float]:
             with tempfile.TemporaryDirectory() as tmp:
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 simulate(
                     sc,
                     plant="mujoco",
@@ -128,9 +152,14 @@ def mujoco_rates() -> dict[str, Any]:
                     record_dir=Path(tmp) if record else None,
                     record=RecordOptions(),
                 )
-                return time.perf_counter() - t0
+                return time.perf_counter() - t0, time.process_time() - c0
 
-        return lambda: run(2 * CLOSED_LOOP_S) - run(CLOSED_LOOP_S)
+        def difference() -> float:
+            (w2, c2), (w1, c1) = run(2 * CLOSED_LOOP_S), run(CLOSED_LOOP_S)
+            cpu[record].append(c2 - c1)
+            return w2 - w1
+
+        return difference
 
     def timed(fn: Callable[[], None]) -> Callable[[], float]:
         return lambda: wall(fn)
@@ -155,6 +184,9 @@ def mujoco_rates() -> dict[str, Any]:
             walls, "closed_loop_recording_step_per_s", "closed_loop_step_per_s"
         ),
         "plant_step_ratio_to_raw": ratios_of(walls, "plant_step_per_s", "raw_mj_step_per_s"),
+        "recording_cpu_ratio": ratio_stats(
+            [a / b for a, b in zip(cpu[True], cpu[False], strict=True)]
+        ),
     }
     t0 = time.perf_counter()
     simulate(sc, plant="mujoco", duration=10.0, progress=False)
@@ -317,7 +349,7 @@ def batch_rates() -> dict[str, Any]:
 
     def batch(threads: int) -> float:
         res = simulate_batch(scs, duration=BATCH_S, threads=threads)
-        assert all(r.status == "ok" for r in res)
+        assert all(r.completed for r in res), [r.status for r in res if not r.completed]
         return res[0].wall_s / (res[0].steps * 2)  # each run's share of the batch's wall
 
     def roll(threads: int) -> float:
@@ -358,7 +390,7 @@ def kinematic_rates() -> dict[str, Any]:
     """The kinematic plant: one run, and BATCH_N platforms batched, against the peer (its
     own process, the same Astolfi run), interleaved: batch, peer, batch, peer, ..."""
     sc = load_scenario(ROOT / "scenarios" / "paper_7_2_platform_astolfi.toml")
-    steps = 2000
+    steps = KINEMATIC_STEPS
     single = median_rate(lambda: simulate(sc, duration=steps * 1e-3, progress=False), steps)
     rng = np.random.default_rng(0)
     starts = np.column_stack((rng.uniform(-2, 2, (BATCH_N, 2)), rng.uniform(-2.5, 2.5, BATCH_N)))
@@ -400,7 +432,7 @@ def peak_memory_mib() -> float:
         code = (
             "from nhmm.cli import main; import sys; "
             f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--plant', 'mujoco', "
-            f"'--duration', '10', '--out', {tmp!r}]))"
+            f"'--duration', '{MEMORY_RUN_S}', '--out', {tmp!r}]))"
         )
         subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
     return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
@@ -412,7 +444,7 @@ def mcap_encodings() -> dict[str, float]:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from mcap_encoding import measure
 
-    return measure()
+    return measure(REPEATS, 5.0 if REPEATS > 1 else 0.1)
 
 
 STUDY_RUNS = 8
@@ -480,8 +512,8 @@ def governor_overhead() -> dict[str, Any]:
     off = sc.with_overrides({"governor.enabled": False})
     return {
         "governor_overhead_ratio": paired(
-            lambda: simulate(off, duration=5.0, progress=False).wall_s,
-            lambda: simulate(sc, duration=5.0, progress=False).wall_s,
+            lambda: simulate(off, duration=GOVERNOR_RUN_S, progress=False).wall_s,
+            lambda: simulate(sc, duration=GOVERNOR_RUN_S, progress=False).wall_s,
         )
     }
 
@@ -489,6 +521,7 @@ def governor_overhead() -> dict[str, Any]:
 RATIO_KEYS = (
     "closed_loop_ratio_to_raw",
     "recording_overhead_ratio",
+    "recording_cpu_ratio",
     "plant_step_ratio_to_raw",
     "batched_closed_loop_ratio_to_raw",
     "batch_thread_scaling",
@@ -509,13 +542,20 @@ def creep_model_cost() -> dict[str, Any]:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from creep import creep_model_step_ratio
 
-    got = creep_model_step_ratio(repeats=REPEATS)
+    got = creep_model_step_ratio(repeats=REPEATS, steps=2000 if REPEATS > 1 else 40)
     return {
         "creep_model_step_ratio": {k: got[k] for k in ("median", "min", "max")} | {"n": REPEATS}
     }
 
 
-def main() -> None:
+def main(argv: list[str]) -> None:
+    out_path = ROOT / "benchmarks" / "results.json"
+    if argv[:1] == ["--quick"] and len(argv) == 2:
+        globals().update(QUICK)
+        out_path = Path(argv[1])
+        os.environ.pop("NHMM_PEER_PYTHON", None)
+    elif argv:
+        sys.exit("usage: benchmarks/run.py [--quick OUT.json]")
     creep_cost = creep_model_cost()
     study = study_rates()
     gov = governor_overhead()
@@ -577,8 +617,8 @@ def main() -> None:
                 print(f"  {kk.ljust(width - 2)}  {vv:12.4g}")
         elif not isinstance(v, dict):
             print(f"{k.ljust(width)}  {v}")
-    (ROOT / "benchmarks" / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    out_path.write_text(json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])
