@@ -4,9 +4,13 @@ Geometry is logged once as static primitives under ``world/<body>/...`` in each 
 frame; body poses are ``Transform3D`` columns on the ``sim_time`` timeline; signals (ζ
 vs ζr, joints, slip; the errors as log10 under ``signals/log10_errors/``) are scalar
 columns under ``signals/``. Everything time-varying is buffered and sent with
-``send_columns`` every ``flush_s`` of simulated time (0.5 s), so recording costs a few
-array appends per frame and a killed run loses at most that much (``nhmm recover`` makes
-the cut file complete again); the buffer is flushed and the file closed in ``close()``
+``send_columns`` every ``flush_s`` of simulated time (2 s) or every :data:`FLUSH_WALL_S`
+of wall time, whichever comes first, so recording costs a few array appends per frame,
+a killed run loses at most 0.25 s of its wall time (``nhmm recover`` makes the cut file
+complete again) and a live viewer is a quarter of a second behind at most. Each
+``send_columns`` costs about as much as ten frames' appends: at 100 Hz, a 0.5 s flush
+made the recorder 436 µs a frame of CPU time and a 2 s one 176 µs (medians of 5,
+``benchmarks/recording_cost.py``); the buffer is flushed and the file closed in ``close()``
 (called from ``finally``). Each signal keeps its own times: a signal that starts later
 than the others (slip, from the first physics step on) is sent from its first value.
 """
@@ -15,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import time
 from pathlib import Path
 from typing import Any
 
@@ -40,6 +45,9 @@ ERROR_SIGNALS = ("platform_position_m", "platform_heading_rad", "arm_max_joint_r
 
 LOG_FLOOR = 1e-16
 """Errors below this are logged as log10 = -16 (rounding leaves about 1e-16)."""
+
+FLUSH_WALL_S = 0.25
+"""Longest wall time [s] between two flushes (module doc)."""
 
 TRAIL_POINTS = 4000
 """Most points of the chassis' drawn path: beyond it every other point is dropped (the
@@ -67,7 +75,7 @@ class RerunRecorder:
         properties: dict[str, str],
         has_platform: bool,
         has_arm: bool,
-        flush_s: float = 0.5,
+        flush_s: float = 2.0,
         live: str | None = None,
         start: Any = (0.0, 0.0),
         governed: bool = False,
@@ -84,6 +92,7 @@ class RerunRecorder:
         self.scene = scene
         self.has_platform, self.has_arm = has_platform, has_arm
         self.flush_s = flush_s
+        self._flushed_at = time.monotonic()
         self.rec = rr.RecordingStream("nhmm", recording_id=name)
         bp = blueprint(has_platform, has_arm, start, governed)
         sinks: list[Any] = [rr.FileSink(str(path))] if path is not None else []
@@ -201,10 +210,14 @@ class RerunRecorder:
             if len(self._trail) > TRAIL_POINTS:
                 self._trail = self._trail[::2]
             self._target = f.platform_target
-        if self._t[-1] - self._t[0] >= self.flush_s:
+        if (
+            self._t[-1] - self._t[0] >= self.flush_s
+            or time.monotonic() - self._flushed_at >= FLUSH_WALL_S
+        ):
             self.flush()
 
     def flush(self) -> None:
+        self._flushed_at = time.monotonic()
         if not self._t:
             return
         rr = self.rr
