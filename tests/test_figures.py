@@ -8,6 +8,7 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
+import matplotlib.colors
 import numpy as np
 import pytest
 
@@ -128,6 +129,28 @@ def test_window_figures_are_in_the_legend(runs):
     assert "t ≥ 0.1 s" in text and "window start" in legend_texts(fig)
     empty = dict(error_figures([r]))["errors_arm"]  # no sample in the window: no figures
     assert not any("median" in t for t in legend_texts(empty))
+
+
+def test_a_correcting_law_s_events_are_marked_and_named(runs):
+    """summary.json's ``events`` (when the first plan ended, when each correction started)
+    are drawn as ticks at those instants in the curve's colour, each kind in the legend."""
+    r = runs[1]
+    events = {"arm": {"plan_end_s": [0.1], "correction_start_s": [0.1, 0.15, 0.2]}}
+    fed = replace(r, path=Path("feedback"), summary={**r.summary, "events": events})
+    pair = [replace(r, path=Path("open_loop")), fed]
+    tag_duplicates(pair)
+    fig = dict(error_figures(pair))["errors_arm"]
+    check_legend_matches_drawing(fig)
+    texts = legend_texts(fig)
+    assert any("the first plan ends (at t = 0.1 s)" in t for t in texts)
+    assert any("a correction starts (3 times)" in t for t in texts)
+    (panel,) = [ax for ax in fig.axes if ax.get_ylabel()]
+    ticks = {c.get_label(): c for c in panel.collections if "start" in c.get_label()}
+    (corr,) = [c for lab, c in ticks.items() if "correction" in lab]
+    xs = sorted(seg[0][0] for seg in corr.get_segments())
+    assert xs == [0.1, 0.15, 0.2]
+    curve = next(ln for ln in panel.lines if "feedback" in ln.get_label())
+    assert np.allclose(corr.get_colors()[0][:3], matplotlib.colors.to_rgb(curve.get_color()))
 
 
 def test_paper_style_writes_one_column_vector_files_with_embedded_fonts(runs, tmp_path):

@@ -155,3 +155,15 @@ def test_a_plan_runs_on_the_governor_clock():
     assert b.governor is not None and b.governor[-1, 1] == pytest.approx(10.0, abs=1e-9)
     assert np.max(np.abs(a.q[-1] - b.q[-1])) <= 1e-9
     assert summarize(b)["errors"]["arm_max_joint_rad"] < 1e-3
+
+
+def test_a_governed_run_s_law_events_are_put_on_the_run_s_clock():
+    """A law's event at clock s is reported at the run time t where the logged clock passes
+    s (linear between logged instants; s is nondecreasing); ungoverned: as it is."""
+    from nhmm.run_plan import run_clock_events
+
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    s = np.array([0.0, 0.5, 1.5, 2.5])  # λ = 0.5, then 1
+    ev = {"arm": {"correction_start_s": [0.25, 1.0, 2.5]}}
+    assert run_clock_events(ev, t, s) == {"arm": {"correction_start_s": [0.5, 1.5, 3.0]}}
+    assert run_clock_events(ev, t, None) == ev

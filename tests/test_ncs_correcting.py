@@ -71,6 +71,7 @@ def test_one_correction_is_deadbeat_on_the_kinematic_arm():
         q, t = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), t + h
     assert np.max(np.abs(q[3:6] - TARGET)) < 1e-8
     assert law.corrections == 1
+    assert law.events() == {"plan_end_s": [10.0], "correction_start_s": [10.0]}
 
 
 def test_on_mujoco_the_corrections_take_the_error_down():
@@ -84,3 +85,10 @@ def test_on_mujoco_the_corrections_take_the_error_down():
     assert err[-1] < 1e-4 < at10 / 10
     s = summarize(res)
     assert s["slip"]["gear_friction_use_max"] < 0.9 and s["slip"]["wheel_friction_use_max"] < 0.9
+    # the run records when each correction started (summary.json "events", nhmm compare's
+    # rug): the first at the plan's end (10 s: the arm is off by more than the band), then
+    # one per finished correction, each lasting at least T_correct = 0.5 s
+    ev = s["events"]["arm"]
+    starts = np.array(ev["correction_start_s"])
+    assert ev["plan_end_s"] == [10.0] and starts[0] == 10.0
+    assert np.all(np.diff(starts) >= 0.5 - 1e-9) and starts[-1] < 11.0

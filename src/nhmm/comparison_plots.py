@@ -100,18 +100,46 @@ def _window_note(run: Run, key: str, unit: str) -> tuple[str, float | None]:
 def _curve_label(group: list[Run], key: str, ylabel: str, style: FigureStyle) -> str:
     """The legend text of one curve: the runs it stands for and its window figures,
     wrapped so that a line fits the figure's width."""
-    import textwrap
-
-    import matplotlib.pyplot as plt
-
     unit = ylabel[ylabel.rindex("[") + 1 : -1]
     exact = all(
         np.array_equal(group[0].arrays[f"error_{key}"], g.arrays[f"error_{key}"]) for g in group
     )
     text = (" = " if exact else " ≈ ").join(g.label for g in group)
-    text += _window_note(group[0], key, unit)[0]
+    return _wrapped(text + _window_note(group[0], key, unit)[0], style)
+
+
+def _wrapped(text: str, style: FigureStyle) -> str:
+    """Legend text wrapped so that a line fits the figure's width."""
+    import textwrap
+
+    import matplotlib.pyplot as plt
+
     chars = int(style.width_in * 72 / (0.6 * float(plt.rcParams["legend.fontsize"]))) - 8
     return "\n".join(textwrap.wrap(text, max(chars, 20), subsequent_indent="  "))
+
+
+RUG_HEIGHT = 0.06
+"""Height of an event's tick (fraction of the panel); a one-off event (a plan's end, a
+hand-over) is drawn :data:`RUG_ONCE` times taller, so that it stands out of the rug."""
+RUG_ONCE = 2.5
+
+
+def event_rugs(
+    group: list[Run], part: str, style: FigureStyle = SCREEN
+) -> list[tuple[list[float], bool, str]]:
+    """The events of ``part``'s law in each run of one curve (summary.json ``events``, e.g.
+    when each correction started): (instants [s], one-off, legend text) per run and kind."""
+    from nhmm.control.base import EVENT_NAMES
+
+    out = []
+    for run in group:
+        for kind, ts in run.summary.get("events", {}).get(part, {}).items():
+            if not ts:
+                continue
+            what = EVENT_NAMES.get(kind, kind.removesuffix("_s").replace("_", " "))
+            at = f"at t = {ts[0]:.3g} s" if len(ts) == 1 else f"{len(ts)} times"
+            out.append((ts, len(ts) == 1, _wrapped(f"{run.label}: {what} ({at})", style)))
+    return out
 
 
 def error_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[str, Any]]:
@@ -130,7 +158,9 @@ def error_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[st
                 key: [_curve_label(g, key, lab, style) for g in _same_curves(runs, key)]
                 for key, lab in present
             }
-            rows = sum(lab.count("\n") + 1 for v in labels.values() for lab in v) + 1
+            rugs = [event_rugs(g, part, style) for g in _same_curves(runs, present[0][0])]
+            texts = [lab for v in labels.values() for lab in v] + [e[2] for r in rugs for e in r]
+            rows = sum(lab.count("\n") + 1 for lab in texts) + 1
             fig, axes, legend_ax = panels_and_legend(style, len(present), legend_rows=rows)
             colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
             span = max(float(r.arrays["t"][-1] - r.arrays["t"][0]) for r in runs)
@@ -151,6 +181,19 @@ def error_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[st
                     ax.fill_between(t, lo, hi, color=color, alpha=0.25, lw=0)
                     label = labels[key][i]
                     ax.plot(t, err, ":" if kin else "-", color=color, lw=0.8, label=label)
+                    for ts, once, text in rugs[i] if key == present[0][0] else ():
+                        h = RUG_HEIGHT * (RUG_ONCE if once else 1.0)
+                        row = sum(1 for g in rugs[:i] if g)  # a row per curve with events
+                        y0 = RUG_HEIGHT * RUG_ONCE * row
+                        ax.vlines(
+                            ts,
+                            y0,
+                            y0 + h,
+                            transform=ax.get_xaxis_transform(),
+                            color=color,
+                            lw=2.0 if once else 1.0,
+                            label=text,
+                        )
                 for j, s in enumerate(sorted(starts)):
                     ax.axvline(s, color="0.4", ls="--", lw=0.7, label=None if j else "window start")
                 ax.set_yscale("log")

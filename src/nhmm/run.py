@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from nhmm import run_plan
 from nhmm.control.governor import GovernedController
 from nhmm.controllers import build_controller
 from nhmm.errors import NhmmError
@@ -33,10 +34,11 @@ class LineProgress:
     table's ``wall, stepping [s]``) counts the stepping loop only.
     """
 
-    def __init__(self, name: str, steps: int, dt: float, every_s: float = 5.0) -> None:
+    def __init__(self, name: str, steps: int, dt: float, every_s: float = 5, t0: float = 0) -> None:
         self.name, self.steps, self.dt, self.every_s = name, steps, dt, every_s
         self.n = 0
-        self.t0 = self.last = time.perf_counter()
+        self.last = time.perf_counter()
+        self.t0 = t0 or self.last  # perf_counter() when the run began (default: now)
 
     def update(self, n: int) -> None:
         self.n += n
@@ -89,6 +91,7 @@ def simulate(
         The run's logged arrays; ``status`` is not "ok" when the run stopped
         early (an error in the run or Ctrl-C); the arrays then hold what was done.
     """
+    called = time.perf_counter()  # the progress line's "since start"
     plant_name = sc.plant if plant is None else plant
     controller = build_controller(sc, plant_name, platform_law=platform_law, arm_law=arm_law)
     dt, log_every, steps, n_log = plan_steps(sc, controller, plant_name, duration)
@@ -116,7 +119,7 @@ def simulate(
     show = sys.stderr.isatty() if progress is None else progress
     bar: Any = None
     if show == "lines":
-        bar = LineProgress(sc.name, steps, dt)
+        bar = LineProgress(sc.name, steps, dt, t0=called)
     elif show:
         from tqdm import tqdm
 
@@ -182,6 +185,9 @@ def simulate(
         extra["perturbation"] = perturbation
     if gov is not None and n:
         extra["governor"] = governor_summary(sc, gov, float(t_log[n - 1]), gov_log[:n])
+    if events := controller.events():  # e.g. when each correction started
+        clock = gov_log[:n, 1] if gov is not None else None
+        extra["events"] = run_plan.run_clock_events(events, t_log[:n], clock)
     if session is not None:
         extra["recordings"] = [p.name for p in session.paths]
     return RunResult(

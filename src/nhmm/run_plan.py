@@ -147,3 +147,18 @@ def failure_status(err: Exception, t: float) -> str:
         f"error at t = {t:.6g} s: numerical failure ({type(err).__name__}: {err}); the state "
         "is likely huge or non-finite"
     )
+
+
+def run_clock_events(
+    events: dict[str, dict[str, list[float]]], t: np.ndarray, clock_s: np.ndarray | None
+) -> dict[str, dict[str, list[float]]]:
+    """The laws' events (:meth:`RobotController.events`) on the run's clock [s], rounded to
+    1e-9 s: a governed run's laws see the clock s (``clock_s``, shape (N,), logged at the
+    instants ``t``), mapped back to t by interpolating that log (s is nondecreasing)."""
+
+    def on_run(ts: list[float]) -> list[float]:
+        if clock_s is not None and len(t):
+            ts = np.interp(ts, clock_s, t).tolist()
+        return [round(float(v), 9) for v in ts]
+
+    return {part: {k: on_run(v) for k, v in ev.items()} for part, ev in events.items()}

@@ -40,6 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from nhmm.control.astolfi import Astolfi, AstolfiLaw
+from nhmm.control.base import PartController
 from nhmm.control.ncs_correcting import Corrector
 from nhmm.control.ncs_polynomial import quintic
 from nhmm.errors import ControllerSetupError
@@ -53,7 +54,7 @@ CHECK_EVERY_S = 0.005
 
 
 @dataclass
-class AstolfiCorrecting:
+class AstolfiCorrecting(PartController):
     """Astolfi's law outside |x1| ≤ x1_switch, then correcting plans (module doc).
 
     Args:
@@ -85,6 +86,12 @@ class AstolfiCorrecting:
     def corrections(self) -> int:
         """Corrections started so far."""
         return self.corrector.corrections
+
+    def events(self) -> dict[str, list[float]]:
+        """The switch into S (the brake's start) and each correction's start [s]."""
+        if self.switched_at is None:
+            return {}
+        return {"switch_s": [self.switched_at], "correction_start_s": list(self.corrector.starts)}
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Switch into the corrections on entry into S; then the corrector's. True when ζr's

@@ -59,6 +59,27 @@ class PartController:
         """The law's (number, numbers) for :mod:`nhmm.control.kernels`; None: not compiled."""
         return None
 
+    def events(self) -> dict[str, list[float]]:
+        """The instants [s, on the clock :meth:`at_step` is given] of the law's discrete
+        events so far, by name ending in ``_s`` (e.g. ``correction_start_s``; the names of
+        the bundled laws are :data:`EVENT_NAMES`); empty for a law without events. A run
+        writes them to summary.json's ``events`` and ``nhmm compare`` marks them."""
+        return {}
+
+
+EVENT_NAMES = {
+    "plan_end_s": "the first plan ends",
+    "switch_s": "the hand-over to the corrections starts",
+    "correction_start_s": "a correction starts",
+    "plan_start_s": "a new plan starts",
+}
+"""What each event of the bundled laws' :meth:`PartController.events` is (legend text)."""
+
+
+def part_events(part: Any) -> dict[str, list[float]]:
+    """:meth:`PartController.events` of ``part`` (none for a law outside the hierarchy)."""
+    return part.events() if isinstance(part, PartController) else {}
+
 
 def part_replans(part: Any) -> bool:
     """:attr:`PartController.replans` of ``part``, also for a law object that does not
@@ -159,6 +180,12 @@ class RobotController:
                 changed = True
         if changed:
             self.forget()
+
+    def events(self) -> dict[str, dict[str, list[float]]]:
+        """Per part that has any (``"platform"``, ``"arm"``), its law's
+        :meth:`PartController.events`."""
+        out = {name: part_events(p) for name, p in (("platform", self.platform), ("arm", self.arm))}
+        return {name: ev for name, ev in out.items() if ev}
 
     @property
     def memoized(self) -> bool:

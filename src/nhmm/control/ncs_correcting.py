@@ -55,7 +55,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nhmm.control.base import inputs_reference
+from nhmm.control.base import PartController, inputs_reference
 from nhmm.control.ncs_polynomial import NCSPolynomial, quintic
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
@@ -174,6 +174,8 @@ class Corrector:
     rate_max: float = float("inf")
     corrections: int = field(init=False, default=0)
     """Corrections started so far."""
+    starts: list[float] = field(init=False, default_factory=list)
+    """When each correction started [s] (``len(starts) == corrections``)."""
     _star: list[float] = field(init=False, repr=False)
     _bias: list[float] = field(init=False, repr=False)
     _last_err: list[float] = field(init=False, repr=False)
@@ -232,6 +234,7 @@ class Corrector:
         self._corr = corr
         self._t_corr = t
         self.corrections += 1
+        self.starts.append(float(t))
         return True
 
     def _inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
@@ -254,7 +257,7 @@ class Corrector:
 
 
 @dataclass
-class CorrectingNCS:
+class CorrectingNCS(PartController):
     """The NCS plan to θ*, then correcting plans from the measured state (module doc).
 
     Args:
@@ -279,6 +282,12 @@ class CorrectingNCS:
     def corrections(self) -> int:
         """Corrections started so far."""
         return self.corrector.corrections
+
+    def events(self) -> dict[str, list[float]]:
+        """The first plan's end (once the run is past it) and each correction's start [s]."""
+        if not self.corrector.started:
+            return {}
+        return {"plan_end_s": [self.T], "correction_start_s": list(self.corrector.starts)}
 
     def at_step(self, t: float, q: Vec) -> bool:
         """After the first plan, the corrector's (:meth:`Corrector.at_step`)."""

@@ -128,6 +128,10 @@ class IterativeNCS(PartController):
         self.history.append((t, eps, delta, self.excursion))
         return True
 
+    def events(self) -> dict[str, list[float]]:
+        """The start [s] of every plan after the first."""
+        return {"plan_start_s": [h[0] for h in self.history]} if self.history else {}
+
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         if self._holding:
             return 0.0, 0.0
