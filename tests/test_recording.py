@@ -433,3 +433,19 @@ def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch
     assert a.keys() == b.keys() and len(a["/tf"]) == 61
     for topic in a:
         assert a[topic] == b[topic], topic
+
+
+def test_rerun_layout_shows_every_slip_signal_and_names_the_zeta_colours():
+    """The viewer's slip panels (one per kind of unit, each of at most 4 series so that
+    its legend stays small) hold every field the slip meter writes, once; the ζ plot, which
+    has no legend, names each series by the colour the recorder gives it."""
+    from nhmm.recording.mcap_schemas import SLIP_UNITS
+    from nhmm.recording.rerun_layout import COLOR_NAMES, SLIP_PANELS, ZETA_COLORS, zeta_title
+
+    shown = [k for keys in SLIP_PANELS.values() for k in keys]
+    assert sorted(shown) == sorted(SLIP_UNITS) and all(len(v) <= 4 for v in SLIP_PANELS.values())
+    title = zeta_title()
+    words = {"v": "v", "omega": "ω", "eta1": "η1", "eta2": "η2"}
+    for k, rgb in ZETA_COLORS.items():
+        assert f"{words[k]} " in title and COLOR_NAMES[rgb] in title
+    assert len(set(COLOR_NAMES.values())) == len(ZETA_COLORS)

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.recording.frames import Frame, SceneGeometry
-from nhmm.recording.rerun_layout import blueprint
+from nhmm.recording.rerun_layout import ZETA_COLORS, blueprint
 from nhmm.recording.viewer_process import spawn_viewer
 from nhmm.state import ZETA_NAMES
 
@@ -40,14 +40,6 @@ ERROR_SIGNALS = ("platform_position_m", "platform_heading_rad", "arm_max_joint_r
 
 LOG_FLOOR = 1e-16
 """Errors below this are logged as log10 = -16 (rounding leaves about 1e-16)."""
-
-ZETA_COLORS = {
-    "v": (31, 119, 180),
-    "omega": (255, 127, 14),
-    "eta1": (44, 160, 44),
-    "eta2": (214, 39, 40),
-}
-"""One colour per auxiliary velocity: actual drawn full and wide, reference pale and thin."""
 
 
 class RerunRecorder:
