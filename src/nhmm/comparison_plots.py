@@ -7,7 +7,9 @@ PDF and SVG one column wide). Legends sit in a row of their own below the panels
 name only what is drawn: a curve drawn twice (two runs with the same error, e.g. the
 platform of two runs that differ only in the arm's law) is drawn once, labelled with
 both runs ("A = B", or "A ≈ B" where their log10 differ by at most
-:data:`SAME_CURVE_LOG10`).
+:data:`SAME_CURVE_LOG10`). A law's events (summary.json ``events``: when a correcting law
+started each correction, when its first plan ended) are ticks along the bottom of the
+error panel in the run's colour (:func:`event_rugs`), each kind named in the legend.
 """
 
 from __future__ import annotations
@@ -145,7 +147,8 @@ def event_rugs(
 def error_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[str, Any]]:
     """Per part present, the figure of its errors over time (not written): each distinct
     curve once, a shaded min–max band over :data:`BAND_S`, the hold window's figures in
-    the legend and its start marked. Returns (file stem, figure) pairs."""
+    the legend and its start marked, the laws' events as ticks (:func:`event_rugs`, on the
+    part's first panel). Returns (file stem, figure) pairs."""
     import matplotlib.pyplot as plt
 
     out = []
