@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.recording.frames import Frame, SceneGeometry
-from nhmm.recording.rerun_layout import blueprint
+from nhmm.recording.rerun_layout import ZETA_COLORS, blueprint
 from nhmm.recording.viewer_process import spawn_viewer
 from nhmm.state import ZETA_NAMES
 
@@ -53,14 +53,6 @@ TRAIL_POINTS = 4000
 """Most points of the chassis' drawn path: beyond it every other point is dropped (the
 path is re-sent whole at each flush, so an unbounded one would grow the file with the
 square of the run's length; 4000 points draw one lap of the 5 m circle 8 mm apart)."""
-
-ZETA_COLORS = {
-    "v": (31, 119, 180),
-    "omega": (255, 127, 14),
-    "eta1": (44, 160, 44),
-    "eta2": (214, 39, 40),
-}
-"""One colour per auxiliary velocity: actual drawn full and wide, reference pale and thin."""
 
 
 class RerunRecorder:
