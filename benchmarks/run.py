@@ -182,7 +182,7 @@ def closed_loop_breakdown(compiled: bool) -> dict[str, float]:
     native one cannot load: no C compiler); the native path is off for both."""
     from nhmm.controllers import build_controller, initial_q
     from nhmm.plants import make_plant
-    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.plants.mujoco.native.steps import NativeSteps
 
     os.environ["NHMM_COMPILED"] = "1" if compiled else "0"
     native_of = NativeSteps.of

@@ -106,10 +106,10 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
 
 
 def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
-    """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native`) make the
+    """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native.steps`) make the
     same calls in the same order as the per-step kernels: the same bits."""
-    from nhmm.plants.mujoco import capi
-    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.steps import NativeSteps
 
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
@@ -125,7 +125,7 @@ def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
 def test_the_native_path_is_taken_and_its_layout_checked():
     """The C compiler reads mjData's layout from the wheel's headers; every offset agrees
     with the bindings' own views (capi._check), and the bench scenario steps natively."""
-    from nhmm.plants.mujoco import capi
+    from nhmm.plants.mujoco.native import capi
 
     lay = capi.layout()
     assert lay is not None, capi.WHY_NOT
@@ -158,7 +158,8 @@ def test_without_a_c_compiler_the_run_says_so_once_and_runs_the_per_step_kernels
     naming why, and the run goes on the per-step kernels, bit for bit the native result."""
     import warnings
 
-    from nhmm.plants.mujoco import capi, native
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native import steps as native
 
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     with_native = simulate(sc, plant="mujoco", duration=0.1, progress=False)

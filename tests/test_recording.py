@@ -414,7 +414,7 @@ def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch
     """A compiled run hands its recorders the logged rows (they draw the frames on their
     thread, poses from the logged qpos); the MCAP it writes holds the same messages, to
     the bit, as the Python loop's, which reads the live plant at each frame."""
-    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.plants.mujoco.native.steps import NativeSteps
     from nhmm.recording.session import RecordingSession
 
     calls = []

@@ -1,6 +1,6 @@
 """The compiled path's switch: numba kernel modules, loaded once, or the reference path.
 
-Two kernel modules exist: :mod:`nhmm.plants.mujoco.kernels` (the mujoco plant's per-step
+Two kernel modules exist: :mod:`nhmm.plants.mujoco.compiled.kernels` (the mujoco plant's per-step
 arithmetic) and :mod:`nhmm.control.kernels` (the kinematic laws that can be compiled).
 Each has a reference, the NumPy / plain-Python code it repeats, which every path keeps
 and ``tests/test_compiled.py`` compares it to.

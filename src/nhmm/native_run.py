@@ -1,7 +1,7 @@
-"""Runs whose every step is compiled: the native path's loop (:mod:`nhmm.plants.mujoco.native`).
+"""Runs whose every step is compiled: the native path's loop (:mod:`.native.steps`).
 
 A :class:`NativeRun` runs a group of robots on the mujoco plant, each for its whole
-duration in compiled code (:func:`~nhmm.plants.mujoco.native_kernels.run_robots`:
+duration in compiled code (:func:`~nhmm.plants.mujoco.native.kernels.run_robots`:
 control steps and logged instants, no Python in between), robot after robot, on
 ``threads`` threads that each take a share of the group and run free. It serves
 :func:`nhmm.run.simulate` (one robot, in stretches between progress updates) and
@@ -20,8 +20,8 @@ import numpy as np
 from nhmm.control.base import RobotController
 from nhmm.control.governor import GovernedController
 from nhmm.plants import applied_perturbation
-from nhmm.plants.mujoco.compiled_slip import LAST_LEN
-from nhmm.plants.mujoco.native import NativeSteps
+from nhmm.plants.mujoco.compiled.slip import LAST_LEN
+from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.result import RunResult
 from nhmm.run_plan import check_state, failure_status

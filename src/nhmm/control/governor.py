@@ -27,8 +27,8 @@ t_k, λ(t) = λ_k + λ̇_k (t − t_k), s(t) = s_k + λ_k (t − t_k) + ½ λ̇_
 λ_k is given, and the exact linearization's torque is *affine in λ̇*:
 τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ = (B*)⁻¹ Q* ζr. The plant checks its limits along that line —
 |τ_i| ≤ margin · range, ‖f_t‖ ≤ margin · μ f_n at each wheel and gear contact, the
-forces by exact solves (:mod:`nhmm.plants.mujoco.traction`; they are not affine in τ) —
-and takes the feasible λ̇ nearest its target (:mod:`nhmm.plants.mujoco.governing`):
+forces by exact solves (:mod:`nhmm.plants.mujoco.governor.traction`; they are not affine in τ) —
+and takes the feasible λ̇ nearest its target (:mod:`nhmm.plants.mujoco.governor.governing`):
 growth at ρ (``rate``) while holding λ keeps a cruise fraction of the margins, else
 holding, and braking ahead of a known jump; within [(λ_min − λ_k)/dt, ρ]. When no λ̇ is
 feasible it takes the one that violates the limits least. :func:`choose_rate` is the

@@ -81,10 +81,10 @@ def _kinematic(sc: Scenario) -> Plant:
 def _mujoco(sc: Scenario) -> Plant:
     from nhmm.control.dynamic import ExactLinearization
     from nhmm.model import Parts
+    from nhmm.plants.mujoco.governor.traction import Margins
     from nhmm.plants.mujoco.plant import MujocoPlant
     from nhmm.plants.mujoco.sensing import Sensing
     from nhmm.plants.mujoco.settings import ServoGains
-    from nhmm.plants.mujoco.traction import Margins
 
     cfg = sc.mujoco
     dyn = sc.dynamics

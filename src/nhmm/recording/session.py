@@ -203,7 +203,7 @@ class RecordingSession:
         self.recorders[0].write(lambda: self._frames_of(rows))
 
     def _frames_of(self, rows: dict[str, np.ndarray]) -> list[Frame]:
-        from nhmm.plants.mujoco.compiled_slip import slip_last
+        from nhmm.plants.mujoco.compiled.slip import slip_last
 
         robot = self.plant.robot_model
         assert robot is not None

@@ -7,13 +7,13 @@ are measured once per control step (:mod:`.slip`).
 
 A control step of ``dt`` is k = dt / h physics steps with the command held. The motors
 are driven by the exact-linearization controller (paper §6, the torque computed on the
-first physics step from the starred terms; governed by :mod:`.governing`) or, with
+first physics step from the starred terms; governed by :mod:`.governor.governing`) or, with
 ``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr asks for
 (:mod:`.servo`). Each physics step restores the J̇q̇ term of the rolling contacts between
 ``mj_step1`` and ``mj_step2`` (:mod:`.rolling`). The parts: named indices (:mod:`.index`),
 (q, ζ) in and out (:mod:`.configuration`), G and Ġζ (:mod:`.admissible`), divergence
 and tipping over (:mod:`.divergence`). Each physics step runs on the compiled path
-(:mod:`.compiled`, numba kernels) or on the reference path (:mod:`.reference_step`).
+(:mod:`.compiled.step_kernels`, numba kernels) or on the reference path (:mod:`.reference.step`).
 """
 
 from __future__ import annotations
@@ -31,19 +31,19 @@ from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
 from nhmm.plants.base import Plant
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
-from nhmm.plants.mujoco.compiled import StepKernels, kernels
-from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
-from nhmm.plants.mujoco.compiled_state import FastConfiguration
+from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled.state import FastConfiguration
+from nhmm.plants.mujoco.compiled.step_kernels import StepKernels, kernels
 from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.divergence import unstable_count
-from nhmm.plants.mujoco.governing import Governing
+from nhmm.plants.mujoco.governor.governing import Governing
+from nhmm.plants.mujoco.governor.traction import Margins
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.reference_step import ReferenceStep
+from nhmm.plants.mujoco.reference.step import ReferenceStep
 from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
 from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep
 from nhmm.plants.mujoco.slip import SlipMeter
-from nhmm.plants.mujoco.traction import Margins
 from nhmm.state import NZETA, Z
 
 
@@ -60,9 +60,9 @@ class MujocoPlant(Plant):
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
         scales: The model off its nominal values (:class:`nhmm.model.ModelScales`).
         sensing: Encoder noise and command delay (:class:`.sensing.Sensing`); None: exact.
-        margins: The governor's torque and friction margins (:mod:`.traction`), used when
+        margins: The governor's torque and friction margins (:mod:`.governor.traction`), used when
             the controller is a governed one with limits.
-        compiled: The per-step arithmetic in numba kernels (:mod:`.compiled`); None: if
+        compiled: The per-step arithmetic in numba kernels (:mod:`.compiled.step_kernels`); None: if
             they load and ``NHMM_COMPILED`` is not 0; False: the reference (NumPy) path.
     """
 
@@ -109,9 +109,9 @@ class MujocoPlant(Plant):
         self.B = actuator_moments(self.model, self.data, self.motors.actuators)
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
         self.fast = StepKernels(self, k) if k is not None else None
-        """The compiled path (:mod:`.compiled`); None: the reference path."""
+        """The compiled path (:mod:`.compiled.step_kernels`); None: the reference path."""
         self.stepper = self.fast or ReferenceStep(self)
-        """Takes the physics steps: the compiled path or the reference (:mod:`.reference_step`)."""
+        """Takes the physics steps: the compiled path or the reference (:mod:`.reference.step`)."""
         if isinstance(self.configuration, FastConfiguration) and self.fast is not None:
             self.configuration.bind(self.fast)
         self.reset_slip()
@@ -120,7 +120,8 @@ class MujocoPlant(Plant):
         """MuJoCo's diverged-state warnings on the data at the last reset (a step that adds one
         stops the run)."""
         self.governing = Governing(self, margins or Margins())
-        """The governor's side of the plant: its limits and its choice of λ̇ (:mod:`.governing`)."""
+        """The governor's side of the plant: its limits and its choice of λ̇
+        (:mod:`.governor.governing`)."""
 
     # ----- state ---------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:

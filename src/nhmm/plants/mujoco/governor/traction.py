@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
 from nhmm.plants.mujoco.rolling import Contacts
 from nhmm.plants.mujoco.slip import SlipMeter
 

@@ -1,6 +1,6 @@
 """MuJoCo's C API for compiled code: the library's functions and the structs' layout.
 
-The native path (:mod:`.native`) steps robots from numba kernels that call ``mj_step1``,
+The native path (:mod:`.steps`) steps robots from numba kernels that call ``mj_step1``,
 ``mj_step2`` and ``mj_fullM`` themselves, reading ``mjData`` through its raw address
 (``MjData._address``). What those kernels need is found here once per process:
 
@@ -169,8 +169,8 @@ def layout() -> Layout | None:
 
 
 def offsets_array(lay: Layout) -> np.ndarray:
-    """The layout as the int64 array the native kernels index (:mod:`.native_kernels`)."""
-    from nhmm.plants.mujoco import native_layout as L
+    """The layout as the int64 array the native kernels index (:mod:`.kernels`)."""
+    from nhmm.plants.mujoco.native import layout as L
 
     out = np.zeros(L.O_LEN, dtype=np.int64)
     for f in DATA_FIELDS:

@@ -11,8 +11,8 @@ import numpy as np
 from nhmm.control.dynamic import Starred
 from nhmm.control.governor import GovernedController, choose_rate
 from nhmm.kinematics.robot import qdot
+from nhmm.plants.mujoco.governor.traction import Margins, TractionLimits
 from nhmm.plants.mujoco.rolling import Contacts
-from nhmm.plants.mujoco.traction import Margins, TractionLimits
 
 if TYPE_CHECKING:
     from nhmm.plants.mujoco.plant import MujocoPlant

@@ -1,6 +1,6 @@
-"""The compiled path's reads of the state (:mod:`.compiled`): a model's indices packed for
+"""The compiled path's reads of the state (:mod:`.step_kernels`): a model's indices packed for
 :func:`.kernels.admissible` and :func:`.kernels.read_qz`, and
-:class:`.configuration.Configuration`'s twin whose reads of q and ζ are one kernel call."""
+:class:`.mujoco.configuration.Configuration`'s twin whose reads of q and ζ are one kernel call."""
 
 from __future__ import annotations
 
@@ -13,12 +13,12 @@ from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.index import ModelIndex
 
 if TYPE_CHECKING:
-    from nhmm.plants.mujoco.compiled import StepKernels
+    from nhmm.plants.mujoco.compiled.step_kernels import StepKernels
     from nhmm.plants.mujoco.plant import MujocoPlant
 
 
 class FastConfiguration(Configuration):
-    """:class:`.configuration.Configuration` whose reads of q and ζ are one kernel call
+    """:class:`.mujoco.configuration.Configuration` whose reads of q and ζ are one kernel call
     (:func:`.kernels.read_qz`); writing and settling are the reference's."""
 
     def bind(self, kernels: StepKernels) -> FastConfiguration:
@@ -46,7 +46,7 @@ class FastConfiguration(Configuration):
 
 def pack(n: ModelIndex, plant: MujocoPlant) -> tuple[np.ndarray, np.ndarray]:
     """The model's indices and lengths for :func:`.kernels.admissible` (its I_* / F_*)."""
-    from nhmm.plants.mujoco import kernels as k
+    from nhmm.plants.mujoco.compiled import kernels as k
 
     ip = np.zeros(k.I_LEN, dtype=np.int64)
     fp = np.zeros(k.F_LEN)

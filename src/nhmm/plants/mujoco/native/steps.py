@@ -1,8 +1,8 @@
 """The native path: whole control steps of one robot or a batch in one compiled call.
 
 :class:`NativeSteps` gathers, for each robot, the raw addresses of its ``MjModel``,
-``MjData`` and the workspace arrays of its :class:`.compiled.StepKernels` into one table
-and calls :func:`.native_kernels.control_steps` on rows of it (:mod:`.capi` gives the
+``MjData`` and the workspace arrays of its :class:`.compiled.step_kernels.StepKernels`
+into one table and calls :func:`.kernels.control_steps` on rows of it (:mod:`.capi` gives the
 layout). It serves a control step of the exact linearization with a compiled law, exact
 sensing and no governor (``StepKernels.fused``); the rest keeps the per-step paths. The
 kernels repeat the per-step compiled path's calls in the same order, so trajectories are
@@ -19,9 +19,9 @@ import numpy as np
 
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
-from nhmm.plants.mujoco import capi
-from nhmm.plants.mujoco import native_layout as L
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
+from nhmm.plants.mujoco.native import capi
+from nhmm.plants.mujoco.native import layout as L
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from nhmm.control.base import RobotController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
-KERNELS = "nhmm.plants.mujoco.native_loop"
+KERNELS = "nhmm.plants.mujoco.native.loop"
 _WARNED: list[bool] = []
 
 
@@ -40,7 +40,7 @@ def _addr(a: np.ndarray, dtype: type) -> int:
 
 
 class NativeSteps:
-    """Control steps of B robots through :mod:`.native_kernels` (module doc).
+    """Control steps of B robots through :mod:`.kernels` (module doc).
 
     Build with :meth:`of`, which returns None where the native path cannot load."""
 
@@ -144,7 +144,7 @@ class NativeSteps:
     ) -> None:
         """Run the robots ``ids`` on to control step ``until[b]``, logging into ``logs`` =
         (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...), and every ``rec[0]``-th row the qpos and
-        slip sample into ``rec[1:]`` (:func:`.native_loop.run_robots`)."""
+        slip sample into ``rec[1:]`` (:func:`.loop.run_robots`)."""
         self.k.run_robots(
             ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
             logs, rec, arm, self.status, self.t0s, done, logged,

@@ -1,7 +1,7 @@
 # mypy: disable-error-code="call-arg, var-annotated"
 """Whole runs in compiled code: robots run on, control step after control step, with their
-logged instants (:func:`run_robots`), over :func:`.native_kernels.robot_step`. The module
-the native path loads (:mod:`.native`): it re-exports the step kernel and its statuses."""
+logged instants (:func:`run_robots`), over :func:`.kernels.robot_step`. The module
+the native path loads (:mod:`.steps`): it re-exports the step kernel and its statuses."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import numba
 import numpy as np
 
 from nhmm.control.kernels import robot_reference
-from nhmm.plants.mujoco import native_layout as L
-from nhmm.plants.mujoco.contact_kernels import S_LEN as ACC_LEN
-from nhmm.plants.mujoco.kernels import F_LEN, I_GEAR_WHEELS, I_LEN, read_qz
-from nhmm.plants.mujoco.native_kernels import (  # noqa: F401 (re-exported: statuses, steps)
+from nhmm.plants.mujoco.compiled.contact_kernels import S_LEN as ACC_LEN
+from nhmm.plants.mujoco.compiled.kernels import F_LEN, I_GEAR_WHEELS, I_LEN, read_qz
+from nhmm.plants.mujoco.native import layout as L
+from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
     CONTACTS,
     DIVERGED,
@@ -26,7 +26,7 @@ from nhmm.plants.mujoco.native_kernels import (  # noqa: F401 (re-exported: stat
     control_steps,
     robot_step,
 )
-from nhmm.plants.mujoco.native_memory import _f64, _field, _i64p
+from nhmm.plants.mujoco.native.memory import _f64, _field, _i64p
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 

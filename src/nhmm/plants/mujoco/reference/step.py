@@ -1,6 +1,6 @@
 """One physics step of the mujoco plant on the reference path (NumPy), the twin of
-:meth:`.compiled.StepKernels.advance`: ``mj_step1``, the J̇q̇ compensation
-(:mod:`.rolling`) and the control, ``mj_step2``, then the checks and the slip metrics."""
+:meth:`.compiled.step_kernels.StepKernels.advance`: ``mj_step1``, the J̇q̇ compensation
+(:mod:`.mujoco.rolling`) and the control, ``mj_step2``, then the checks and the slip metrics."""
 
 from __future__ import annotations
 
@@ -49,7 +49,7 @@ class ReferenceStep:
         dt: float,
     ) -> Callable[[], None]:
         """The control of one step: the exact-linearization torque (governed by ``gov``,
-        :mod:`.governing`), held over the control step."""
+        :mod:`.governor.governing`), held over the control step."""
         return lambda: reference_torque(plant, controller, gov, dt)
 
     def advance(

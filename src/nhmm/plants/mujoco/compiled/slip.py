@@ -1,12 +1,12 @@
-""":class:`.slip.SlipMeter`'s compiled twin, measured by
-:func:`.contact_kernels.measure_slip` (the compiled path, :mod:`.compiled`)."""
+""":class:`.mujoco.slip.SlipMeter`'s compiled twin, measured by
+:func:`.contact_kernels.measure_slip` (the compiled path, :mod:`.step_kernels`)."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
 
-from nhmm.plants.mujoco import contact_kernels as ck
+from nhmm.plants.mujoco.compiled import contact_kernels as ck
 from nhmm.plants.mujoco.divergence import UNSTABLE
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts
@@ -16,7 +16,7 @@ UNSTABLE_IDX = np.array(UNSTABLE, dtype=np.int64)
 
 
 class CompiledSlipMeter:
-    """:class:`.slip.SlipMeter` measured by :func:`.kernels.measure_slip` (the same
+    """:class:`.mujoco.slip.SlipMeter` measured by :func:`.kernels.measure_slip` (the same
     ``summary()``, ``last`` and ``rows``; the accumulators live in one array)."""
 
     def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray) -> None:
@@ -67,7 +67,7 @@ class CompiledSlipMeter:
 
     @property
     def last(self) -> dict[str, float]:
-        """The latest step's values, keyed as :attr:`.slip.SlipMeter.last`."""
+        """The latest step's values, keyed as :attr:`.mujoco.slip.SlipMeter.last`."""
         return slip_last(self.acc[ck.L_LAT :])
 
 
@@ -76,7 +76,7 @@ LAST_LEN = ck.S_LEN - ck.L_LAT
 
 
 def slip_last(tail: np.ndarray) -> dict[str, float]:
-    """:attr:`.slip.SlipMeter.last` from the tail ``acc[L_LAT:]`` of the accumulators (the
+    """:attr:`.mujoco.slip.SlipMeter.last` from the tail ``acc[L_LAT:]`` of the accumulators (the
     keys in the order the reference meter makes them)."""
     a = {name: float(tail[i - ck.L_LAT]) for i, name in _LAST}
     seen = int(tail[ck.S_SEEN - ck.L_LAT])

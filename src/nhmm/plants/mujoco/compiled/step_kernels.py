@@ -1,13 +1,14 @@
 """The mujoco plant's compiled path: numba kernels (:mod:`.kernels`) over MuJoCo's arrays.
 
 :func:`kernels` loads them once (:mod:`nhmm.compiled`: where numba cannot load, a warning
-and the reference path). The reference is the NumPy code of :mod:`.rolling`, :mod:`.slip`,
-:mod:`.configuration`, :mod:`.admissible` and :mod:`nhmm.control.dynamic`, which the
-compiled path is tested against (``tests/test_compiled.py``).
+and the reference path). The reference is the NumPy code of :mod:`.mujoco.rolling`,
+:mod:`.mujoco.slip`, :mod:`.mujoco.configuration`, :mod:`.mujoco.admissible` and
+:mod:`nhmm.control.dynamic`, which the compiled path is tested against
+(``tests/test_compiled.py``).
 
 :class:`StepKernels` binds the kernels to one plant: its packed indices, its scratch
 arrays, the compensator's memory of the last step's rows, its slip meter's accumulators
-(:mod:`.compiled_slip`), and, where it loads, its native path (:mod:`.native`).
+(:mod:`.slip`), and, where it loads, its native path (:mod:`.native.steps`).
 """
 
 from __future__ import annotations
@@ -22,9 +23,9 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
-from nhmm.plants.mujoco import contact_kernels as ck
-from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
-from nhmm.plants.mujoco.compiled_state import pack
+from nhmm.plants.mujoco.compiled import contact_kernels as ck
+from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled.state import pack
 from nhmm.plants.mujoco.divergence import (
     COS_TIP,
     check_upright,
@@ -32,18 +33,18 @@ from nhmm.plants.mujoco.divergence import (
     unstable_count,
 )
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.native import NativeSteps
-from nhmm.plants.mujoco.reference_step import reference_torque
+from nhmm.plants.mujoco.native.steps import NativeSteps
+from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
 
 if TYPE_CHECKING:
     from nhmm.control.governor import GovernedController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
-KERNELS = "nhmm.plants.mujoco.kernels"
+KERNELS = "nhmm.plants.mujoco.compiled.kernels"
 CONTACT_CAP = 128
 """Contacts the compiled path's buffers hold (the robot makes about 10; more stops a run
-with a message, see :mod:`.native_kernels`)."""
+with a message, see :mod:`.native.kernels`)."""
 
 
 def kernels(choice: bool | None = None) -> ModuleType | None:
@@ -92,7 +93,7 @@ class StepKernels:
         self._fused = False
         self._grow(CONTACT_CAP)
         self.native: NativeSteps | None = None
-        """Whole control steps in compiled code (:mod:`.native`), when it loads."""
+        """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
         self.reset()
 
     def _grow(self, ncon: int) -> None:
@@ -136,7 +137,7 @@ class StepKernels:
 
     def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the
-        native path (:mod:`.native`), or, where it cannot load, :meth:`fused_control`
+        native path (:mod:`.native.steps`), or, where it cannot load, :meth:`fused_control`
         between the per-step kernels."""
         native = self.native
         if native is not None:
@@ -150,7 +151,7 @@ class StepKernels:
             self.advance(plant, None, False)
 
     def compensate(self, d: mujoco.MjData) -> None:
-        """:class:`.rolling.RollingCompensator` on the contacts of ``d`` (after mj_step1)."""
+        """:class:`.mujoco.rolling.RollingCompensator` on the contacts of ``d`` (after mj_step1)."""
         ncon = d.ncon
         if ncon > self.cap:
             self._grow(2 * ncon)

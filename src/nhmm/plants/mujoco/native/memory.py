@@ -1,5 +1,5 @@
 # mypy: disable-error-code="call-arg, var-annotated"
-"""Raw memory for the native kernels (:mod:`.native_kernels`): addresses turned into
+"""Raw memory for the native kernels (:mod:`.kernels`): addresses turned into
 pointers and arrays, MuJoCo's functions called by address, and the reads of ``mjData``
 and its contacts at the offsets of :mod:`.capi`. Addresses are uint64 throughout (numba
 turns uint64 mixed with int64 into a float)."""
@@ -11,7 +11,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from nhmm.plants.mujoco import native_layout as L
+from nhmm.plants.mujoco.native import layout as L
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 

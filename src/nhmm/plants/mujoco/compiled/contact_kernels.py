@@ -1,7 +1,7 @@
 r"""The mujoco plant's contact kernels (numba): the J̇q̇ compensation and the slip meter.
 
-:func:`compensate` repeats :class:`.rolling.RollingCompensator`, :func:`measure_slip`
-:meth:`.slip.SlipMeter.measure`, over the step's contact and constraint arrays; the rest
+:func:`compensate` repeats :class:`.mujoco.rolling.RollingCompensator`, :func:`measure_slip`
+:meth:`.mujoco.slip.SlipMeter.measure`, over the step's contact and constraint arrays; the rest
 of the compiled path is in :mod:`.kernels` (which re-exports these two).
 """
 
@@ -122,7 +122,7 @@ def measure_slip(
     unstable,
 ):  # pragma: no cover - compiled
     """Accumulate one step's slip metrics into ``acc`` (the ``S_*`` / ``L_*`` slots), as
-    :meth:`nhmm.plants.mujoco.slip.SlipMeter.measure` does. Returns, for the plant's
+    :meth:`.mujoco.slip.SlipMeter.measure` does. Returns, for the plant's
     checks, the count of MuJoCo's warnings ``warn[unstable]`` (its diverged-state ones) and
     the cosine of the chassis' tilt."""
     res_sq = 0.0

@@ -1,13 +1,13 @@
 r"""The mujoco plant's per-step arithmetic as numba kernels (the compiled path).
 
 Each kernel does, over MuJoCo's arrays passed as views, what a reference module does
-with NumPy calls; the plant calls them when :mod:`.compiled` could load numba:
+with NumPy calls; the plant calls them when :mod:`.step_kernels` could load numba:
 
 - :func:`compensate`, :func:`measure_slip` (from :mod:`.contact_kernels`):
-  :class:`.rolling.RollingCompensator` (the J̇q̇ term of the rolling contacts) and
-  :meth:`.slip.SlipMeter.measure` (slip, friction-cone use, deflection and residual);
-- :func:`admissible`: :meth:`.configuration.Configuration.read_q` / ``read_zeta`` and
-  :meth:`.admissible.AdmissibleVelocities.G_and_Gdot` in one pass;
+  :class:`.mujoco.rolling.RollingCompensator` (the J̇q̇ term of the rolling contacts) and
+  :meth:`.mujoco.slip.SlipMeter.measure` (slip, friction-cone use, deflection and residual);
+- :func:`admissible`: :meth:`.mujoco.configuration.Configuration.read_q` / ``read_zeta`` and
+  :meth:`.mujoco.admissible.AdmissibleVelocities.G_and_Gdot` in one pass;
 - :func:`starred`: :func:`nhmm.control.dynamic.starred_terms` after ``mj_fullM``, with
   ``qfrc_bias`` and M Ġζ for its ``mj_rne`` call;
 - :func:`exact_torque`: :meth:`nhmm.control.dynamic.ExactLinearization.torque` (the 4×4
@@ -16,7 +16,7 @@ with NumPy calls; the plant calls them when :mod:`.compiled` could load numba:
   too (:mod:`nhmm.control.kernels`).
 
 The kernels take plain arrays and numbers only (no MuJoCo objects): the integer and float
-parameters of a model are packed once by :mod:`.compiled` (the ``I_*`` and ``F_*``
+parameters of a model are packed once by :mod:`.step_kernels` (the ``I_*`` and ``F_*``
 offsets below). Why numba: the step's work is a few hundred flops on arrays of 29 dofs
 and 10 contacts, where each NumPy call costs more than its arithmetic; a kernel call from
 Python costs ≈ 0.2 µs plus 0.07 µs per array (measured), and ``nogil`` lets a batch of
@@ -32,8 +32,8 @@ import numba
 import numpy as np
 
 from nhmm.control.kernels import robot_reference
-from nhmm.plants.mujoco.contact_kernels import compensate, measure_slip  # noqa: F401 (re-exported)
-from nhmm.plants.mujoco.dynamic_kernels import exact_torque, solve, starred
+from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip  # noqa: F401 (re-exported)
+from nhmm.plants.mujoco.compiled.dynamic_kernels import exact_torque, solve, starred
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -82,7 +82,7 @@ def _quat2mat(qpos, a, R):  # pragma: no cover - compiled
 @_jit
 def read_qz(qpos, qvel, ip, fp, gear_wheels, q, z):  # pragma: no cover - compiled
     """q (8,) (θ2, θ3 at the gear wheels if ``gear_wheels``) and ζ (4,) from qpos and qvel,
-    as :class:`nhmm.plants.mujoco.configuration.Configuration`; returns θ."""
+    as :class:`.mujoco.configuration.Configuration`; returns θ."""
     q[:] = 0.0
     z[:] = 0.0
     th = 0.0

@@ -2,15 +2,15 @@
 r"""Whole control steps in compiled code: numba kernels that call MuJoCo's C API.
 
 :func:`control_steps` advances robots by one control step each: for every robot,
-``mj_step1``, the J̇q̇ compensation, ``mj_fullM`` and the control (:func:`.kernels.control`:
-q, ζ, G, the compiled law, the starred terms, τ into ``ctrl``), ``mj_step2``, the checks
-and the slip metrics, then the held physics steps, with no Python in between. It calls
-the same kernels as the per-step compiled path (:mod:`.kernels`, :mod:`.contact_kernels`)
-on views of the robot's ``mjData`` made from its raw address and the layout of
-:mod:`.capi`, and on each robot's workspace (the arrays of its
-:class:`.compiled.StepKernels`), passed as a table of addresses: one row per robot, so a
-batch of robots with their own models, laws and states is one call (and, ``nogil``, one
-call per thread).
+``mj_step1``, the J̇q̇ compensation, ``mj_fullM`` and the control
+(:func:`.compiled.kernels.control`: q, ζ, G, the compiled law, the starred terms, τ into
+``ctrl``), ``mj_step2``, the checks and the slip metrics, then the held physics steps,
+with no Python in between. It calls the same kernels as the per-step compiled path
+(:mod:`.compiled.kernels`, :mod:`.compiled.contact_kernels`) on views of the robot's
+``mjData`` made from its raw address and the layout of :mod:`.capi`, and on each robot's
+workspace (the arrays of its :class:`.compiled.step_kernels.StepKernels`), passed as a
+table of addresses: one row per robot, so a batch of robots with their own models, laws
+and states is one call (and, ``nogil``, one call per thread).
 
 Addresses are uint64 throughout (numba turns uint64 mixed with int64 into a float), so
 the layout ``o``, the table and every offset added to an address are uint64.
@@ -26,12 +26,12 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from nhmm.plants.mujoco import native_layout as L
-from nhmm.plants.mujoco.contact_kernels import S_LEN as ACC_LEN
-from nhmm.plants.mujoco.contact_kernels import compensate, measure_slip
+from nhmm.plants.mujoco.compiled.contact_kernels import S_LEN as ACC_LEN
+from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip
+from nhmm.plants.mujoco.compiled.kernels import F_LEN, I_LEN, control
 from nhmm.plants.mujoco.divergence import COS_TIP
-from nhmm.plants.mujoco.kernels import F_LEN, I_LEN, control
-from nhmm.plants.mujoco.native_memory import (
+from nhmm.plants.mujoco.native import layout as L
+from nhmm.plants.mujoco.native.memory import (
     _call2,
     _call3,
     _contacts,

@@ -1,4 +1,4 @@
-"""The slots of the native kernels' tables (:mod:`.native_kernels`): the layout array of
+"""The slots of the native kernels' tables (:mod:`.kernels`): the layout array of
 :func:`.capi.offsets_array` (``O_*``, ``OC_*``, ``OW_*``, ``F_*``), a robot's row of
 addresses (``T_*``), its integers (``N_*``) and numbers (``S_*``), and the model's sizes
 (``D_*``)."""

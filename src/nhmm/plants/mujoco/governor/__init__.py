@@ -1,0 +1,7 @@
+"""The mujoco plant's side of the governor (:mod:`nhmm.control.governor`).
+
+- :mod:`.traction`: the limits of one control step as functions of the governor's λ̇
+  (motor torques, and friction at each contact by exact contact solves);
+- :mod:`.governing`: :class:`~nhmm.plants.mujoco.governor.governing.Governing`, the λ̇
+  of each control step inside those limits, and the start λ(0).
+"""
