@@ -239,7 +239,7 @@ def native_breakdown() -> dict[str, float]:
     """The native loop's control step [µs]: raw, the compiled step (mj_step1/2 and every
     kernel between them, one call, no log), and the loop with its log every step."""
     from nhmm.controllers import build_controller
-    from nhmm.native_run import NativeRun, Robot, native_capable
+    from nhmm.native_run import NativeRun, Robot
     from nhmm.plants import make_plant
     from nhmm.run_plan import plan_steps, start
 
@@ -249,7 +249,7 @@ def native_breakdown() -> dict[str, float]:
         ctrl = build_controller(sc, "mujoco")
         plant = make_plant("mujoco", sc)
         start(sc, "mujoco", ctrl, plant, 1e-3)
-        assert native_capable(plant, ctrl) is None and isinstance(plant, MujocoPlant)
+        assert plant.why_not_native(ctrl) is None
         dt, every, steps, n_log = plan_steps(sc, ctrl, "mujoco", 2 * CLOSED_LOOP_S)
         return NativeRun([Robot(sc, ctrl, plant, dt, every, steps, n_log)])
 
@@ -257,6 +257,7 @@ def native_breakdown() -> dict[str, float]:
     run = robot()
     run.advance(until=200)
     plant = run.robots[0].plant
+    assert isinstance(plant, MujocoPlant)  # a benchmark of the mujoco plant's own paths
     m, d = plant.model, plant.data
     fast = plant.fast
     assert fast is not None and fast.native is not None

@@ -155,3 +155,91 @@ def test_every_module_imports_on_its_own():
         [sys.executable, "-c", code, *sorted(MODULES)], capture_output=True, text=True
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+PLANTS_PKG = "nhmm.plants"
+
+
+def _plant_classes() -> set[str]:
+    """The names of the plant classes: Plant and every class of ``nhmm.plants`` derived
+    from one (read from the source, to any depth)."""
+    bases: dict[str, set[str]] = {}
+    for name, path in MODULES.items():
+        if name == PLANTS_PKG or name.startswith(PLANTS_PKG + "."):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if isinstance(node, ast.ClassDef):
+                    bases[node.name] = {ast.unparse(b).rpartition(".")[2] for b in node.bases}
+    found = {"Plant"}
+    while True:
+        more = {c for c, bs in bases.items() if bs & found} - found
+        if not more:
+            return found
+        found |= more
+
+
+PLANT_CLASSES = _plant_classes()
+
+NAMES_A_PLANT_CLASS: dict[str, str] = {
+    "nhmm.recording.session": "builds a MujocoPlant only to pose a kinematic run's bodies "
+    "(its file is another helper's this session: a plants factory at merge)",
+}
+"""Modules outside ``nhmm.plants`` allowed to name a concrete plant class, with the reason."""
+
+
+def plant_class_uses(tree: ast.AST) -> tuple[list[str], list[str]]:
+    """(the concrete plant classes a module's code names, its ``isinstance`` /
+    ``issubclass`` tests on any plant class), each as ``line: text``."""
+    names, tests = [], []
+    concrete = PLANT_CLASSES - {"Plant"}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name) and node.id in concrete:
+            names.append(f"{node.lineno}: {node.id}")
+        elif isinstance(node, ast.Attribute) and node.attr in concrete:
+            names.append(f"{node.lineno}: {ast.unparse(node)}")
+        elif isinstance(node, ast.alias) and node.name.rpartition(".")[2] in concrete:
+            names.append(f"{node.lineno}: import {node.name}")
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Name)
+            and node.func.id in ("isinstance", "issubclass")
+            and len(node.args) == 2
+        ):
+            classes = {n.id for n in ast.walk(node.args[1]) if isinstance(n, ast.Name)} | {
+                n.attr for n in ast.walk(node.args[1]) if isinstance(n, ast.Attribute)
+            }
+            if classes & PLANT_CLASSES:
+                tests.append(f"{node.lineno}: {ast.unparse(node)}")
+    return names, tests
+
+
+def test_nothing_outside_plants_asks_what_kind_of_plant_it_has():
+    """docs/ARCHITECTURE.md: outside ``nhmm.plants`` no module names a concrete plant class
+    (``MujocoPlant``, ...) or tests an object against any plant class; what differs goes
+    through the capabilities of ``Plant`` (``run_steps``, ``why_not_native``, ...)."""
+    assert {"Plant", "KinematicPlant", "IdealPlant", "MujocoPlant"} <= PLANT_CLASSES
+    named, tested, stale = [], [], []
+    for name, path in MODULES.items():
+        if name == PLANTS_PKG or name.startswith(PLANTS_PKG + "."):
+            continue
+        names, tests = plant_class_uses(ast.parse(path.read_text()))
+        tested += [f"{name}:{t}" for t in tests]
+        if name in NAMES_A_PLANT_CLASS:
+            stale += [] if names else [name]
+        else:
+            named += [f"{name}:{n}" for n in names]
+    assert named == [], "names a plant class: " + "; ".join(named)
+    assert tested == [], "tests a plant's class: " + "; ".join(tested)
+    assert stale == [], f"listed in NAMES_A_PLANT_CLASS but names none: {stale}"
+
+
+def test_the_plant_class_check_catches_what_it_should():
+    """The check above on code that does it: an isinstance on a plant class, a name."""
+    names, tests = plant_class_uses(
+        ast.parse(
+            "from nhmm.plants.mujoco.plant import MujocoPlant\n"
+            "if isinstance(p, (Plant, int)): pass\n"
+            "x = plants.base.KinematicPlant\n"
+        )
+    )
+    assert [n.split(":")[0] for n in names] == ["1", "3"]
+    assert tests == ["2: isinstance(p, (Plant, int))"]

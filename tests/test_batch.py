@@ -43,7 +43,6 @@ def test_mujoco_batch_equals_single_runs_on_every_bundled_scenario():
     """Every bundled scenario in one batch on 2 threads: each result equals its own
     simulate() (the compiled ones are batched, the others run one by one)."""
     from nhmm.bundled import bundled_scenarios
-    from nhmm.native_run import native_capable
     from nhmm.run_batch import simulate_batch
     from nhmm.scenario import load_scenario
 
@@ -61,7 +60,7 @@ def test_mujoco_batch_equals_single_runs_on_every_bundled_scenario():
     for sc in scs:
         ctrl, plant = build_controller(sc, "mujoco"), make_plant("mujoco", sc)
         start(sc, "mujoco", ctrl, plant, sc.integration.control_dt or sc.integration.dt)
-        if native_capable(plant, ctrl) is None:
+        if plant.why_not_native(ctrl) is None:
             batchable.append(sc.name)
     assert {"paper_7_1_arm_ncs", "smooth_7_1_arm_ncs"} <= set(batchable)
 

@@ -122,6 +122,30 @@ def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
     assert native.extra["slip"] == per_step.extra["slip"]
 
 
+def test_simulate_hands_a_capable_run_to_the_native_path_and_no_other(monkeypatch):
+    """run.py's one loop gives each stretch to ``Plant.run_steps``: a run whose control
+    step compiles goes natively (one compiled call per stretch: 0.3 s at 0.25 s a
+    stretch and the start are 3 calls); with the compiled path off it keeps the Python
+    loop (no call)."""
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.group import NativeGroup
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    calls = []
+    advance = NativeGroup.advance
+    monkeypatch.setattr(
+        NativeGroup, "advance", lambda self, *a, **k: calls.append(1) or advance(self, *a, **k)
+    )
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    assert simulate(sc, plant="mujoco", duration=0.3, progress=False).completed
+    assert len(calls) == 3
+    calls.clear()
+    monkeypatch.setenv("NHMM_COMPILED", "0")
+    assert simulate(sc, plant="mujoco", duration=0.05, progress=False).completed
+    assert calls == []
+
+
 def test_the_native_path_is_taken_and_its_layout_checked():
     """The C compiler reads mjData's layout from the wheel's headers; every offset agrees
     with the bindings' own views (capi._check), and the bench scenario steps natively."""

@@ -1,4 +1,9 @@
-"""Run a scenario on a plant, headless: the step loop, its checks and what it logs."""
+"""Run a scenario on a plant, headless: the step loop, its checks and what it logs.
+
+One loop (:func:`simulate`) for every plant: it hands the plant stretches of control
+steps (:meth:`nhmm.plants.base.Plant.run_steps`: the Python loop by default, one compiled
+call per stretch where the mujoco plant can) and the log they go to
+(:class:`nhmm.run_log.RunLogger`), between progress updates and Ctrl-C checks."""
 
 from __future__ import annotations
 
@@ -9,20 +14,17 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from nhmm.control.governor import GovernedController
 from nhmm.controllers import build_controller
 from nhmm.errors import NhmmError
 from nhmm.metrics import governor_summary
-from nhmm.native_run import NativeRun, Robot, native_capable
 from nhmm.plants import applied_perturbation, make_plant
-from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.result import RunResult
-from nhmm.run_plan import check_plant_step, check_state, failure_status, plan_steps, start
+from nhmm.run_log import RunLogger
+from nhmm.run_plan import check_plant_step, failure_status, plan_steps, start
 from nhmm.scenario import Scenario
-from nhmm.state import NQ, NZETA
 
 if TYPE_CHECKING:
-    from nhmm.recording.session import RecordingSession, RecordOptions
+    from nhmm.recording.session import RecordOptions
 
 
 class LineProgress:
@@ -102,16 +104,12 @@ def simulate(
         session = RecordingSession(
             sc, the_plant, controller, record_dir, record, log_dt=log_every * dt
         )
-
-    t_log = np.full(n_log, np.nan)
-    q_log = np.full((n_log, NQ), np.nan)
-    z_log = np.full((n_log, NZETA), np.nan)
-    zr_log = np.full((n_log, NZETA), np.nan)
-    zrd_log = np.full((n_log, NZETA), np.nan)
-    tau_names = list(the_plant.torques())
-    tau_log = np.full((n_log, len(tau_names)), np.nan)
-    gov = controller if isinstance(controller, GovernedController) else None
-    gov_log = np.full((n_log if gov is not None else 0, 2), np.nan)  # λ, the law's clock s
+    paths = None if session is None else session.paths
+    if session is not None and not session.recorders:  # nothing to record (--no-record)
+        session.close()
+        session = None
+    per_frame = session is not None and not session.from_log
+    log = RunLogger(the_plant, controller, n_log, log_every, sc.arm is not None, session, per_frame)
     status = "ok"
     show = sys.stderr.isatty() if progress is None else progress
     bar: Any = None
@@ -121,58 +119,37 @@ def simulate(
         from tqdm import tqdm
 
         bar = tqdm(total=steps, unit="step", desc=sc.name, file=sys.stderr, mininterval=0.5)
-    if native_capable(the_plant, controller) is None:
-        assert isinstance(the_plant, MujocoPlant)
-        robot = Robot(sc, controller, the_plant, dt, log_every, steps, n_log)
-        return _native(robot, bar, session)
-    i_log = 0
-    k = 0
-
-    def log() -> None:
-        nonlocal i_log
-        t = the_plant.t
-        # ζ̇r along the actual motion, as the dynamic controller sees it (ζ = ζr if kinematic)
-        q, actual, q_feedback = the_plant.observe()
-        zr, zrd = controller.reference(t, q_feedback, actual)
-        t_log[i_log] = t
-        q_log[i_log] = q
-        z_log[i_log] = zr if actual is None else actual
-        zr_log[i_log] = zr
-        zrd_log[i_log] = zrd
-        if tau_names:
-            tau_log[i_log] = the_plant.torque_values()
-        if gov is not None:
-            s_now, lam_now = gov.clock.at(t)
-            gov_log[i_log] = lam_now, s_now
-        i_log += 1
-        check_state(t, q, z_log[i_log - 1], has_arm)
-        if session is not None:
-            session.write(i_log - 1, t, q, z_log[i_log - 1], zr, zrd)
-
-    has_arm = sc.arm is not None
-    replans = controller.replans  # a part re-plans from measurements (at_step)
+    # the stretches between progress updates (and Ctrl-C checks; a viewer: each frame)
+    stretch = max(log_every, round((STRETCH_S if session is None else RECORDED_STRETCH_S) / dt))
+    if per_frame and session is not None:
+        stretch = session.every * log_every
+    switch = sys.getswitchinterval()
+    if session is not None and the_plant.why_not_native(controller) is None:
+        sys.setswitchinterval(SWITCH_S)  # the recorders' thread hands the GIL back sooner
     wall0 = time.perf_counter()
     try:
-        log()
-        for k in range(1, steps + 1):
-            if replans:
-                controller.at_step(the_plant.t, the_plant.q_feedback)
-            the_plant.step(controller, dt)
-            if k % log_every == 0:
-                log()
-                if bar is not None:
-                    bar.update(log_every)
+        n = 0  # the first call logs the start
+        while True:
+            the_plant.run_steps(controller, dt, n, log)
+            if bar is not None and n:
+                bar.update(n)
+            if log.k >= steps:
+                break
+            n = min(stretch, steps - log.k)
     except (NhmmError, ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
         status = failure_status(err, the_plant.t)
     except KeyboardInterrupt:
         status = f"interrupted at t = {the_plant.t:.6g} s"
     finally:
+        sys.setswitchinterval(switch)
         if bar is not None:
             bar.close()
         if session is not None:
             session.close()
     wall = time.perf_counter() - wall0
-    n = i_log
+    n = log.rows
+    k = log.k
+    gov = log.gov
     extra: dict[str, Any] = {}
     slip = the_plant.slip_summary()
     if slip is not None:
@@ -181,113 +158,38 @@ def simulate(
     if perturbation is not None:
         extra["perturbation"] = perturbation
     if gov is not None and n:
-        extra["governor"] = governor_summary(sc, gov, float(t_log[n - 1]), gov_log[:n])
-    if session is not None:
-        extra["recordings"] = [p.name for p in session.paths]
+        extra["governor"] = governor_summary(sc, gov, float(log.t[n - 1]), log.governor[:n])
+    if paths is not None:
+        extra["recordings"] = [p.name for p in paths]
     return RunResult(
         scenario=sc,
         plant=plant_name,
-        duration_s=float(t_log[n - 1]) if n else 0.0,
+        duration_s=float(log.t[n - 1]) if n else 0.0,
         dt=dt,
         steps=k if status == "ok" else max(k - 1, 0),
         wall_s=wall,
-        t=t_log[:n],
-        q=q_log[:n],
-        zeta=z_log[:n],
-        zeta_ref=zr_log[:n],
-        zeta_ref_dot=zrd_log[:n],
-        torque=tau_log[:n],
-        torque_names=tau_names,
+        t=log.t[:n],
+        q=log.q[:n],
+        zeta=log.zeta[:n],
+        zeta_ref=log.zeta_ref[:n],
+        zeta_ref_dot=log.zeta_ref_dot[:n],
+        torque=log.torque[:n],
+        torque_names=log.torque_names,
         outcome=status,
         extra=extra,
-        governor=gov_log[:n] if gov is not None else None,
+        governor=log.governor[:n] if gov is not None else None,
     )
 
 
-NATIVE_STRETCH_S = 0.25
-"""Simulated time [s] a native run goes between progress updates (and Ctrl-C checks)."""
+STRETCH_S = 0.25
+"""Simulated time [s] a run goes between progress updates (and Ctrl-C checks in a
+compiled stretch)."""
 RECORDED_STRETCH_S = 0.1
-"""The same for a recorded run: what it hands its recorders at once (what a kill -9 can
-lose is at most two such stretches queued, the one being written and the writers' last
-0.5 s chunk)."""
+"""The same for a recorded run: what a compiled stretch hands its recorders at once (what
+a kill -9 can lose is at most two such stretches queued, the one being written and the
+writers' last 0.5 s chunk)."""
 SWITCH_S = 5e-5
-"""Python's GIL switch interval while a native run records (default 5 ms): the compiled
+"""Python's GIL switch interval while a compiled run records (default 5 ms): the compiled
 steps run without the GIL, and at the end of each stretch the run needs it back from the
 recorders' thread; with 5 ms that wait cost 1.21× the unrecorded run, with 50 µs 1.07×
 (7.1 NCS, MCAP + RRD at 100 Hz, medians of 5; restored after the run)."""
-
-
-def _native(robot: Robot, bar: Any, session: RecordingSession | None) -> RunResult:
-    """:func:`simulate` of a run whose every step is compiled (:mod:`nhmm.native_run`):
-    the same result, in stretches of :data:`NATIVE_STRETCH_S`. A recorded run hands the
-    recorders its recorded rows after each stretch (they draw the frames on their thread,
-    :meth:`.RecordingSession.write_logged`), or, with MuJoCo's viewer watching, stops at
-    each recorded instant for it."""
-    paths = None if session is None else session.paths
-    if session is not None and not session.recorders:  # nothing to record (--no-record)
-        session.close()
-        session = None
-    per_frame = session is not None and not session.from_log
-    every = session.every if session is not None else 0
-    run = NativeRun([robot], record_every=every if session is not None and not per_frame else 0)
-    span = NATIVE_STRETCH_S if session is None else RECORDED_STRETCH_S
-    stretch = max(robot.log_every, round(span / robot.dt))
-    if per_frame:
-        stretch = every * robot.log_every
-    wall0 = time.perf_counter()
-    status = None
-    sent = 0  # recorded rows handed to the recorders
-    switch = sys.getswitchinterval()
-    if session is not None:  # the recorders' thread hands the GIL back within SWITCH_S
-        sys.setswitchinterval(SWITCH_S)
-    try:
-        k = 0
-        run.advance(until=0)  # the first logged instant
-        while True:
-            if session is not None:
-                sent = _record(run, session, per_frame, sent)
-            if run.finished:
-                break
-            k += stretch
-            run.advance(until=k)
-            if bar is not None:
-                bar.update(min(k, robot.steps) - bar.n)
-    except KeyboardInterrupt:
-        status = f"interrupted at t = {robot.plant.t:.6g} s"
-    except NhmmError as err:  # a recorder that failed
-        status = failure_status(err, robot.plant.t)
-    finally:
-        sys.setswitchinterval(switch)
-        if bar is not None:
-            bar.close()
-        if session is not None:
-            session.close()
-    res = run.results(time.perf_counter() - wall0)[0]
-    if status is not None and res.status == "ok":
-        res.status = status
-    if paths is not None:
-        res.extra["recordings"] = [p.name for p in paths]
-    return res
-
-
-def _record(run: NativeRun, session: RecordingSession, per_frame: bool, sent: int) -> int:
-    """Hand the rows recorded since ``sent`` to the session; returns the new count. A row
-    whose state check failed is not recorded (as :func:`simulate` checks before it
-    records)."""
-    last = int(run.logged[0]) - 1 - (int(run.native.status[0]) == run.native.k.LOG_STATE)
-    if last < 0:
-        return sent
-    if per_frame:
-        if last % session.every == 0 and last // session.every >= sent:
-            session.write(last, *(a[last, 0] for a in run.logs[:5]))
-            return last // session.every + 1
-        return sent
-    upto = last // session.every + 1
-    if upto > sent:
-        rows = np.arange(sent, upto) * session.every
-        names = ("t", "q", "zeta", "zeta_ref", "zeta_ref_dot", "torque")
-        data = {n: a[rows, 0].copy() for n, a in zip(names, run.logs, strict=True)}
-        data["qpos"] = run.rec[1][sent:upto, 0].copy()
-        data["slip"] = run.rec[2][sent:upto, 0].copy()
-        session.write_logged(data)
-    return upto

@@ -5,7 +5,7 @@ numbers, duration) and returns one :class:`~nhmm.result.RunResult` per scenario,
 to what :func:`nhmm.run.simulate` returns for it, bit for bit (``tests/test_batch.py``).
 
 The robots whose control step is one compiled call (the exact linearization, a compiled
-law on both parts, exact sensing, no governor; :func:`nhmm.native_run.native_capable`)
+law on both parts, exact sensing, no governor; :meth:`.Plant.why_not_native`)
 run together (:class:`nhmm.native_run.NativeRun`): one compiled call per thread runs its
 share of the robots, each for its whole duration, control steps, laws and logged
 instants included; the calls release the GIL, so ``threads`` threads run at once. The
@@ -23,9 +23,9 @@ from typing import Any
 
 from nhmm.controllers import build_controller
 from nhmm.errors import NhmmError
-from nhmm.native_run import PLANT, NativeRun, Robot, native_capable
+from nhmm.native_run import PLANT, NativeRun, Robot
 from nhmm.plants import make_plant
-from nhmm.plants.mujoco.plant import MujocoPlant
+from nhmm.plants.mujoco.native.group import NativeGroup
 from nhmm.result import RunResult
 from nhmm.run import simulate
 from nhmm.run_plan import check_plant_step, plan_steps, start
@@ -57,8 +57,7 @@ def simulate_batch(
             plant = make_plant(PLANT, sc)
             check_plant_step(plant, dt, sc)
             start(sc, PLANT, ctrl, plant, dt)
-        if plant is not None and native_capable(plant, ctrl) is None:
-            assert isinstance(plant, MujocoPlant)
+        if plant is not None and plant.why_not_native(ctrl) is None:
             robots.append((i, Robot(sc, ctrl, plant, dt, log_every, steps, n_log)))
         else:  # the batch's reference: one by one
             out[i] = simulate(sc, plant=PLANT, duration=duration, progress=False)
@@ -76,7 +75,6 @@ def _groups(robots: list[tuple[int, Robot]]) -> list[list[tuple[int, Robot]]]:
     """Robots that can share a table: one model structure, control step and log step."""
     groups: dict[tuple[Any, ...], list[tuple[int, Robot]]] = {}
     for i, r in robots:
-        m = r.plant.model
-        key = (m.nq, m.nv, m.nu, m.nbody, m.ngeom, r.dt, r.log_every, r.plant.substeps(r.dt))
+        key = (*NativeGroup.key(r.plant, r.dt), r.log_every)
         groups.setdefault(key, []).append((i, r))
     return list(groups.values())

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -15,6 +15,42 @@ if TYPE_CHECKING:
 
     from nhmm.control.governor import GovernedController
     from nhmm.model import RobotModel
+
+
+class RunLog(Protocol):
+    """Where a run's logged instants go (:class:`nhmm.run_log.RunLogger`), as
+    :meth:`Plant.run_steps` fills it.
+
+    The arrays hold one row per logged instant: ``t`` (rows,) [s], ``q`` (rows, 8),
+    ``zeta``, ``zeta_ref``, ``zeta_ref_dot`` (rows, 4), ``torque`` (rows, motors) [N m].
+    """
+
+    every: int
+    """Control steps between logged instants."""
+    k: int
+    """The control step the run is at: the last one done, or the one that failed."""
+    rows: int
+    """Rows logged so far."""
+    record_every: int
+    """Every ``record_every``-th row a plant that writes the rows itself also keeps the
+    qpos and slip sample of, for :meth:`written` (0: none)."""
+    t: np.ndarray
+    q: np.ndarray
+    zeta: np.ndarray
+    zeta_ref: np.ndarray
+    zeta_ref_dot: np.ndarray
+    torque: np.ndarray
+
+    def instant(self) -> None:
+        """Log the plant's current instant as row :attr:`rows` and check it (raises to stop
+        the run)."""
+
+    def check(self, row: int) -> None:
+        """The state check of logged row ``row`` (raises :class:`NhmmError` if bad)."""
+
+    def written(self, rows: int, recorded: tuple[np.ndarray, np.ndarray] | None) -> None:
+        """The plant wrote the rows before ``rows`` itself (``recorded``: the qpos and slip
+        sample of every :attr:`record_every`-th row, or None)."""
 
 
 class Plant(ABC):
@@ -57,6 +93,29 @@ class Plant(ABC):
         """Auxiliary velocities ζ, shape (4,), as realized over the last step."""
 
     # ----- optional capabilities: defaults for a plant that lacks them ----------------------
+    def why_not_native(self, controller: RobotController) -> str | None:
+        """Why :meth:`run_steps` cannot run ``controller`` in one compiled call per stretch
+        (a sentence), or None when it can. Default: no plant but the mujoco plant can."""
+        return f"the {self.name} plant has no native path"
+
+    def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
+        """Advance ``n`` control steps of ``dt`` [s], logging every ``log.every``-th (and,
+        on a run's first call, its start) into ``log``; ``log.k`` counts the steps.
+
+        Default: the Python loop, :meth:`RobotController.at_step` where a part re-plans,
+        :meth:`step`, and :meth:`RunLog.instant` at each logged instant. The mujoco plant
+        runs the stretch in one compiled call where it can (:meth:`why_not_native`)."""
+        if log.k == 0 and log.rows == 0:
+            log.instant()
+        replans = controller.replans
+        for _ in range(n):
+            log.k += 1
+            if replans:
+                controller.at_step(self.t, self.q_feedback)
+            self.step(controller, dt)
+            if log.k % log.every == 0:
+                log.instant()
+
     def check_step(self, dt: float) -> None:
         """Raise :class:`nhmm.errors.NhmmError` if the plant cannot advance by ``dt`` [s].
 

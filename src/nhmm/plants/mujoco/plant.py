@@ -1,19 +1,15 @@
 r"""The ``mujoco`` plant: full MuJoCo physics, rolling enforced by contacts only.
 
-Wheels roll on the floor and the gear balls roll on their wheels through
-frictional contacts (elliptic cones, impratio 10, NoSlip); the gear trains
-are joint equalities. Nothing assumes rolling: slip and constraint violation
-are measured once per control step (:mod:`.slip`).
-
-A control step of ``dt`` is k = dt / h physics steps with the command held. The motors
-are driven by the exact-linearization controller (paper §6, the torque computed on the
-first physics step from the starred terms; governed by :mod:`.governor.governing`) or, with
-``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr asks for
-(:mod:`.servo`). Each physics step restores the J̇q̇ term of the rolling contacts between
-``mj_step1`` and ``mj_step2`` (:mod:`.rolling`). The parts: named indices (:mod:`.index`),
-(q, ζ) in and out (:mod:`.configuration`), G and Ġζ (:mod:`.admissible`), divergence
-and tipping over (:mod:`.divergence`). Each physics step runs on the compiled path
-(:mod:`.compiled.step_kernels`, numba kernels) or on the reference path (:mod:`.reference.step`).
+Wheels roll on the floor and the gear balls roll on their wheels through frictional
+contacts (elliptic cones, impratio 10, NoSlip); the gear trains are joint equalities.
+Nothing assumes rolling: slip and constraint violation are measured once per control
+step (:mod:`.slip`). A control step of ``dt`` is k = dt / h physics steps with the
+command held: the exact linearization's torque (paper §6, from the starred terms on the
+first physics step; governed by :mod:`.governor`) or, with ``dynamic=None``, a PI servo
+per motor (:mod:`.servo`); each physics step restores the J̇q̇ term of the rolling
+contacts (:mod:`.rolling`). Its paths (:mod:`nhmm.plants.mujoco`): the compiled one
+(:mod:`.compiled`), the reference (:mod:`.reference`), whole stretches in one call where
+the run allows it (:mod:`.native`, :meth:`MujocoPlant.run_steps`).
 """
 
 from __future__ import annotations
@@ -29,7 +25,7 @@ from nhmm.control.governor import GovernedController
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
-from nhmm.plants.base import Plant
+from nhmm.plants.base import Plant, RunLog
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
 from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
 from nhmm.plants.mujoco.compiled.state import FastConfiguration
@@ -39,10 +35,11 @@ from nhmm.plants.mujoco.divergence import unstable_count
 from nhmm.plants.mujoco.governor.governing import Governing
 from nhmm.plants.mujoco.governor.traction import Margins
 from nhmm.plants.mujoco.index import ModelIndex
+from nhmm.plants.mujoco.native.group import NativeGroup, run_natively
 from nhmm.plants.mujoco.reference.step import ReferenceStep
 from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
-from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep
+from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep, substeps
 from nhmm.plants.mujoco.slip import SlipMeter
 from nhmm.state import NZETA, Z
 
@@ -122,6 +119,8 @@ class MujocoPlant(Plant):
         self.governing = Governing(self, margins or Margins())
         """The governor's side of the plant: its limits and its choice of λ̇
         (:mod:`.governor.governing`)."""
+        self.native_run: tuple[RunLog, NativeGroup] | None = None
+        """The log the native path last ran for, and its group (:func:`.run_natively`)."""
 
     # ----- state ---------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
@@ -150,9 +149,8 @@ class MujocoPlant(Plant):
         self.configuration.write_qpos(self.data, q)
 
     def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body poses (xpos, xquat without the world body) of configuration q (for viewers).
-
-        Overwrites the state: for a model used only to pose bodies."""
+        """Body poses (xpos, xquat without the world body) of configuration q (for viewers;
+        overwrites the state: for a model used only to pose bodies)."""
         self.set_qpos(q)
         return self.body_poses()
 
@@ -228,15 +226,8 @@ class MujocoPlant(Plant):
 
     # ----- stepping ------------------------------------------------------------------------
     def substeps(self, dt: float) -> int:
-        """Physics steps per control step ``dt`` [s]; refuses a dt that is no whole multiple."""
-        h = self.model.opt.timestep
-        k = round(dt / h)
-        if k < 1 or abs(k * h - dt) > 1e-9 * dt:
-            raise NhmmError(
-                f"the mujoco plant needs its control step {dt} s to be a whole multiple of the "
-                f"model timestep {h} s"
-            )
-        return k
+        """Physics steps per control step ``dt`` [s] (:func:`.settings.substeps`)."""
+        return substeps(self.model.opt.timestep, dt)
 
     def check_step(self, dt: float) -> None:
         self.substeps(dt)
@@ -277,6 +268,18 @@ class MujocoPlant(Plant):
         self.advance(self.stepper.torque_step(self, controller, gov, dt), True)
         for _ in range(k - 1):
             self.advance(None, False)
+
+    def why_not_native(self, controller: RobotController) -> str | None:
+        if self.fast is None:
+            return "the compiled path is off (NHMM_COMPILED=0) or cannot load"
+        return self.fast.why_not_native(self, controller)
+
+    def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
+        """:meth:`Plant.run_steps`: in one compiled call where the run can
+        (:func:`.native.group.run_natively`), else the Python loop."""
+        if self.why_not_native(controller) is None:
+            return run_natively(self, controller, n, log, dt)
+        return super().run_steps(controller, dt, n, log)
 
     def start_governed(
         self, gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray | None, dt: float

@@ -64,3 +64,17 @@ class ServoGains:
     joint1_ki: float = 20.0
     input_kp: float = 0.2
     input_ki: float = 2.0
+
+
+def substeps(h: float, dt: float) -> int:
+    """Physics steps of ``h`` [s] per control step ``dt`` [s]; refuses a dt that is no
+    whole multiple of h (:class:`nhmm.errors.NhmmError`)."""
+    from nhmm.errors import NhmmError
+
+    k = round(dt / h)
+    if k < 1 or abs(k * h - dt) > 1e-9 * dt:
+        raise NhmmError(
+            f"the mujoco plant needs its control step {dt} s to be a whole multiple of the "
+            f"model timestep {h} s"
+        )
+    return k

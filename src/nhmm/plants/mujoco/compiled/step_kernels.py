@@ -23,6 +23,7 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
+from nhmm.control.governor import GovernedController
 from nhmm.plants.mujoco.compiled import contact_kernels as ck
 from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
 from nhmm.plants.mujoco.compiled.state import pack
@@ -38,7 +39,6 @@ from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
 
 if TYPE_CHECKING:
-    from nhmm.control.governor import GovernedController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
 KERNELS = "nhmm.plants.mujoco.compiled.kernels"
@@ -137,8 +137,11 @@ class StepKernels:
 
     def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the
-        native path (:mod:`.native.steps`), or, where it cannot load, :meth:`fused_control`
-        between the per-step kernels."""
+        native path (:mod:`.native.steps`), or, where it cannot load (no C compiler),
+        :meth:`fused_control` between the per-step kernels: kept because the Python law
+        in its place costs 1.21x per control step (7.1 NCS, median of 30 interleaved pairs
+        of 100 steps, 2026-12-17), and because ``tests/test_compiled.py`` holds the native
+        path to it bit for bit (the C-API layer apart from the kernels)."""
         native = self.native
         if native is not None:
             native.ints[0, native.N_UNSTABLE0] = plant.unstable
@@ -246,6 +249,16 @@ class StepKernels:
                 self.law_i = np.array([kp, ka], dtype=np.int64)
             self.native = NativeSteps.of([plant]) if self._fused else None
         return self._fused
+
+    def why_not_native(self, plant: MujocoPlant, controller: RobotController) -> str | None:
+        """:meth:`MujocoPlant.why_not_native` of a plant on the compiled path."""
+        if isinstance(controller, GovernedController) and controller.limits is not None:
+            return "it is governed (the governor's search runs in Python)"
+        if plant.dynamic is None:
+            return "its motors run the PI servo, not the exact linearization"
+        if not self.fused(plant, controller) or self.native is None:
+            return "a law is not compiled or re-plans, or the encoders are noisy or delayed"
+        return None
 
     def fused_control(self, plant: MujocoPlant, controller: RobotController) -> None:
         """One control step's torque into ``ctrl`` (after mj_step1); a law off its chart or

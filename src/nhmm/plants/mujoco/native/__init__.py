@@ -11,7 +11,10 @@ robots:
 - :mod:`.kernels`: one robot's control step (the per-step path's calls, in its order);
 - :mod:`.loop`: whole runs with their logged instants (the module the path loads);
 - :mod:`.steps`: :class:`~nhmm.plants.mujoco.native.steps.NativeSteps`, the table of
-  robots and the calls on it.
+  robots and the calls on it;
+- :mod:`.group`: :class:`~nhmm.plants.mujoco.native.group.NativeGroup`, robots run on
+  together with their logged rows, and ``run_natively`` (a mujoco plant's
+  :meth:`~nhmm.plants.base.Plant.run_steps` on this path).
 
 Its trajectories are bit-identical to the per-step compiled path (``tests/test_compiled.py``).
 """

@@ -1,0 +1,174 @@
+"""Runs on the native path: robots that run on, each for its stretch, in one compiled call.
+
+A :class:`NativeGroup` holds a group of started mujoco plants of one model structure,
+control step and log step, with their controllers, the table of :mod:`.steps` and the
+arrays their logged instants go to. :meth:`NativeGroup.advance` runs every robot on to a
+control step (:func:`.loop.run_robots`: control steps and logged instants, no Python in
+between), robot after robot, on threads that each take a share of the group. It serves
+:meth:`nhmm.plants.base.Plant.run_steps` of one mujoco plant (:func:`run_natively`) and
+:func:`nhmm.run_batch.simulate_batch` (many). Its results equal those of the Python loop
+over the same kernels, bit for bit (``tests/test_compiled.py``, ``tests/test_batch.py``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from typing import TYPE_CHECKING, cast
+
+import numpy as np
+
+from nhmm.plants.mujoco.compiled.slip import LAST_LEN
+from nhmm.plants.mujoco.native.steps import NativeSteps
+from nhmm.state import NQ, NZETA
+
+if TYPE_CHECKING:
+    from nhmm.control.base import RobotController
+    from nhmm.plants.base import Plant, RunLog
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+Logs = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+"""A group's logged rows: (t, q, ζ, ζr, ζ̇r, τ), each of shape (rows, robots, ...)."""
+
+
+class NativeGroup:
+    """Robots run together on the native path (module doc).
+
+    Args:
+        runs: Each robot's started plant and its controller; each plant must run its
+            controller natively (:meth:`~nhmm.plants.base.Plant.why_not_native` is None).
+        steps: Each robot's control steps in all.
+        dt: The control step [s] (one for the group).
+        log_every: Control steps between logged instants (one for the group).
+        rows: Logged rows the arrays hold (the longest run's).
+        logs: Where the rows go (:data:`Logs`); None: new arrays of NaN.
+        record_every: Every ``record_every``-th row, also each robot's qpos and slip
+            sample into :attr:`rec` (what a recorder draws a frame from); 0: none.
+    """
+
+    def __init__(
+        self,
+        runs: Sequence[tuple[Plant, RobotController]],
+        steps: Sequence[int],
+        dt: float,
+        log_every: int,
+        rows: int,
+        logs: Logs | None = None,
+        record_every: int = 0,
+    ) -> None:
+        for plant, controller in runs:
+            why = plant.why_not_native(controller)
+            if why is not None:
+                raise ValueError(f"the native path cannot run this {plant.name} run: {why}")
+        self.plants = [cast("MujocoPlant", p) for p, _ in runs]
+        self.controllers = [c for _, c in runs]
+        native = NativeSteps.of(self.plants)
+        assert native is not None  # why_not_native() saw it load
+        self.native = native
+        b, nu = len(runs), self.plants[0].model.nu
+        nan = np.nan
+        self.logs: Logs = logs or (
+            np.full((rows, b), nan), np.full((rows, b, NQ), nan), np.full((rows, b, NZETA), nan),
+            np.full((rows, b, NZETA), nan), np.full((rows, b, NZETA), nan),
+            np.full((rows, b, nu), nan),
+        )  # fmt: skip
+        n_rec = rows // record_every + 1 if record_every else 0
+        nq = self.plants[0].model.nq
+        self.rec = (
+            record_every,
+            np.full((n_rec, b, nq), nan),
+            np.full((n_rec, b, LAST_LEN), nan),
+        )
+        """Every ``record_every``-th logged row: qpos and the slip sample (for recorders)."""
+        self.arm = np.array([p.n.has_arm for p in self.plants])
+        self.steps = np.array(steps, dtype=np.int64)
+        self.done = np.zeros(b, dtype=np.int64)
+        """Control steps each robot has done."""
+        self.logged = np.zeros(b, dtype=np.int64)
+        """Rows each robot has logged."""
+        self.k_sub = self.plants[0].substeps(dt)
+        self.log_every = log_every
+
+    @staticmethod
+    def key(plant: Plant, dt: float) -> tuple[int | float, ...]:
+        """What the robots of one group share: the model's structure, the control step
+        [s] and its physics steps (``plant`` runs natively: :meth:`Plant.why_not_native`)."""
+        p = cast("MujocoPlant", plant)
+        m = p.model
+        return (m.nq, m.nv, m.nu, m.nbody, m.ngeom, dt, p.substeps(dt))
+
+    @property
+    def finished(self) -> bool:
+        """Every robot at its last step or stopped by a failure."""
+        return bool(np.all((self.done >= self.steps) | (self.native.status != 0)))
+
+    def advance(self, until: int | None = None, threads: int = 1) -> None:
+        """Run every robot on to control step ``until`` (default: its last), on ``threads``
+        threads, each a share of the robots."""
+        stop = self.steps if until is None else np.minimum(self.steps, until)
+        ids = np.arange(len(self.plants), dtype=np.int64)
+
+        def run(chunk: np.ndarray) -> None:
+            self.native.run(chunk, self.k_sub, stop, self.log_every, self.logs, self.rec,
+                            self.arm, self.done, self.logged)  # fmt: skip
+
+        chunks = [c for c in np.array_split(ids, threads) if c.size]
+        if len(chunks) <= 1:
+            run(ids)
+        else:
+            with ThreadPoolExecutor(len(chunks)) as pool:
+                list(pool.map(run, chunks))
+
+    def failed_at_log(self, j: int) -> bool:
+        """Whether robot j stopped at a logged instant (after its step: the step counts)."""
+        return int(self.native.status[j]) in (self.native.k.LOG_STATE, self.native.k.LOG_CHART)
+
+    def raise_failure(self, j: int, check: Callable[[int], None]) -> None:
+        """Raise robot j's error, the reference code's own; nothing while it runs on.
+
+        Args:
+            j: The robot.
+            check: The run's state check of a logged row (raises for a bad state: the
+                native loop stops at a row that fails the same test).
+        """
+        code, k = int(self.native.status[j]), self.native.k
+        if code == k.OK:
+            return
+        if code == k.LOG_STATE:
+            check(int(self.logged[j]) - 1)
+        self.native.fail(j, self.plants[j], self.controllers[j])
+        raise AssertionError(f"native status {code} without its error")
+
+
+def run_natively(
+    plant: MujocoPlant, controller: RobotController, n: int, log: RunLog, dt: float
+) -> None:
+    """:meth:`~nhmm.plants.base.Plant.run_steps` of one plant on the native path: ``n``
+    control steps in one compiled call, the logged rows written into ``log``'s arrays
+    (the start's too, on the run's first call), then ``log.written``; a failure raises
+    the error the Python loop raises, at the same step (``log.k``)."""
+    cached = plant.native_run
+    if cached is None or cached[0] is not log:
+        logs = cast(Logs, tuple(a[:, None] for a in (
+            log.t, log.q, log.zeta, log.zeta_ref, log.zeta_ref_dot, log.torque)))  # fmt: skip
+        group = NativeGroup(
+            [(plant, controller)],
+            [np.iinfo(np.int64).max],
+            dt,
+            log.every,
+            len(log.t),
+            logs,
+            log.record_every,
+        )
+        plant.native_run = cached = (log, group)
+    group = cached[1]
+    group.done[0], group.logged[0] = log.k, log.rows
+    group.native.ints[0, group.native.N_UNSTABLE0] = plant.unstable
+    group.advance(until=log.k + n)
+    log.rows = int(group.logged[0])
+    bad_row = int(group.native.status[0]) == group.native.k.LOG_STATE
+    rec = group.rec
+    log.written(log.rows - bad_row, (rec[1][:, 0], rec[2][:, 0]) if rec[0] else None)
+    done = int(group.done[0])
+    log.k = done if group.native.status[0] == 0 or group.failed_at_log(0) else done + 1
+    group.raise_failure(0, log.check)
