@@ -259,7 +259,7 @@ def native_breakdown() -> dict[str, float]:
     plant = run.robots[0].plant
     assert isinstance(plant, MujocoPlant)  # a benchmark of the mujoco plant's own paths
     m, d = plant.model, plant.data
-    fast = plant.fast
+    fast = plant.step_kernels
     assert fast is not None and fast.native is not None
     ids = np.zeros(1, dtype=np.int64)
     native = fast.native

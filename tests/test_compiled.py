@@ -71,17 +71,17 @@ def test_the_compiled_path_is_taken():
     """The plant and the laws load their kernels here (numba is a dependency)."""
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     plant = make_plant("mujoco", sc)
-    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    assert isinstance(plant, MujocoPlant) and plant.step_kernels is not None
     ctrl = build_controller(sc, "mujoco")
     assert ctrl.compiled_laws() is not None
-    assert plant.fast.fused(plant, ctrl)
+    assert plant.step_kernels.fused(plant, ctrl)
 
 
 def test_the_kernels_parts_match_the_reference_at_a_state():
     """G, Ġζ, q, ζ and the starred terms at a moving state with the arm off home."""
     fast = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH)
     ref = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH, compiled=False)
-    assert fast.fast is not None and ref.fast is None
+    assert fast.step_kernels is not None and ref.step_kernels is None
     q = np.array([0.3, -0.2, 0.7, 0.4, -0.3, 0.2, 0.5, 0.1])
     zeta = np.array([0.4, -0.6, 0.3, 0.8])
     for p in (fast, ref):
@@ -96,10 +96,10 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
     _close(fast.read_zeta(), ref.read_zeta(), "zeta")
     _close(fast.q_feedback, ref.q_feedback, "q_feedback")
     z = ref.read_zeta()
-    fast.fast.read(fast.data, z)  # type: ignore[union-attr]
+    fast.step_kernels.read(fast.data, z)  # type: ignore[union-attr]
     G, gdz = ref.G_and_Gdot(z)
-    _close(fast.fast.G, G, "G")  # type: ignore[union-attr]
-    _close(fast.fast.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
+    _close(fast.step_kernels.G, G, "G")  # type: ignore[union-attr]
+    _close(fast.step_kernels.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
     sf, sr = fast.starred(z), ref.starred(z)
     for a, b, what in ((sf.Q, sr.Q, "Q*"), (sf.B, sr.B, "B*"), (sf.CD, sr.CD, "C*zeta + D*")):
         _close(a, b, what)
@@ -155,9 +155,9 @@ def test_the_native_path_is_taken_and_its_layout_checked():
     assert lay is not None, capi.WHY_NOT
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     plant = make_plant("mujoco", sc)
-    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    assert isinstance(plant, MujocoPlant) and plant.step_kernels is not None
     ctrl = build_controller(sc, "mujoco")
-    assert plant.fast.fused(plant, ctrl) and plant.fast.native is not None
+    assert plant.step_kernels.fused(plant, ctrl) and plant.step_kernels.native is not None
 
 
 def test_the_native_path_stops_a_run_as_the_reference_does(monkeypatch, tmp_path):

@@ -99,10 +99,10 @@ def _traction_limit_mps2() -> float:
     f = np.zeros(6)
     push = 0.0
     for i in range(d.ncon):
-        if p.n.wheel_mask[d.contact.geom[i]].any():
+        if p.index.wheel_mask[d.contact.geom[i]].any():
             mujoco.mj_contactForce(m, d, i, f)
             push += d.contact.friction[i, 0] * f[0]
-    return push / float(m.body_subtreemass[p.n.chassis])
+    return push / float(m.body_subtreemass[p.index.chassis])
 
 
 def _peak_wheel_accel(res) -> float:

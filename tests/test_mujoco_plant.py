@@ -88,7 +88,7 @@ def test_gear_ratios_no_load(theta_deg):
     p.reset(q)
     p.data.eq_active[:] = 0  # no load: the output wheels drive nothing
     ctrl = Const([0, 0, 0, 1.0])
-    n, d = p.n, p.data
+    n, d = p.index, p.data
     for _ in range(300):
         p.step(ctrl, 0.001)
     acc = []
@@ -109,7 +109,7 @@ def test_gear_kinematics_under_gravity_and_static_hold():
     q = np.zeros(8)
     q[Q.THETA1 : Q.THETA3 + 1] = np.radians([10, 10, 10])
     p.reset(q)
-    d, n = p.data, p.n
+    d, n = p.data, p.index
     move = Const([0.0, 0.0, 0.05, 0.5])
     errs = []
     for k in range(1500):
@@ -150,7 +150,7 @@ def test_full_robot_follows_constant_zeta_with_eq4_rates(full):
     q = np.zeros(8)
     q[Q.THETA1 : Q.THETA3 + 1] = np.radians([-10, -10, -10])
     full.reset(q)
-    d, n = full.data, full.n
+    d, n = full.data, full.index
     c = Const([0.5, 0.2, 0.04, 0.4])
     a2, a3 = RATIOS.a2, RATIOS.a3
     worst = 0.0
@@ -245,7 +245,7 @@ def test_gear_wheel_feedback_differs_from_the_joints_by_the_train_deflection():
     m, d = p.model, p.data
     mujoco.mj_forward(m, d)
     violation = {
-        m.eq(int(d.efc_id[r])).name.removeprefix(p.n.prefix): d.efc_pos[r] for r in range(d.ne)
+        m.eq(int(d.efc_id[r])).name.removeprefix(p.index.prefix): d.efc_pos[r] for r in range(d.ne)
     }
     diff = p.read_q() - p.q_feedback
     assert abs(violation["joint2_train"]) > 1e-5  # loaded: a real deflection
@@ -280,7 +280,7 @@ def test_a_platform_that_tipped_over_stops_the_run():
     p.reset(np.zeros(8))
     p.advance(None, measure=True)  # upright: nothing to say
     d = p.data
-    a = p.n.root_q
+    a = p.index.root_q
     d.qpos[a + 2] = 0.3
     d.qpos[a + 3 : a + 7] = [np.cos(np.pi / 4), np.sin(np.pi / 4), 0.0, 0.0]  # rolled 90°
     mujoco.mj_forward(p.model, d)

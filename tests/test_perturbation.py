@@ -229,7 +229,7 @@ def test_wheel_radius_scales_the_wheels_and_keeps_the_casters_on_the_floor():
     m = p.model
     assert m.geom("left_wheel").size[0] == pytest.approx(0.12, rel=1e-12)
     assert m.geom("front_caster").pos[2] == pytest.approx(0.05 - 0.12, rel=1e-12)
-    assert p.n.wheel_radius == pytest.approx(1.2 * ref.n.wheel_radius, rel=1e-12)
+    assert p.index.wheel_radius == pytest.approx(1.2 * ref.index.wheel_radius, rel=1e-12)
     z = p.configuration.settled["z"]
     assert 0.12 - 1e-3 < z < 0.12
     assert ref.configuration.settled["z"] == pytest.approx(z - 0.02, abs=2e-4)

@@ -90,27 +90,27 @@ class MujocoPlant(Plant):
         self.model = self.robot.model
         apply_timestep(self.model, timestep, train_stiffness)
         self.data = mujoco.MjData(self.model)
-        self.n = ModelIndex(self.robot)
+        self.index = ModelIndex(self.robot)
         self.compensate = compensate
         self.dynamic = dynamic
-        self.active = ([Z.V, Z.OMEGA] if self.n.has_platform else []) + (
-            [Z.ETA1, Z.ETA2] if self.n.has_arm else []
+        self.active = ([Z.V, Z.OMEGA] if self.index.has_platform else []) + (
+            [Z.ETA1, Z.ETA2] if self.index.has_arm else []
         )
         """The auxiliary velocities this model has, in the order of its motors."""
         self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self.motors = Motors(self.model, self.n, servo or ServoGains())
-        self.admissible = AdmissibleVelocities(self.model, self.n, ratios)
+        self.motors = Motors(self.model, self.index, servo or ServoGains())
+        self.admissible = AdmissibleVelocities(self.model, self.index, ratios)
         k = kernels(compiled)
         config = Configuration if k is None else FastConfiguration
-        self.configuration = config(self.model, self.n, ratios, self.data)
+        self.configuration = config(self.model, self.index, ratios, self.data)
         self.B = actuator_moments(self.model, self.data, self.motors.actuators)
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
-        self.fast = StepKernels(self, k) if k is not None else None
+        self.step_kernels = StepKernels(self, k) if k is not None else None
         """The compiled path (:mod:`.compiled.step_kernels`); None: the reference path."""
-        self.stepper = self.fast or ReferenceStep(self)
+        self.stepper = self.step_kernels or ReferenceStep(self)
         """Takes the physics steps: the compiled path or the reference (:mod:`.reference.step`)."""
-        if isinstance(self.configuration, FastConfiguration) and self.fast is not None:
-            self.configuration.bind(self.fast)
+        if isinstance(self.configuration, FastConfiguration) and self.step_kernels is not None:
+            self.configuration.bind(self.step_kernels)
         self.reset_slip()
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self.unstable = unstable_count(self.data)
@@ -132,7 +132,8 @@ class MujocoPlant(Plant):
 
     def reset_slip(self) -> None:
         """Start the slip metrics afresh (e.g. after a transient a test ignores)."""
-        self.slip: SlipMeter | CompiledSlipMeter = self.stepper.slip_meter(self.n, self._elliptic)
+        meter = self.stepper.slip_meter(self.index, self._elliptic)
+        self.slip: SlipMeter | CompiledSlipMeter = meter
 
     def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
         """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
@@ -198,7 +199,7 @@ class MujocoPlant(Plant):
         (``"gear_wheels"``; they differ by the trains' deflection); through the encoders'
         noise and quantization (:mod:`.sensing`)."""
         q = self.configuration.q_feedback(self.data, self.arm_feedback)
-        return self.sensing.read(self.t, q, self.n.has_arm)
+        return self.sensing.read(self.t, q, self.index.has_arm)
 
     def read_zeta(self) -> np.ndarray:
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
@@ -252,7 +253,7 @@ class MujocoPlant(Plant):
         k = self.substeps(dt)
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.q_feedback)
-            r = self.rolling_radius() if self.n.has_platform else None
+            r = self.rolling_radius() if self.index.has_platform else None
             rates = self.sensing.command(self.motors.rates(np.asarray(zr), r))
             for i in range(k):
                 self.physics_step(rates, measure=i == 0)
@@ -262,17 +263,16 @@ class MujocoPlant(Plant):
         if gov is not None and gov.limits is None:
             gov = None  # a fixed λ: the controller is called as any other
 
-        fast = self.fast
-        if fast is not None and gov is None and fast.fused(self, controller):
+        if (fast := self.step_kernels) is not None and gov is None and fast.fused(self, controller):
             return fast.fused_step(self, controller, k)
         self.advance(self.stepper.torque_step(self, controller, gov, dt), True)
         for _ in range(k - 1):
             self.advance(None, False)
 
     def why_not_native(self, controller: RobotController) -> str | None:
-        if self.fast is None:
+        if self.step_kernels is None:
             return "the compiled path is off (NHMM_COMPILED=0) or cannot load"
-        return self.fast.why_not_native(self, controller)
+        return self.step_kernels.why_not_native(self, controller)
 
     def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
         """:meth:`Plant.run_steps`: in one compiled call where the run can

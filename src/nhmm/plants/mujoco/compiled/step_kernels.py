@@ -57,7 +57,7 @@ class StepKernels:
 
     def __init__(self, plant: MujocoPlant, k: ModuleType) -> None:
         self.k = k
-        m, n = plant.model, plant.n
+        m, n = plant.model, plant.index
         self.model, self.n = m, n
         self.inv_h = 1.0 / m.opt.timestep
         self.geom_mask = rolling_geoms(m, n.rolling_bodies)
@@ -128,8 +128,8 @@ class StepKernels:
             assert isinstance(meter, CompiledSlipMeter)
             count, cos_tilt = meter.measure(d)
             bad = count > plant.unstable
-            if not bad and plant.n.has_platform and cos_tilt < COS_TIP:
-                check_upright(d, plant.n.chassis)
+            if not bad and plant.index.has_platform and cos_tilt < COS_TIP:
+                check_upright(d, plant.index.chassis)
         elif not bad and control is not None:
             bad = unstable_count(d) > plant.unstable
         if bad:
@@ -207,7 +207,7 @@ class StepKernels:
         terms, the solve."""
         d = plant.data
         self.read(d)
-        q = plant.sensing.read(float(d.time), self.q, plant.n.has_arm)
+        q = plant.sensing.read(float(d.time), self.q, plant.index.has_arm)
         self.starred(d)
         ref, ref_dot = controller.reference(float(d.time), q, self.z)
         assert plant.dynamic is not None

@@ -134,7 +134,7 @@ class Governing:
             return False
         last = self.p.slip.last
         use = max(last.get("wheel_friction_use", 1.0), last.get("gear_friction_use", 0.0))
-        if not self.p.n.has_platform:
+        if not self.p.index.has_platform:
             use = last.get("gear_friction_use", 1.0)
         return use <= self.margins.cruise * self.margins.friction
 

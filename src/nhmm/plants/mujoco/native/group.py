@@ -80,7 +80,7 @@ class NativeGroup:
             np.full((n_rec, b, LAST_LEN), nan),
         )
         """Every ``record_every``-th logged row: qpos and the slip sample (for recorders)."""
-        self.arm = np.array([p.n.has_arm for p in self.plants])
+        self.arm = np.array([p.index.has_arm for p in self.plants])
         self.steps = np.array(steps, dtype=np.int64)
         self.done = np.zeros(b, dtype=np.int64)
         """Control steps each robot has done."""

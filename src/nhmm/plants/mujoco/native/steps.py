@@ -53,7 +53,7 @@ class NativeSteps:
         self.plants = plants
         self.o = capi.offsets_array(lay).astype(np.uint64)
         m0 = plants[0].model
-        fast0 = plants[0].fast
+        fast0 = plants[0].step_kernels
         assert fast0 is not None
         sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
         self.nd = np.array([*sizes, int(mujoco.mjtWarning.mjNWARNING)], dtype=np.int64)
@@ -88,7 +88,7 @@ class NativeSteps:
         return cls(plants, lay, k)
 
     def _fill(self, i: int, p: MujocoPlant) -> None:
-        f = p.fast
+        f = p.step_kernels
         assert f is not None
         m0 = self.plants[0].model
         shape = (p.model.nq, p.model.nv, p.model.nu, p.model.nbody, p.model.ngeom)
@@ -113,11 +113,11 @@ class NativeSteps:
         row[L.T_MASK] = _addr(f.geom_mask, np.bool_)
         n = self.ints[i]
         n[L.N_COMPENSATE] = p.compensate
-        n[L.N_CHASSIS] = p.n.chassis if p.n.has_platform else 0
+        n[L.N_CHASSIS] = p.index.chassis if p.index.has_platform else 0
         n[L.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         n[L.N_UNSTABLE0] = p.unstable
         n[L.N_PP], n[L.N_PA] = len(f.pp), len(f.pa)
-        n[L.N_PLATFORM] = p.n.has_platform
+        n[L.N_PLATFORM] = p.index.has_platform
         n[L.N_NUNSTABLE] = len(self.unstable)
         assert p.dynamic is not None
         self.nums[i, L.S_KM] = p.dynamic.Km
@@ -156,8 +156,8 @@ class NativeSteps:
         if code == k.DIVERGED:
             stop_diverged(d, float(self.t0s[i]), plant.unstable)
         if code == k.TIPPED:
-            check_upright(d, plant.n.chassis)
-        f = plant.fast
+            check_upright(d, plant.index.chassis)
+        f = plant.step_kernels
         assert f is not None
         if code == k.CHART:  # the reference law raises the chart's error, naming the values
             controller.reference(float(d.time), f.q.copy(), f.z.copy())

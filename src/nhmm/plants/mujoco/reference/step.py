@@ -26,7 +26,7 @@ class ReferenceStep:
     """The reference path's physics step of one plant (its compensator's memory)."""
 
     def __init__(self, plant: MujocoPlant) -> None:
-        self.compensator = RollingCompensator(plant.model, plant.n.rolling_bodies)
+        self.compensator = RollingCompensator(plant.model, plant.index.rolling_bodies)
 
     def reset(self) -> None:
         self.compensator.reset()
@@ -55,7 +55,9 @@ class ReferenceStep:
     def advance(
         self, plant: MujocoPlant, control: Callable[[], None] | None, measure: bool
     ) -> None:
-        """:meth:`MujocoPlant.advance` (its doc)."""
+        """One physics step on the reference path: ``mj_step1``, the J̇q̇ compensation and
+        ``control`` (which sets ``ctrl``), ``mj_step2``, then the divergence checks and, if
+        ``measure``, the slip metrics (:meth:`MujocoPlant.advance` says which raise)."""
         m, d = plant.model, plant.data
         t0 = d.time
         mujoco.mj_step1(m, d)
@@ -72,8 +74,8 @@ class ReferenceStep:
         if measure:
             assert c is not None and isinstance(plant.slip, SlipMeter)
             plant.slip.measure(d, c)
-            if plant.n.has_platform:
-                check_upright(d, plant.n.chassis)
+            if plant.index.has_platform:
+                check_upright(d, plant.index.chassis)
 
 
 def reference_torque(
