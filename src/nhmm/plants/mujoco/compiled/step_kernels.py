@@ -139,9 +139,10 @@ class StepKernels:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the
         native path (:mod:`.native.steps`), or, where it cannot load (no C compiler),
         :meth:`fused_control` between the per-step kernels: kept because the Python law
-        in its place costs 1.21x per control step (7.1 NCS, median of 30 interleaved pairs
-        of 100 steps, 2026-12-17), and because ``tests/test_compiled.py`` holds the native
-        path to it bit for bit (the C-API layer apart from the kernels)."""
+        in its place costs 1.15x to 1.21x per control step (7.1 NCS, medians of 30
+        interleaved pairs of 100 steps, two runs of ``benchmarks/fourth_variant.py`` on
+        2026-12-17), and because ``tests/test_compiled.py`` holds the native path to it
+        bit for bit (the C-API layer apart from the kernels)."""
         native = self.native
         if native is not None:
             native.ints[0, native.N_UNSTABLE0] = plant.unstable
