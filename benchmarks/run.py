@@ -214,7 +214,7 @@ def closed_loop_breakdown(compiled: bool) -> dict[str, float]:
     native one cannot load: no C compiler); the native path is off for both."""
     from nhmm.controllers import build_controller, initial_q
     from nhmm.plants import make_plant
-    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.plants.mujoco.native.steps import NativeSteps
 
     os.environ["NHMM_COMPILED"] = "1" if compiled else "0"
     native_of = NativeSteps.of
@@ -271,7 +271,7 @@ def native_breakdown() -> dict[str, float]:
     """The native loop's control step [µs]: raw, the compiled step (mj_step1/2 and every
     kernel between them, one call, no log), and the loop with its log every step."""
     from nhmm.controllers import build_controller
-    from nhmm.native_run import NativeRun, Robot, native_capable
+    from nhmm.native_run import NativeRun, Robot
     from nhmm.plants import make_plant
     from nhmm.run_plan import plan_steps, start
 
@@ -281,7 +281,7 @@ def native_breakdown() -> dict[str, float]:
         ctrl = build_controller(sc, "mujoco")
         plant = make_plant("mujoco", sc)
         start(sc, "mujoco", ctrl, plant, 1e-3)
-        assert native_capable(plant, ctrl) is None and isinstance(plant, MujocoPlant)
+        assert plant.why_not_native(ctrl) is None
         dt, every, steps, n_log = plan_steps(sc, ctrl, "mujoco", 2 * CLOSED_LOOP_S)
         return NativeRun([Robot(sc, ctrl, plant, dt, every, steps, n_log)])
 
@@ -289,8 +289,9 @@ def native_breakdown() -> dict[str, float]:
     run = robot()
     run.advance(until=200)
     plant = run.robots[0].plant
+    assert isinstance(plant, MujocoPlant)  # a benchmark of the mujoco plant's own paths
     m, d = plant.model, plant.data
-    fast = plant.fast
+    fast = plant.step_kernels
     assert fast is not None and fast.native is not None
     ids = np.zeros(1, dtype=np.int64)
     native = fast.native

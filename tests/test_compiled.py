@@ -71,17 +71,17 @@ def test_the_compiled_path_is_taken():
     """The plant and the laws load their kernels here (numba is a dependency)."""
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     plant = make_plant("mujoco", sc)
-    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    assert isinstance(plant, MujocoPlant) and plant.step_kernels is not None
     ctrl = build_controller(sc, "mujoco")
     assert ctrl.compiled_laws() is not None
-    assert plant.fast.fused(plant, ctrl)
+    assert plant.step_kernels.fused(plant, ctrl)
 
 
 def test_the_kernels_parts_match_the_reference_at_a_state():
     """G, Ġζ, q, ζ and the starred terms at a moving state with the arm off home."""
     fast = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH)
     ref = MujocoPlant(GearRatios(1.5, 0.8), Parts.BOTH, compiled=False)
-    assert fast.fast is not None and ref.fast is None
+    assert fast.step_kernels is not None and ref.step_kernels is None
     q = np.array([0.3, -0.2, 0.7, 0.4, -0.3, 0.2, 0.5, 0.1])
     zeta = np.array([0.4, -0.6, 0.3, 0.8])
     for p in (fast, ref):
@@ -96,20 +96,20 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
     _close(fast.read_zeta(), ref.read_zeta(), "zeta")
     _close(fast.q_feedback, ref.q_feedback, "q_feedback")
     z = ref.read_zeta()
-    fast.fast.read(fast.data, z)  # type: ignore[union-attr]
+    fast.step_kernels.read(fast.data, z)  # type: ignore[union-attr]
     G, gdz = ref.G_and_Gdot(z)
-    _close(fast.fast.G, G, "G")  # type: ignore[union-attr]
-    _close(fast.fast.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
+    _close(fast.step_kernels.G, G, "G")  # type: ignore[union-attr]
+    _close(fast.step_kernels.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
     sf, sr = fast.starred(z), ref.starred(z)
     for a, b, what in ((sf.Q, sr.Q, "Q*"), (sf.B, sr.B, "B*"), (sf.CD, sr.CD, "C*zeta + D*")):
         _close(a, b, what)
 
 
 def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
-    """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native`) make the
+    """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native.steps`) make the
     same calls in the same order as the per-step kernels: the same bits."""
-    from nhmm.plants.mujoco import capi
-    from nhmm.plants.mujoco.native import NativeSteps
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.steps import NativeSteps
 
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
@@ -122,18 +122,42 @@ def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
     assert native.extra["slip"] == per_step.extra["slip"]
 
 
+def test_simulate_hands_a_capable_run_to_the_native_path_and_no_other(monkeypatch):
+    """run.py's one loop gives each stretch to ``Plant.run_steps``: a run whose control
+    step compiles goes natively (one compiled call per stretch: 0.3 s at 0.25 s a
+    stretch and the start are 3 calls); with the compiled path off it keeps the Python
+    loop (no call)."""
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.group import NativeGroup
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    calls = []
+    advance = NativeGroup.advance
+    monkeypatch.setattr(
+        NativeGroup, "advance", lambda self, *a, **k: calls.append(1) or advance(self, *a, **k)
+    )
+    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    assert simulate(sc, plant="mujoco", duration=0.3, progress=False).completed
+    assert len(calls) == 3
+    calls.clear()
+    monkeypatch.setenv("NHMM_COMPILED", "0")
+    assert simulate(sc, plant="mujoco", duration=0.05, progress=False).completed
+    assert calls == []
+
+
 def test_the_native_path_is_taken_and_its_layout_checked():
     """The C compiler reads mjData's layout from the wheel's headers; every offset agrees
     with the bindings' own views (capi._check), and the bench scenario steps natively."""
-    from nhmm.plants.mujoco import capi
+    from nhmm.plants.mujoco.native import capi
 
     lay = capi.layout()
     assert lay is not None, capi.WHY_NOT
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     plant = make_plant("mujoco", sc)
-    assert isinstance(plant, MujocoPlant) and plant.fast is not None
+    assert isinstance(plant, MujocoPlant) and plant.step_kernels is not None
     ctrl = build_controller(sc, "mujoco")
-    assert plant.fast.fused(plant, ctrl) and plant.fast.native is not None
+    assert plant.step_kernels.fused(plant, ctrl) and plant.step_kernels.native is not None
 
 
 def test_the_native_path_stops_a_run_as_the_reference_does(monkeypatch, tmp_path):
@@ -158,7 +182,8 @@ def test_without_a_c_compiler_the_run_says_so_once_and_runs_the_per_step_kernels
     naming why, and the run goes on the per-step kernels, bit for bit the native result."""
     import warnings
 
-    from nhmm.plants.mujoco import capi, native
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native import steps as native
 
     sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
     with_native = simulate(sc, plant="mujoco", duration=0.1, progress=False)

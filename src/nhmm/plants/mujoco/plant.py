@@ -1,19 +1,15 @@
 r"""The ``mujoco`` plant: full MuJoCo physics, rolling enforced by contacts only.
 
-Wheels roll on the floor and the gear balls roll on their wheels through
-frictional contacts (elliptic cones, impratio 10, NoSlip); the gear trains
-are joint equalities. Nothing assumes rolling: slip and constraint violation
-are measured once per control step (:mod:`.slip`).
-
-A control step of ``dt`` is k = dt / h physics steps with the command held. The motors
-are driven by the exact-linearization controller (paper §6, the torque computed on the
-first physics step from the starred terms; governed by :mod:`.governing`) or, with
-``dynamic=None``, by a PI velocity servo per motor on the joint rates that ζr asks for
-(:mod:`.servo`). Each physics step restores the J̇q̇ term of the rolling contacts between
-``mj_step1`` and ``mj_step2`` (:mod:`.rolling`). The parts: named indices (:mod:`.index`),
-(q, ζ) in and out (:mod:`.configuration`), G and Ġζ (:mod:`.admissible`), divergence
-and tipping over (:mod:`.divergence`). Each physics step runs on the compiled path
-(:mod:`.compiled`, numba kernels) or on the reference path (:mod:`.reference_step`).
+Wheels roll on the floor and the gear balls roll on their wheels through frictional
+contacts (elliptic cones, impratio 10, NoSlip); the gear trains are joint equalities.
+Nothing assumes rolling: slip and constraint violation are measured once per control
+step (:mod:`.slip`). A control step of ``dt`` is k = dt / h physics steps with the
+command held: the exact linearization's torque (paper §6, from the starred terms on the
+first physics step; governed by :mod:`.governor`) or, with ``dynamic=None``, a PI servo
+per motor (:mod:`.servo`); each physics step restores the J̇q̇ term of the rolling
+contacts (:mod:`.rolling`). Its paths (:mod:`nhmm.plants.mujoco`): the compiled one
+(:mod:`.compiled`), the reference (:mod:`.reference`), whole stretches in one call where
+the run allows it (:mod:`.native`, :meth:`MujocoPlant.run_steps`).
 """
 
 from __future__ import annotations
@@ -29,21 +25,22 @@ from nhmm.control.governor import GovernedController
 from nhmm.errors import NhmmError
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import ModelScales, Parts, RobotModel, build_model
-from nhmm.plants.base import Plant
+from nhmm.plants.base import Plant, RunLog
 from nhmm.plants.mujoco.admissible import AdmissibleVelocities
-from nhmm.plants.mujoco.compiled import StepKernels, kernels
-from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
-from nhmm.plants.mujoco.compiled_state import FastConfiguration
+from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled.state import FastConfiguration
+from nhmm.plants.mujoco.compiled.step_kernels import StepKernels, kernels
 from nhmm.plants.mujoco.configuration import Configuration
 from nhmm.plants.mujoco.divergence import unstable_count
-from nhmm.plants.mujoco.governing import Governing
+from nhmm.plants.mujoco.governor.governing import Governing
+from nhmm.plants.mujoco.governor.traction import Margins
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.reference_step import ReferenceStep
+from nhmm.plants.mujoco.native.group import NativeGroup, run_natively
+from nhmm.plants.mujoco.reference.step import ReferenceStep
 from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
-from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep
+from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep, substeps
 from nhmm.plants.mujoco.slip import SlipMeter
-from nhmm.plants.mujoco.traction import Margins
 from nhmm.state import NZETA, Z
 
 
@@ -60,9 +57,9 @@ class MujocoPlant(Plant):
         timestep: Physics step [s]; None keeps the model's 0.5 ms.
         scales: The model off its nominal values (:class:`nhmm.model.ModelScales`).
         sensing: Encoder noise and command delay (:class:`.sensing.Sensing`); None: exact.
-        margins: The governor's torque and friction margins (:mod:`.traction`), used when
+        margins: The governor's torque and friction margins (:mod:`.governor.traction`), used when
             the controller is a governed one with limits.
-        compiled: The per-step arithmetic in numba kernels (:mod:`.compiled`); None: if
+        compiled: The per-step arithmetic in numba kernels (:mod:`.compiled.step_kernels`); None: if
             they load and ``NHMM_COMPILED`` is not 0; False: the reference (NumPy) path.
     """
 
@@ -93,34 +90,37 @@ class MujocoPlant(Plant):
         self.model = self.robot.model
         apply_timestep(self.model, timestep, train_stiffness)
         self.data = mujoco.MjData(self.model)
-        self.n = ModelIndex(self.robot)
+        self.index = ModelIndex(self.robot)
         self.compensate = compensate
         self.dynamic = dynamic
-        self.active = ([Z.V, Z.OMEGA] if self.n.has_platform else []) + (
-            [Z.ETA1, Z.ETA2] if self.n.has_arm else []
+        self.active = ([Z.V, Z.OMEGA] if self.index.has_platform else []) + (
+            [Z.ETA1, Z.ETA2] if self.index.has_arm else []
         )
         """The auxiliary velocities this model has, in the order of its motors."""
         self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self.motors = Motors(self.model, self.n, servo or ServoGains())
-        self.admissible = AdmissibleVelocities(self.model, self.n, ratios)
+        self.motors = Motors(self.model, self.index, servo or ServoGains())
+        self.admissible = AdmissibleVelocities(self.model, self.index, ratios)
         k = kernels(compiled)
         config = Configuration if k is None else FastConfiguration
-        self.configuration = config(self.model, self.n, ratios, self.data)
+        self.configuration = config(self.model, self.index, ratios, self.data)
         self.B = actuator_moments(self.model, self.data, self.motors.actuators)
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
-        self.fast = StepKernels(self, k) if k is not None else None
-        """The compiled path (:mod:`.compiled`); None: the reference path."""
-        self.stepper = self.fast or ReferenceStep(self)
-        """Takes the physics steps: the compiled path or the reference (:mod:`.reference_step`)."""
-        if isinstance(self.configuration, FastConfiguration) and self.fast is not None:
-            self.configuration.bind(self.fast)
+        self.step_kernels = StepKernels(self, k) if k is not None else None
+        """The compiled path (:mod:`.compiled.step_kernels`); None: the reference path."""
+        self.stepper = self.step_kernels or ReferenceStep(self)
+        """Takes the physics steps: the compiled path or the reference (:mod:`.reference.step`)."""
+        if isinstance(self.configuration, FastConfiguration) and self.step_kernels is not None:
+            self.configuration.bind(self.step_kernels)
         self.reset_slip()
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self.unstable = unstable_count(self.data)
         """MuJoCo's diverged-state warnings on the data at the last reset (a step that adds one
         stops the run)."""
         self.governing = Governing(self, margins or Margins())
-        """The governor's side of the plant: its limits and its choice of λ̇ (:mod:`.governing`)."""
+        """The governor's side of the plant: its limits and its choice of λ̇
+        (:mod:`.governor.governing`)."""
+        self.native_run: tuple[RunLog, NativeGroup] | None = None
+        """The log the native path last ran for, and its group (:func:`.run_natively`)."""
 
     # ----- state ---------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
@@ -132,7 +132,8 @@ class MujocoPlant(Plant):
 
     def reset_slip(self) -> None:
         """Start the slip metrics afresh (e.g. after a transient a test ignores)."""
-        self.slip: SlipMeter | CompiledSlipMeter = self.stepper.slip_meter(self.n, self._elliptic)
+        meter = self.stepper.slip_meter(self.index, self._elliptic)
+        self.slip: SlipMeter | CompiledSlipMeter = meter
 
     def set_state(self, q: np.ndarray, zeta: np.ndarray) -> None:
         """Set a consistent state: every gear wheel and ball agreeing with q, and q̇ = G(q) ζ."""
@@ -149,9 +150,8 @@ class MujocoPlant(Plant):
         self.configuration.write_qpos(self.data, q)
 
     def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body poses (xpos, xquat without the world body) of configuration q (for viewers).
-
-        Overwrites the state: for a model used only to pose bodies."""
+        """Body poses (xpos, xquat without the world body) of configuration q (for viewers;
+        overwrites the state: for a model used only to pose bodies)."""
         self.set_qpos(q)
         return self.body_poses()
 
@@ -199,7 +199,7 @@ class MujocoPlant(Plant):
         (``"gear_wheels"``; they differ by the trains' deflection); through the encoders'
         noise and quantization (:mod:`.sensing`)."""
         q = self.configuration.q_feedback(self.data, self.arm_feedback)
-        return self.sensing.read(self.t, q, self.n.has_arm)
+        return self.sensing.read(self.t, q, self.index.has_arm)
 
     def read_zeta(self) -> np.ndarray:
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
@@ -227,15 +227,8 @@ class MujocoPlant(Plant):
 
     # ----- stepping ------------------------------------------------------------------------
     def substeps(self, dt: float) -> int:
-        """Physics steps per control step ``dt`` [s]; refuses a dt that is no whole multiple."""
-        h = self.model.opt.timestep
-        k = round(dt / h)
-        if k < 1 or abs(k * h - dt) > 1e-9 * dt:
-            raise NhmmError(
-                f"the mujoco plant needs its control step {dt} s to be a whole multiple of the "
-                f"model timestep {h} s"
-            )
-        return k
+        """Physics steps per control step ``dt`` [s] (:func:`.settings.substeps`)."""
+        return substeps(self.model.opt.timestep, dt)
 
     def check_step(self, dt: float) -> None:
         self.substeps(dt)
@@ -260,7 +253,7 @@ class MujocoPlant(Plant):
         k = self.substeps(dt)
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.q_feedback)
-            r = self.rolling_radius() if self.n.has_platform else None
+            r = self.rolling_radius() if self.index.has_platform else None
             rates = self.sensing.command(self.motors.rates(np.asarray(zr), r))
             for i in range(k):
                 self.physics_step(rates, measure=i == 0)
@@ -270,12 +263,23 @@ class MujocoPlant(Plant):
         if gov is not None and gov.limits is None:
             gov = None  # a fixed λ: the controller is called as any other
 
-        fast = self.fast
-        if fast is not None and gov is None and fast.fused(self, controller):
+        if (fast := self.step_kernels) is not None and gov is None and fast.fused(self, controller):
             return fast.fused_step(self, controller, k)
         self.advance(self.stepper.torque_step(self, controller, gov, dt), True)
         for _ in range(k - 1):
             self.advance(None, False)
+
+    def why_not_native(self, controller: RobotController) -> str | None:
+        if self.step_kernels is None:
+            return "the compiled path is off (NHMM_COMPILED=0) or cannot load"
+        return self.step_kernels.why_not_native(self, controller)
+
+    def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
+        """:meth:`Plant.run_steps`: in one compiled call where the run can
+        (:func:`.native.group.run_natively`), else the Python loop."""
+        if self.why_not_native(controller) is None:
+            return run_natively(self, controller, n, log, dt)
+        return super().run_steps(controller, dt, n, log)
 
     def start_governed(
         self, gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray | None, dt: float

@@ -1,8 +1,8 @@
 """The native path: whole control steps of one robot or a batch in one compiled call.
 
 :class:`NativeSteps` gathers, for each robot, the raw addresses of its ``MjModel``,
-``MjData`` and the workspace arrays of its :class:`.compiled.StepKernels` into one table
-and calls :func:`.native_kernels.control_steps` on rows of it (:mod:`.capi` gives the
+``MjData`` and the workspace arrays of its :class:`.compiled.step_kernels.StepKernels`
+into one table and calls :func:`.kernels.control_steps` on rows of it (:mod:`.capi` gives the
 layout). It serves a control step of the exact linearization with a compiled law, exact
 sensing and no governor (``StepKernels.fused``); the rest keeps the per-step paths. The
 kernels repeat the per-step compiled path's calls in the same order, so trajectories are
@@ -19,9 +19,9 @@ import numpy as np
 
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
-from nhmm.plants.mujoco import capi
-from nhmm.plants.mujoco import native_layout as L
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
+from nhmm.plants.mujoco.native import capi
+from nhmm.plants.mujoco.native import layout as L
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from nhmm.control.base import RobotController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
-KERNELS = "nhmm.plants.mujoco.native_loop"
+KERNELS = "nhmm.plants.mujoco.native.loop"
 _WARNED: list[bool] = []
 
 
@@ -40,7 +40,7 @@ def _addr(a: np.ndarray, dtype: type) -> int:
 
 
 class NativeSteps:
-    """Control steps of B robots through :mod:`.native_kernels` (module doc).
+    """Control steps of B robots through :mod:`.kernels` (module doc).
 
     Build with :meth:`of`, which returns None where the native path cannot load."""
 
@@ -53,7 +53,7 @@ class NativeSteps:
         self.plants = plants
         self.o = capi.offsets_array(lay).astype(np.uint64)
         m0 = plants[0].model
-        fast0 = plants[0].fast
+        fast0 = plants[0].step_kernels
         assert fast0 is not None
         sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
         self.nd = np.array([*sizes, int(mujoco.mjtWarning.mjNWARNING)], dtype=np.int64)
@@ -88,7 +88,7 @@ class NativeSteps:
         return cls(plants, lay, k)
 
     def _fill(self, i: int, p: MujocoPlant) -> None:
-        f = p.fast
+        f = p.step_kernels
         assert f is not None
         m0 = self.plants[0].model
         shape = (p.model.nq, p.model.nv, p.model.nu, p.model.nbody, p.model.ngeom)
@@ -113,11 +113,11 @@ class NativeSteps:
         row[L.T_MASK] = _addr(f.geom_mask, np.bool_)
         n = self.ints[i]
         n[L.N_COMPENSATE] = p.compensate
-        n[L.N_CHASSIS] = p.n.chassis if p.n.has_platform else 0
+        n[L.N_CHASSIS] = p.index.chassis if p.index.has_platform else 0
         n[L.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         n[L.N_UNSTABLE0] = p.unstable
         n[L.N_PP], n[L.N_PA] = len(f.pp), len(f.pa)
-        n[L.N_PLATFORM] = p.n.has_platform
+        n[L.N_PLATFORM] = p.index.has_platform
         n[L.N_NUNSTABLE] = len(self.unstable)
         assert p.dynamic is not None
         self.nums[i, L.S_KM] = p.dynamic.Km
@@ -144,7 +144,7 @@ class NativeSteps:
     ) -> None:
         """Run the robots ``ids`` on to control step ``until[b]``, logging into ``logs`` =
         (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...), and every ``rec[0]``-th row the qpos and
-        slip sample into ``rec[1:]`` (:func:`.native_loop.run_robots`)."""
+        slip sample into ``rec[1:]`` (:func:`.loop.run_robots`)."""
         self.k.run_robots(
             ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
             logs, rec, arm, self.status, self.t0s, done, logged,
@@ -156,8 +156,8 @@ class NativeSteps:
         if code == k.DIVERGED:
             stop_diverged(d, float(self.t0s[i]), plant.unstable)
         if code == k.TIPPED:
-            check_upright(d, plant.n.chassis)
-        f = plant.fast
+            check_upright(d, plant.index.chassis)
+        f = plant.step_kernels
         assert f is not None
         if code == k.CHART:  # the reference law raises the chart's error, naming the values
             controller.reference(float(d.time), f.q.copy(), f.z.copy())

@@ -11,8 +11,8 @@ import numpy as np
 from nhmm.control.dynamic import Starred
 from nhmm.control.governor import GovernedController, choose_rate
 from nhmm.kinematics.robot import qdot
+from nhmm.plants.mujoco.governor.traction import Margins, TractionLimits
 from nhmm.plants.mujoco.rolling import Contacts
-from nhmm.plants.mujoco.traction import Margins, TractionLimits
 
 if TYPE_CHECKING:
     from nhmm.plants.mujoco.plant import MujocoPlant
@@ -134,7 +134,7 @@ class Governing:
             return False
         last = self.p.slip.last
         use = max(last.get("wheel_friction_use", 1.0), last.get("gear_friction_use", 0.0))
-        if not self.p.n.has_platform:
+        if not self.p.index.has_platform:
             use = last.get("gear_friction_use", 1.0)
         return use <= self.margins.cruise * self.margins.friction
 

@@ -1,13 +1,14 @@
 """The mujoco plant's compiled path: numba kernels (:mod:`.kernels`) over MuJoCo's arrays.
 
 :func:`kernels` loads them once (:mod:`nhmm.compiled`: where numba cannot load, a warning
-and the reference path). The reference is the NumPy code of :mod:`.rolling`, :mod:`.slip`,
-:mod:`.configuration`, :mod:`.admissible` and :mod:`nhmm.control.dynamic`, which the
-compiled path is tested against (``tests/test_compiled.py``).
+and the reference path). The reference is the NumPy code of :mod:`.mujoco.rolling`,
+:mod:`.mujoco.slip`, :mod:`.mujoco.configuration`, :mod:`.mujoco.admissible` and
+:mod:`nhmm.control.dynamic`, which the compiled path is tested against
+(``tests/test_compiled.py``).
 
 :class:`StepKernels` binds the kernels to one plant: its packed indices, its scratch
 arrays, the compensator's memory of the last step's rows, its slip meter's accumulators
-(:mod:`.compiled_slip`), and, where it loads, its native path (:mod:`.native`).
+(:mod:`.slip`), and, where it loads, its native path (:mod:`.native.steps`).
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
-from nhmm.plants.mujoco import contact_kernels as ck
-from nhmm.plants.mujoco.compiled_slip import CompiledSlipMeter
-from nhmm.plants.mujoco.compiled_state import pack
+from nhmm.control.governor import GovernedController
+from nhmm.plants.mujoco.compiled import contact_kernels as ck
+from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
+from nhmm.plants.mujoco.compiled.state import pack
 from nhmm.plants.mujoco.divergence import (
     COS_TIP,
     check_upright,
@@ -32,18 +34,17 @@ from nhmm.plants.mujoco.divergence import (
     unstable_count,
 )
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.native import NativeSteps
-from nhmm.plants.mujoco.reference_step import reference_torque
+from nhmm.plants.mujoco.native.steps import NativeSteps
+from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
 
 if TYPE_CHECKING:
-    from nhmm.control.governor import GovernedController
     from nhmm.plants.mujoco.plant import MujocoPlant
 
-KERNELS = "nhmm.plants.mujoco.kernels"
+KERNELS = "nhmm.plants.mujoco.compiled.kernels"
 CONTACT_CAP = 128
 """Contacts the compiled path's buffers hold (the robot makes about 10; more stops a run
-with a message, see :mod:`.native_kernels`)."""
+with a message, see :mod:`.native.kernels`)."""
 
 
 def kernels(choice: bool | None = None) -> ModuleType | None:
@@ -56,7 +57,7 @@ class StepKernels:
 
     def __init__(self, plant: MujocoPlant, k: ModuleType) -> None:
         self.k = k
-        m, n = plant.model, plant.n
+        m, n = plant.model, plant.index
         self.model, self.n = m, n
         self.inv_h = 1.0 / m.opt.timestep
         self.geom_mask = rolling_geoms(m, n.rolling_bodies)
@@ -92,7 +93,7 @@ class StepKernels:
         self._fused = False
         self._grow(CONTACT_CAP)
         self.native: NativeSteps | None = None
-        """Whole control steps in compiled code (:mod:`.native`), when it loads."""
+        """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
         self.reset()
 
     def _grow(self, ncon: int) -> None:
@@ -127,8 +128,8 @@ class StepKernels:
             assert isinstance(meter, CompiledSlipMeter)
             count, cos_tilt = meter.measure(d)
             bad = count > plant.unstable
-            if not bad and plant.n.has_platform and cos_tilt < COS_TIP:
-                check_upright(d, plant.n.chassis)
+            if not bad and plant.index.has_platform and cos_tilt < COS_TIP:
+                check_upright(d, plant.index.chassis)
         elif not bad and control is not None:
             bad = unstable_count(d) > plant.unstable
         if bad:
@@ -136,8 +137,12 @@ class StepKernels:
 
     def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the
-        native path (:mod:`.native`), or, where it cannot load, :meth:`fused_control`
-        between the per-step kernels."""
+        native path (:mod:`.native.steps`), or, where it cannot load (no C compiler),
+        :meth:`fused_control` between the per-step kernels: kept because the Python law
+        in its place costs 1.15x to 1.21x per control step (7.1 NCS, medians of 30
+        interleaved pairs of 100 steps, two runs of ``benchmarks/fourth_variant.py`` on
+        2026-12-17), and because ``tests/test_compiled.py`` holds the native path to it
+        bit for bit (the C-API layer apart from the kernels)."""
         native = self.native
         if native is not None:
             native.ints[0, native.N_UNSTABLE0] = plant.unstable
@@ -150,7 +155,7 @@ class StepKernels:
             self.advance(plant, None, False)
 
     def compensate(self, d: mujoco.MjData) -> None:
-        """:class:`.rolling.RollingCompensator` on the contacts of ``d`` (after mj_step1)."""
+        """:class:`.mujoco.rolling.RollingCompensator` on the contacts of ``d`` (after mj_step1)."""
         ncon = d.ncon
         if ncon > self.cap:
             self._grow(2 * ncon)
@@ -203,7 +208,7 @@ class StepKernels:
         terms, the solve."""
         d = plant.data
         self.read(d)
-        q = plant.sensing.read(float(d.time), self.q, plant.n.has_arm)
+        q = plant.sensing.read(float(d.time), self.q, plant.index.has_arm)
         self.starred(d)
         ref, ref_dot = controller.reference(float(d.time), q, self.z)
         assert plant.dynamic is not None
@@ -245,6 +250,16 @@ class StepKernels:
                 self.law_i = np.array([kp, ka], dtype=np.int64)
             self.native = NativeSteps.of([plant]) if self._fused else None
         return self._fused
+
+    def why_not_native(self, plant: MujocoPlant, controller: RobotController) -> str | None:
+        """:meth:`MujocoPlant.why_not_native` of a plant on the compiled path."""
+        if isinstance(controller, GovernedController) and controller.limits is not None:
+            return "it is governed (the governor's search runs in Python)"
+        if plant.dynamic is None:
+            return "its motors run the PI servo, not the exact linearization"
+        if not self.fused(plant, controller) or self.native is None:
+            return "a law is not compiled or re-plans, or the encoders are noisy or delayed"
+        return None
 
     def fused_control(self, plant: MujocoPlant, controller: RobotController) -> None:
         """One control step's torque into ``ctrl`` (after mj_step1); a law off its chart or
