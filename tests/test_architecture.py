@@ -179,10 +179,7 @@ def _plant_classes() -> set[str]:
 
 PLANT_CLASSES = _plant_classes()
 
-NAMES_A_PLANT_CLASS: dict[str, str] = {
-    "nhmm.recording.session": "builds a MujocoPlant only to pose a kinematic run's bodies "
-    "(its file is another helper's this session: a plants factory at merge)",
-}
+NAMES_A_PLANT_CLASS: dict[str, str] = {}
 """Modules outside ``nhmm.plants`` allowed to name a concrete plant class, with the reason."""
 
 

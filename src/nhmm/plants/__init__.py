@@ -151,3 +151,12 @@ __all__ = [
     "model_scales",
     "plant_ratios",
 ]
+
+
+def posing_plant(sc: Scenario) -> Plant:
+    """A nominal mujoco plant of the scenario's parts, only to pose bodies from given q
+    (``.pose(q)``, ``.robot``): what the recorders draw a kinematic run with."""
+    from nhmm.model import Parts
+    from nhmm.plants.mujoco.plant import MujocoPlant
+
+    return MujocoPlant(plant_ratios(sc), Parts.of(sc.platform is not None, sc.arm is not None))

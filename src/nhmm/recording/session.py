@@ -16,7 +16,6 @@ from nhmm import __version__
 from nhmm.control.base import RobotController
 from nhmm.errors import ScenarioError
 from nhmm.model import Parts
-from nhmm.plants import plant_ratios
 from nhmm.plants.base import Plant
 from nhmm.recording.frames import Frame, scene_geometry
 from nhmm.recording.writer_thread import Recorder, WriterThread
@@ -86,9 +85,9 @@ class RecordingSession:
         parts = Parts.of(sc.platform is not None, sc.arm is not None)
         robot = plant.robot_model
         if robot is None:  # a model only to pose the bodies of a kinematic run
-            from nhmm.plants.mujoco.plant import MujocoPlant
+            from nhmm.plants import posing_plant
 
-            self.poser = MujocoPlant(plant_ratios(sc), parts)
+            self.poser = posing_plant(sc)
             robot = self.poser.robot
         scene = scene_geometry(robot.model)
         xml = robot.xml
