@@ -93,7 +93,7 @@ def test_hold_on_the_kinematic_plant_is_exact(name):
 @pytest.mark.parametrize("name", ["feedback_7_1_arm", "hybrid_7_1_arm"])
 def test_short_hold_on_mujoco(name):
     """18 s on mujoco, the full robot on its circle: over 15–18 s (after the corrections) the
-    largest joint error is ≤ 2.5e-5 rad (the issue's goal; measured over 20–60 s: 1.93e-5
+    largest joint error is ≤ 2.5e-5 rad (the issue's goal; measured over 20–60 s: 1.7e-6
     for feedback_7_1_arm, docs/arm_hold.md) and it moves by at most the creep bound over
     those 3 s plus 1e-7 (tests/test_creep.py: 1e-7 rad/s): the arm is held, not swung by
     corrections (a correction from 1e-5 swings it ~1e-3)."""
@@ -107,3 +107,19 @@ def test_short_hold_on_mujoco(name):
     s = summarize(res)
     assert s["slip"]["gear_friction_use_max"] <= 0.9 and s["slip"]["wheel_friction_use_max"] <= 0.9
     assert math.isfinite(w["rms"])  # type: ignore[arg-type]
+
+
+def test_a_helping_correction_resets_the_strikes(monkeypatch):
+    """With STRIKES = 2 (design F of docs/arm_hold.md) one correction that does not help is
+    not the floor: the corrector corrects on; a second one in a row is, and a correction
+    that helps in between starts the count again."""
+    monkeypatch.setattr("nhmm.control.ncs_correcting.STRIKES", 2)
+    c = Corrector(RATIOS, TARGET, tolerance=TOL)
+    t = 10.0
+    for e, corrections in ((1e-3, 1), (0.8e-3, 2), (0.3e-3, 3), (0.28e-3, 4)):
+        c.at_step(t, q_off((0.0, e, 0.0)))  # no strike, strike, help (reset), strike
+        assert c.corrections == corrections and c._band == 0.0
+        t += c._corr.T  # type: ignore[union-attr]
+    assert c.at_step(t, q_off((0.0, 0.25e-3, 0.0)))  # the second strike in a row: hold
+    assert c.corrections == 4 and c._band == pytest.approx(0.25e-3, rel=1e-12)
+    assert c._corr is None

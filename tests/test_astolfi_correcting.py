@@ -67,7 +67,7 @@ def test_the_brake_keeps_zeta_ref_continuous(kinematic_run):
 
 def test_the_first_correction_lands_on_the_target(kinematic_run):
     """From 0.47 rad off after the brake, the first correction is exact for the chained
-    system: at its end (the next tick of the 0.5 s correction clock) the kinematic arm is at
+    system: at its end (the next tick of the 2 s correction clock) the kinematic arm is at
     θ* to RK4 accuracy at dt = 1 ms (measured 1.6e-7; bound 1e-6), and stays there."""
     _, res = kinematic_run
     err = _err(res)
@@ -82,13 +82,15 @@ def test_x1_switch_inside_the_band_is_refused():
 
 
 def test_on_mujoco_the_hybrid_reaches_the_target():
-    """hybrid_7_1_arm on mujoco (Astolfi alone diverges at |x1| ≈ 0.57): at the 6.5 s tick
-    (the end of its second correction) the arm is within 1e-3 rad (measured 1.9e-4 rad),
-    friction-cone use below 0.9, and no motor torque at its limit."""
+    """hybrid_7_1_arm on mujoco (Astolfi alone diverges at |x1| ≈ 0.57): at the 8 s tick
+    (the end of its second 2 s correction, from 3.4e-4 rad) the arm is inside the 1e-5 band
+    (measured 6.6e-7; the bound is the worst landing ratio measured at T_correct = 2 s, 8e-3,
+    docs/arm_hold.md, × 3.4e-4 = 2.7e-6, with margin), friction-cone use below 0.9, and no
+    motor torque at its limit."""
     sc = load_scenario(SC)
-    res = simulate(sc, plant="mujoco", duration=6.5, progress=False)
+    res = simulate(sc, plant="mujoco", duration=8.0, progress=False)
     assert res.completed
-    assert _err(res)[-1] < 1e-3 < _err(res)[0]
+    assert _err(res)[-1] < sc.arm.controller.tolerance < _err(res)[0]  # type: ignore[union-attr]
     s = summarize(res)
     assert s["slip"]["gear_friction_use_max"] < 0.9 and s["slip"]["wheel_friction_use_max"] < 0.9
     from nhmm.plants import make_plant

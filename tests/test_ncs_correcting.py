@@ -74,13 +74,31 @@ def test_one_correction_is_deadbeat_on_the_kinematic_arm():
 
 
 def test_on_mujoco_the_corrections_take_the_error_down():
-    """feedback_7_1_arm on mujoco: at the end of the first plan (10 s) the arm is ~1.4e-3 rad
-    off, like the smooth open loop; one second of corrections takes it below 1e-4."""
+    """feedback_7_1_arm on mujoco: at the end of the first plan (10 s) the arm is ~1.3e-3 rad
+    off, like the smooth open loop; its first 2 s correction lands inside the 1e-5 band
+    (measured 1.6e-6 at 12 s; the bound is the worst landing ratio measured at T_correct =
+    2 s, 8e-3 of the starting error on five targets, docs/arm_hold.md), so it is the last."""
     sc = load_scenario(SCENARIOS / "feedback_7_1_arm.toml")
-    res = simulate(sc, plant="mujoco", duration=11.0, progress=False)
+    res = simulate(sc, plant="mujoco", duration=12.0, progress=False)
     err = np.max(np.abs(res.q[:, 3:6] - np.array(TARGET)), axis=1)
     at10 = err[np.searchsorted(res.t, 10.0 - 1e-9)]
     assert at10 > 1e-3
-    assert err[-1] < 1e-4 < at10 / 10
+    assert err[-1] < sc.arm.controller.tolerance < at10 / 100  # type: ignore[union-attr]
     s = summarize(res)
     assert s["slip"]["gear_friction_use_max"] < 0.9 and s["slip"]["wheel_friction_use_max"] < 0.9
+
+
+def test_a_slower_correction_is_the_same_path_re_timed():
+    """T_correct only re-times a correction (the chained system is driftless): at 2 s its
+    moves (Δz1, Δz2) are the 0.5 s plan's, each segment 4× longer, its inputs 4× slower
+    at the matching instant, and it lands on the same state. Why a slower correction lands
+    better on mujoco (docs/arm_hold.md) is the dynamics' tracking, not a different plan."""
+    star = chained_from_joint((*TARGET, 0.0), RATIOS)
+    z0 = [1.3, star[1] - 1e-3, star[2] + 2e-3, star[3] - 5e-4]
+    fast, slow = correction(z0, star, 0.5, 0.3), correction(z0, star, 2.0, 0.3)
+    assert [s[1:] for s in slow.segments] == [s[1:] for s in fast.segments]
+    assert [s[0] for s in slow.segments] == pytest.approx([4 * s[0] for s in fast.segments])
+    for t in np.linspace(0.0, fast.T, 17):
+        (u_f, _), (u_s, _) = fast.inputs(float(t)), slow.inputs(4.0 * float(t))
+        assert u_s == pytest.approx((u_f[0] / 4, u_f[1] / 4), rel=1e-12, abs=1e-15)
+    assert slow.end(z0) == fast.end(z0)

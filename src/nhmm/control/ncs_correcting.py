@@ -33,16 +33,27 @@ only while they help:
 
 * dead-band: a correction that ends with max |θ − θ*| ≤ ``tolerance`` is the last one;
   the arm is then held (ζr = 0) until its error exceeds :data:`RESUME` × tolerance;
-* floor: one that ends above :data:`IMPROVE` × its starting error is the last too (the
-  landings' precision is reached); the band is widened to that error;
+* floor: :data:`STRIKES` corrections in a row that each end above :data:`IMPROVE` × their
+  starting error end the corrections too (the landings' precision is reached); the band
+  is widened to that error;
 * conditional integral on the aim of z3, z4 (θ2, θ3): the k-th correction aims at
   z* + b_k, b_{k+1} = b_k + k_i (z* − z_k) only when z* − z_k has the sign of the last
   landing error (a bias such as creep); a sign change (a swing, b overshooting) leaves b
   alone, and in the band b is frozen: it neither pumps nor winds up.
 
+What a correction's landing costs is its duration. On the kinematic arm a correction is
+exact whatever T_correct (the chained system is driftless: a longer T re-times the same
+path). On mujoco the arm tracks the plan through its dynamics, and the landing error falls
+steeply with T: the first correction (the same moves, only slower) lands at 2.2e-2–0.30
+of its starting error with T_correct = 0.5 s (three targets), 4e-3–1.3e-2 with 1 s (two)
+and 1.2e-3–8e-3 with 2 s (five; docs/arm_hold.md, "Why a correction did not halve"). At
+0.5 s later landings scatter about ~1e-4 rad whatever the starting error, so the floor
+rule held 4 of 13 study pairs above 1/10 of the open loop, and holding only after two
+failures in a row (STRIKES = 2) did worse; the bundled scenarios correct in 2 s.
+
 Measured on mujoco (max over 20–60 s, every design tried: docs/arm_hold.md): the old
-policy (every tick, plain integral) 4.2e-4 rad; this one 3.5e-6 (``feedback_7_1_arm``),
-5.2e-7 (``hybrid_7_1_arm``); the smooth open loop 1.32e-3.
+policy (every tick, plain integral) 4.2e-4 rad; this one with 2 s corrections 1.7e-6
+(``feedback_7_1_arm``), 5.7e-7 (``hybrid_7_1_arm``); the smooth open loop 1.32e-3.
 
 After Lucibello & Oriolo's iterative steering (CDC 1996) with piecewise-constant-direction
 steering of chained systems (Murray & Sastry, IEEE TAC 1993, §3).
@@ -67,7 +78,9 @@ swing a correction needs shrinks like sqrt(error), so small errors want small mo
 RESUME = 2.0
 """Hysteresis: a held arm is corrected again beyond RESUME × its band (module doc)."""
 IMPROVE = 0.5
-"""A correction ending above IMPROVE × its starting error is at the floor (module doc)."""
+"""A correction ending above IMPROVE × its starting error did not help (module doc)."""
+STRIKES = 1
+"""Corrections in a row that do not help before the corrector holds at its floor (module doc)."""
 PHI_WEIGHT = 0.05
 """Weight of the φ moves against the z2 swing when choosing d0 (both in chained units)."""
 
@@ -180,6 +193,7 @@ class Corrector:
     _holding: bool = field(init=False, default=False, repr=False)
     _band: float = field(init=False, default=0.0, repr=False)
     _err_before: float = field(init=False, default=math.inf, repr=False)
+    _strikes: int = field(init=False, default=0, repr=False)
     _corr: Correction | None = field(init=False, default=None, repr=False)
     _t_corr: float = field(init=False, default=0.0, repr=False)
     _started: bool = field(init=False, default=False, repr=False)
@@ -208,8 +222,10 @@ class Corrector:
             return False
         first, self._started = not self._started, True
         err = max_joint_error(q, self.target)
-        if self._corr is not None and err > IMPROVE * self._err_before:
-            self._band = max(self._band, err)  # at the corrections' floor: hold here
+        if self._corr is not None:  # the correction just ended: did it help?
+            self._strikes = self._strikes + 1 if err > IMPROVE * self._err_before else 0
+            if self._strikes >= STRIKES:
+                self._band = max(self._band, err)  # at the corrections' floor: hold here
         band = max(self.tolerance, self._band) * (RESUME if self._holding else 1.0)
         if err <= band:  # in the dead-band: hold, the integral frozen
             changed = self._corr is not None or first
