@@ -20,7 +20,9 @@ class CorrectionKeys(LawConfig):
     """The keys of the correcting plans (nhmm.control.ncs_correcting.Corrector)."""
 
     T_correct: Annotated[StrictNum, Rng(1e-3, 100.0)] = Field(
-        default=0.5, description="duration of each correction [s]"
+        default=0.5,
+        description="duration of each correction [s]; on mujoco a 0.5 s correction ends "
+        "with the arm still moving, 2 s (the bundled scenarios) at rest (docs/arm_hold.md)",
     )
     ki: Annotated[StrictNum, Rng(0.0, 1.0)] = Field(
         default=0.5, description="integral gain of the corrections' aim on θ2, θ3 [-]"

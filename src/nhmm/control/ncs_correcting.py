@@ -41,15 +41,15 @@ only while they help:
   landing error (a bias such as creep); a sign change (a swing, b overshooting) leaves b
   alone, and in the band b is frozen: it neither pumps nor winds up.
 
-What a correction's landing costs is its duration. On the kinematic arm a correction is
-exact whatever T_correct (the chained system is driftless: a longer T re-times the same
-path). On mujoco the arm tracks the plan through its dynamics, and the landing error falls
-steeply with T: the first correction (the same moves, only slower) lands at 2.2e-2–0.30
-of its starting error with T_correct = 0.5 s (three targets), 4e-3–1.3e-2 with 1 s (two)
-and 1.2e-3–8e-3 with 2 s (five; docs/arm_hold.md, "Why a correction did not halve"). At
-0.5 s later landings scatter about ~1e-4 rad whatever the starting error, so the floor
-rule held 4 of 13 study pairs above 1/10 of the open loop, and holding only after two
-failures in a row (STRIKES = 2) did worse; the bundled scenarios correct in 2 s.
+Duration. On the kinematic arm a correction is exact whatever T_correct (the chained
+system is driftless: a longer T re-times the same path). On mujoco the arm follows the
+plan through its dynamics and lags it: a 0.5 s correction ends with the arm still moving,
+its error at the tick 1.6e-4…1.8e-4 where 0.5 s later it is 5.7e-6…7.6e-6 (docs/arm_hold.md, "Why
+a correction did not halve"). Read there, a landing fails the floor rule on a transient,
+and a next correction planned from the moving arm lands about 1e-4 off whatever its
+starting error. A 2 s correction (the bundled scenarios) drives the same path 4× slower
+and ends at rest: its first landing is 1.2e-3…8e-3 of its starting error on five targets.
+Holding only after STRIKES = 2 failures in a row did not help at 0.5 s.
 
 Measured on mujoco (max over 20–60 s, every design tried: docs/arm_hold.md): the old
 policy (every tick, plain integral) 4.2e-4 rad; this one with 2 s corrections 1.7e-6
