@@ -27,33 +27,22 @@ well conditioned because z3 ≈ z3* ≠ 0. d0 is chosen on a grid in [−d_max, 
 to keep |w − z2*| (the θ1 swing) small; the swing cannot go below
 ≈ sqrt(z3* e3), the price of moving z3 through the bracket of the two inputs.
 
-Holding. Each correction swings the joints by about sqrt(z3* e) on its way (1.3e-3 rad
-from e = 1e-5), so correcting at every tick makes the hold a swing. Corrections are made
-only while they help:
+Holding. Each correction swings the joints by about sqrt(z3* e) (1.3e-3 rad from 1e-5):
+corrections are made only while they help:
 
 * dead-band: a correction that ends with max |θ − θ*| ≤ ``tolerance`` is the last one;
   the arm is then held (ζr = 0) until its error exceeds :data:`RESUME` × tolerance;
-* floor: :data:`STRIKES` corrections in a row that each end above :data:`IMPROVE` × their
-  starting error end the corrections too (the landings' precision is reached); the band
-  is widened to that error;
+* floor: :data:`STRIKES` corrections in a row each ending above :data:`IMPROVE` × its
+  start end them too (the landings' precision is reached); the band widens to that error;
 * conditional integral on the aim of z3, z4 (θ2, θ3): the k-th correction aims at
   z* + b_k, b_{k+1} = b_k + k_i (z* − z_k) only when z* − z_k has the sign of the last
   landing error (a bias such as creep); a sign change (a swing, b overshooting) leaves b
   alone, and in the band b is frozen: it neither pumps nor winds up.
 
-Duration. On the kinematic arm a correction is exact whatever T_correct (the chained
-system is driftless: a longer T re-times the same path). On mujoco the arm follows the
-plan through its dynamics and lags it: a 0.5 s correction ends with the arm still moving,
-its error at the tick 1.6e-4…1.8e-4 where 0.5 s later it is 5.7e-6…7.6e-6 (docs/arm_hold.md, "Why
-a correction did not halve"). Read there, a landing fails the floor rule on a transient,
-and a next correction planned from the moving arm lands about 1e-4 off whatever its
-starting error. A 2 s correction (the bundled scenarios) drives the same path 4× slower
-and ends at rest: its first landing is 1.2e-3…8e-3 of its starting error on five targets.
-Holding only after STRIKES = 2 failures in a row did not help at 0.5 s.
-
-Measured on mujoco (max over 20–60 s, every design tried: docs/arm_hold.md): the old
-policy (every tick, plain integral) 4.2e-4 rad; this one with 2 s corrections 1.7e-6
-(``feedback_7_1_arm``), 5.7e-7 (``hybrid_7_1_arm``); the smooth open loop 1.32e-3.
+Duration: on mujoco a 0.5 s correction ends with the arm still moving (error at the tick
+1.6e-4…1.8e-4, at rest 5.7e-6…7.6e-6) and the floor judged transients; a 2 s one (the
+bundled scenarios) ends at rest: over 20–60 s 1.7e-6 (``feedback_7_1_arm``), 5.7e-7
+(``hybrid_7_1_arm``), open loop 1.32e-3; ≤ 1.2e-5, ≤ 1/25 of it on 24 random targets.
 
 After Lucibello & Oriolo's iterative steering (CDC 1996) with piecewise-constant-direction
 steering of chained systems (Murray & Sastry, IEEE TAC 1993, §3).
@@ -73,14 +62,13 @@ from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint, max_joint_error
 
 D0_STEPS = 40
-"""Magnitudes of the pre-move d0 tried, log-spaced from 1e-6 rad to d_max (both signs): the
-swing a correction needs shrinks like sqrt(error), so small errors want small moves."""
+"""Pre-moves d0 tried: log-spaced 1e-6 rad…d_max, both signs (small errors want small ones)."""
 RESUME = 2.0
 """Hysteresis: a held arm is corrected again beyond RESUME × its band (module doc)."""
 IMPROVE = 0.5
 """A correction ending above IMPROVE × its starting error did not help (module doc)."""
 STRIKES = 1
-"""Corrections in a row that do not help before the corrector holds at its floor (module doc)."""
+"""Corrections in a row that do not help before the corrector holds (module doc)."""
 PHI_WEIGHT = 0.05
 """Weight of the φ moves against the z2 swing when choosing d0 (both in chained units)."""
 
@@ -115,8 +103,7 @@ class Correction:
 
 
 PEAK = 15.0 / 8.0
-"""Peak of the quintic clock's rate σ'(τ) (at τ = 1/2): a segment moving Δ in T peaks at
-15Δ/(8T)."""
+"""Peak of the quintic clock's rate σ'(τ) (at τ = 1/2): moving Δ in T peaks at 15Δ/(8T)."""
 
 
 def correction(
@@ -161,12 +148,10 @@ def correction(
 class Corrector:
     """Correcting plans from the measured state toward θ*, with integral action (module doc).
 
-    The phase that follows a first law (an NCS plan, or Astolfi's feedback): call
-    :meth:`at_step` with the measured arm configuration once the first law is done; it
-    plans the next correction whenever the previous one has ended. Corrections end on a
-    clock of period T_correct from t = 0 (a first correction that would end off it is
-    stretched to the next tick): the arm is at its aim at every tick k·T_correct, and a
-    user reads the held value there; in between it swings (module doc).
+    The phase after a first law (an NCS plan, or Astolfi's feedback): call :meth:`at_step`
+    with the measured arm configuration once the first law is done; it plans the next
+    correction whenever the last has ended. Corrections end on a clock of period T_correct
+    from t = 0 (a first one that would end off it is stretched to the next tick).
 
     Args:
         ratios: Gear ratios a2, a3 of the controller's model.
@@ -222,10 +207,10 @@ class Corrector:
             return False
         first, self._started = not self._started, True
         err = max_joint_error(q, self.target)
-        if self._corr is not None:  # the correction just ended: did it help?
+        if self._corr is not None:  # a correction ended: count it if it did not help
             self._strikes = self._strikes + 1 if err > IMPROVE * self._err_before else 0
-            if self._strikes >= STRIKES:
-                self._band = max(self._band, err)  # at the corrections' floor: hold here
+        if self._corr is not None and self._strikes >= STRIKES:
+            self._band = max(self._band, err)  # at the corrections' floor: hold here
         band = max(self.tolerance, self._band) * (RESUME if self._holding else 1.0)
         if err <= band:  # in the dead-band: hold, the integral frozen
             changed = self._corr is not None or first
