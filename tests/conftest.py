@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,14 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
+
+
+def sigint_as_at_a_terminal() -> None:
+    """``preexec_fn`` for a child a test interrupts with SIGINT: the signal's default
+    action, as a command typed at a terminal has. A suite started in the background (``make
+    test &``, ``nohup``) has SIGINT ignored, children inherit that, and Python then installs
+    no KeyboardInterrupt handler: the child would never see the test's Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def central_diff(f: Callable[[float], Sequence[float]], h: float = 1e-6) -> np.ndarray:

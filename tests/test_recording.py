@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import SCENARIOS
+from conftest import SCENARIOS, sigint_as_at_a_terminal
 from nhmm.errors import ScenarioError
 from nhmm.recording.inspect import inspect_mcap, inspect_rrd
 from nhmm.recording.session import RecordOptions
@@ -167,7 +167,12 @@ def _child(out: Path) -> subprocess.Popen:
         f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--out', {str(out)!r}, '--duration', '600']))"
     )
     env = dict(os.environ, RERUN_TELEMETRY_ENABLED="false")
-    return subprocess.Popen([sys.executable, "-c", code], env=env, stderr=subprocess.PIPE)
+    return subprocess.Popen(
+        [sys.executable, "-c", code],
+        env=env,
+        stderr=subprocess.PIPE,
+        preexec_fn=sigint_as_at_a_terminal,
+    )
 
 
 def _wait_for_bytes(path: Path, nbytes: int, proc: subprocess.Popen, timeout: float = 120) -> None:

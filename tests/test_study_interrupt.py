@@ -16,6 +16,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
+from conftest import sigint_as_at_a_terminal
 from nhmm.study.execute import WALL_COLUMNS, execute
 from nhmm.study.results import Results
 from nhmm.study.spec import load_study
@@ -64,6 +65,7 @@ def test_sigint_stops_within_2_s_and_keeps_every_finished_run(tmp_path, to_group
         cmd,
         cwd=tmp_path,
         start_new_session=True,
+        preexec_fn=sigint_as_at_a_terminal,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
