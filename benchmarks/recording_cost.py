@@ -39,6 +39,10 @@ from nhmm.scenario import load_scenario
 
 REPEATS = 5
 RUN_S = 5.0
+"""Simulated seconds of the recorded run whose frames are written."""
+LOOP_S = 20.0
+"""The loop's CPU time is that of a 2·LOOP_S run less a LOOP_S one: building the model
+varies by 0.1–0.4 s of CPU between runs, so the difference must be longer than that."""
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -85,12 +89,12 @@ def main() -> None:
         loop(0.5)  # warm: compile, caches
         got: dict[str, list[float]] = {"loop": [], "mcap": [], "rerun": []}
         for _ in range(REPEATS):
-            got["loop"].append(cpu(lambda: loop(2 * RUN_S)) - cpu(lambda: loop(RUN_S)))
+            got["loop"].append(cpu(lambda: loop(2 * LOOP_S)) - cpu(lambda: loop(LOOP_S)))
             got["mcap"].append(cpu(mcap))
             got["rerun"].append(cpu(rerun))
     n = len(frames)
     per_frame = {
-        "loop": [c / (RUN_S * rate) * 1e6 for c in got["loop"]],
+        "loop": [c / (LOOP_S * rate) * 1e6 for c in got["loop"]],
         "mcap": [c / n * 1e6 for c in got["mcap"]],
         "rerun": [c / n * 1e6 for c in got["rerun"]],
     }
