@@ -191,8 +191,9 @@ STRETCH_S = 0.25
 compiled stretch)."""
 RECORDED_STRETCH_S = 0.1
 """The same for a recorded run: what a compiled stretch hands its recorders at once (what
-a kill -9 can lose is at most two such stretches queued, the one being written and the
-writers' last 0.5 s chunk)."""
+a kill -9 can lose is at most two such stretches queued, the one being written and what
+each writer has not flushed: MCAP's last 0.5 s chunk, Rerun's last 2 s or 0.25 s of wall
+time)."""
 SWITCH_S = 5e-5
 """Python's GIL switch interval while a compiled run records (default 5 ms): the compiled
 steps run without the GIL, and at the end of each stretch the run needs it back from the
