@@ -34,7 +34,7 @@ def ratio_keys() -> tuple[str, ...]:
 def test_every_benchmark_runs_and_reports_each_ratio_with_its_spread(tmp_path):
     out = tmp_path / "results.json"
     committed = ROOT / "benchmarks" / "results.json"
-    before = committed.stat().st_mtime_ns
+    before = committed.stat().st_mtime_ns if committed.exists() else None  # git-ignored
     proc = subprocess.run(
         [sys.executable, str(BENCH), "--quick", str(out)],
         capture_output=True,
@@ -43,7 +43,8 @@ def test_every_benchmark_runs_and_reports_each_ratio_with_its_spread(tmp_path):
         timeout=900,
     )
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert committed.stat().st_mtime_ns == before, "--quick must not overwrite results.json"
+    after = committed.stat().st_mtime_ns if committed.exists() else None
+    assert after == before, "--quick must not write benchmarks/results.json"
     got = json.loads(out.read_text())
     keys = ratio_keys()
     assert len(keys) >= 10

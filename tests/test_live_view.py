@@ -46,7 +46,7 @@ def test_view_streams_the_run_to_a_rerun_server(tmp_path, capsys):
         _wait_listening(server, log)
         url = f"rerun+http://127.0.0.1:{port}/proxy"
         out = tmp_path / "run"
-        args = ["run", "paper_7_1_arm_ncs", "--duration", "1.0", "--out", str(out)]
+        args = ["run", "paper_7_1_arm_ncs", "--duration", "3.0", "--out", str(out)]
         assert main([*args, "--no-record", "--view", "--connect", url]) == 0
         time.sleep(1.0)  # let the server write what it got
     finally:
@@ -59,11 +59,12 @@ def test_view_streams_the_run_to_a_rerun_server(tmp_path, capsys):
     info = inspect_rrd(received)
     assert info["recordings"] == ["paper_7_1_arm_ncs_kinematic"]
     assert info["scenario"] == "paper_7_1_arm_ncs"
-    frames = 101  # 1 s at the 100 Hz record rate, t = 0 included
+    frames = 301  # 3 s at the 100 Hz record rate, t = 0 included
     assert info["entities"]["/signals/joints/theta1"] == frames
     assert info["entities"]["/world/chassis"] == frames
-    assert info["entities"]["/world/path"] >= 2  # the platform's trail, per flush
-    assert info["time_span_s"][1] == 1.0
+    # the platform's trail, per flush: every 2 s simulated (rerun_writer), and at the end
+    assert info["entities"]["/world/path"] >= 2
+    assert info["time_span_s"][1] == 3.0
 
 
 def test_view_mujoco_without_a_display_is_a_clear_error(tmp_path, capsys, monkeypatch):

@@ -332,8 +332,11 @@ def _progress_steps(proc: subprocess.Popen, at_least: int, timeout: float = 300)
 
 def test_kill_9_then_recover_gives_complete_files(tmp_path):
     """kill -9 mid-run; `nhmm recover` rewrites both files: the standard mcap reader
-    reads every message, `rerun rrd verify` passes, and at most 1 s of simulated time
-    (both writers close a chunk every 0.5 s) is lost."""
+    reads every message, `rerun rrd verify` passes, and little simulated time is lost:
+    the MCAP writer closes a chunk every 0.5 s, the Rerun writer sends its buffer every
+    2 s of simulated time (or 0.25 s of wall time, later than that at this run's speed);
+    each bound below adds 0.5 s for the queued stretches (2 × 0.1 s) and the progress
+    line's lag behind the run."""
     from mcap.reader import make_reader
 
     from nhmm.cli import main
@@ -360,11 +363,11 @@ def test_kill_9_then_recover_gives_complete_files(tmp_path):
         n = sum(1 for _ in reader.iter_messages())
     assert n == stats.message_count > 0
     mcap_end = stats.message_end_time / 1e9
-    assert mcap_end >= t_seen - 1.0
+    assert mcap_end >= t_seen - (0.5 + 0.5)
     proc = subprocess.run([str(RERUN), "rrd", "verify", str(out / "run.rrd")], capture_output=True)
     assert proc.returncode == 0, proc.stderr
     rrd = inspect_rrd(out / "run.rrd")
-    assert rrd["complete"] and rrd["time_span_s"][1] >= t_seen - 1.0
+    assert rrd["complete"] and rrd["time_span_s"][1] >= t_seen - (2.0 + 0.5)
     assert main(["recover", str(out)]) == 0  # complete files are left alone
     assert inspect_mcap(out / "run.mcap")["complete"]
 
