@@ -61,3 +61,11 @@ def rng() -> np.random.Generator:
 
 # Rerun's usage analytics stay off in tests and CI.
 os.environ["RERUN_TELEMETRY_ENABLED"] = "false"
+
+
+@pytest.fixture
+def compiled_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The compiled path on, for a test whose subject it is, whatever ``NHMM_COMPILED``
+    the suite runs under (``make test-fp`` runs the whole suite once with 0: every other
+    test then takes the reference path, these still test the compiled one)."""
+    monkeypatch.setenv("NHMM_COMPILED", "1")

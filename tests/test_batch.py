@@ -39,7 +39,7 @@ def _same(batched, single, what):
     assert batched.extra == single.extra, what
 
 
-def test_mujoco_batch_equals_single_runs_on_every_bundled_scenario():
+def test_mujoco_batch_equals_single_runs_on_every_bundled_scenario(compiled_path):
     """Every bundled scenario in one batch on 2 threads: each result equals its own
     simulate() (the compiled ones are batched, the others run one by one)."""
     from nhmm.bundled import bundled_scenarios

@@ -29,6 +29,8 @@ from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
 
+pytestmark = pytest.mark.usefixtures("compiled_path")  # its subject (conftest)
+
 pytest.importorskip("numba")
 
 STEPS = 50

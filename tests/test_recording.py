@@ -418,7 +418,7 @@ def test_foxglove_layout_follows_a_frame_that_tf_has(tmp_path):
     assert layout["configById"]["3D!robot"]["followTf"] in frames
 
 
-def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch):
+def test_a_native_run_records_what_the_python_loop_records(tmp_path, monkeypatch, compiled_path):
     """A compiled run hands its recorders the logged rows (they draw the frames on their
     thread, poses from the logged qpos); the MCAP it writes holds the same messages, to
     the bit, as the Python loop's, which reads the live plant at each frame."""
