@@ -26,13 +26,12 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mcap_encoding import frames_of_a_run
+from mcap_encoding import frames_of_a_run, write_nhmm
 
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.model import Parts
 from nhmm.plants.mujoco.plant import MujocoPlant
 from nhmm.recording.frames import scene_geometry
-from nhmm.recording.mcap_writer import McapRecorder
 from nhmm.recording.rerun_writer import RerunRecorder
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
@@ -65,18 +64,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
 
-        def mcap() -> None:
-            rec = McapRecorder(
-                d / "run.mcap",
-                scene,
-                {"scenario": {"name": sc.name}},
-                motors=list(frames[0].torque),
-                has_platform=True,
-                has_arm=True,
-            )
-            for f in frames:
-                rec.write(f)
-            rec.close()
+        def mcap() -> None:  # mcap_encoding's writer of these frames, its own timing unused
+            write_nhmm(frames, d / "run.mcap", scene, {"scenario": {"name": sc.name}})
 
         def rerun() -> None:
             rec = RerunRecorder(
