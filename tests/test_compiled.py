@@ -100,8 +100,8 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
     z = ref.read_zeta()
     fast.step_kernels.read(fast.data, z)  # type: ignore[union-attr]
     G, gdz = ref.G_and_Gdot(z)
-    _close(fast.step_kernels.G, G, "G")  # type: ignore[union-attr]
-    _close(fast.step_kernels.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
+    _close(fast.step_kernels.ws.G, G, "G")  # type: ignore[union-attr]
+    _close(fast.step_kernels.ws.gdz, gdz, "Gdot zeta")  # type: ignore[union-attr]
     sf, sr = fast.starred(z), ref.starred(z)
     for a, b, what in ((sf.Q, sr.Q, "Q*"), (sf.B, sr.B, "B*"), (sf.CD, sr.CD, "C*zeta + D*")):
         _close(a, b, what)

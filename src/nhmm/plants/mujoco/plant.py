@@ -110,7 +110,7 @@ class MujocoPlant(Plant):
         self.stepper = self.step_kernels or ReferenceStep(self)
         """Takes the physics steps: the compiled path or the reference (:mod:`.reference.step`)."""
         if isinstance(self.configuration, FastConfiguration) and self.step_kernels is not None:
-            self.configuration.bind(self.step_kernels)
+            self.configuration.bind(self.step_kernels.k, self.step_kernels.par)
         self.reset_slip()
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self.unstable = unstable_count(self.data)

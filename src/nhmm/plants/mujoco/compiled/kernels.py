@@ -15,10 +15,11 @@ with NumPy calls; the plant calls them when :mod:`.step_kernels` could load numb
 - :func:`control`: all of a control step's arithmetic in one call, when the laws compile
   too (:mod:`nhmm.control.kernels`).
 
-The kernels take plain arrays and numbers only (no MuJoCo objects): the integer and float
-parameters of a model are packed once by :mod:`.step_kernels` (the ``I_*`` and ``F_*``
-offsets below). Why numba: the step's work is a few hundred flops on arrays of 29 dofs
-and 10 contacts, where each NumPy call costs more than its arithmetic; a kernel call from
+The kernels take arrays and numbers only (no MuJoCo objects), grouped by name
+(:mod:`.arguments`): a model's parameters are one record packed once
+(:func:`.arguments.pack`), a robot's arrays named tuples. Why numba: the step's work is
+a few hundred flops on arrays of 29 dofs and 10 contacts, where each NumPy call costs
+more than its arithmetic; a kernel call from
 Python costs ≈ 0.2 µs plus 0.07 µs per array (measured), and ``nogil`` lets a batch of
 robots run their kernels on threads. ``tests/test_compiled.py`` holds them to the
 reference path at 1e-12.
@@ -32,23 +33,11 @@ import numba
 import numpy as np
 
 from nhmm.control.kernels import robot_reference
+from nhmm.plants.mujoco.compiled.arguments import Laws, MjViews, Motors, Workspace
 from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip  # noqa: F401 (re-exported)
 from nhmm.plants.mujoco.compiled.dynamic_kernels import exact_torque, solve, starred
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-
-# ----- packed integer parameters (admissible) ------------------------------------------------
-I_PLATFORM, I_ARM, I_ROOT_Q, I_ROOT_V, I_CHASSIS, I_WHEEL_V0, I_WHEEL_V1 = range(7)
-I_JOINT_Q = 7  # 3 entries
-I_JOINT_V0, I_PHI_Q, I_RHO_Q, I_SIN1_Q, I_SIN2_Q, I_GEAR_WHEELS = range(10, 16)
-I_BALL_Q0, I_BALL_Q1, I_BALL_V0, I_BALL_V1 = range(16, 20)
-I_ETA2_ROWS = 20  # 8 entries
-I_SLIDE_Q = 28  # 6 entries
-I_LEN = 34
-# ----- packed float parameters ---------------------------------------------------------------
-F_WHEEL_R, F_HALF_TRACK, F_A2, F_A3, F_BALL_R, F_GEAR_R = range(6)
-F_SLIDE_GAP = 6  # 6 entries
-F_LEN = 12
 
 
 @_jit
@@ -80,61 +69,66 @@ def _quat2mat(qpos, a, R):  # pragma: no cover - compiled
 
 
 @_jit
-def read_qz(qpos, qvel, ip, fp, gear_wheels, q, z):  # pragma: no cover - compiled
+def read_qz(qpos, qvel, par, gear_wheels, q, z):  # pragma: no cover - compiled
     """q (8,) (θ2, θ3 at the gear wheels if ``gear_wheels``) and ζ (4,) from qpos and qvel,
-    as :class:`.mujoco.configuration.Configuration`; returns θ."""
+    as :class:`.mujoco.configuration.Configuration`, with the model's ``par``
+    (:data:`.arguments.PARAMS`, shape (1,)); returns θ."""
+    p = par[0]
     q[:] = 0.0
     z[:] = 0.0
     th = 0.0
-    if ip[I_PLATFORM]:
-        a = ip[I_ROOT_Q]
+    if p.platform:
+        a = p.root_q
         w, x, y, qz = qpos[a + 3], qpos[a + 4], qpos[a + 5], qpos[a + 6]
         th = _yaw(w, x, y, qz)
         q[0], q[1], q[2] = qpos[a], qpos[a + 1], th
-        b = ip[I_ROOT_V]
+        b = p.root_v
         vx, vy, wx, wy, wz = qvel[b], qvel[b + 1], qvel[b + 3], qvel[b + 4], qvel[b + 5]
         z[0] = math.cos(th) * vx + math.sin(th) * vy
         z[1] = (
             2 * (x * qz - w * y) * wx + 2 * (y * qz + w * x) * wy + (1 - 2 * (x * x + y * y)) * wz
         )
-    if ip[I_ARM]:
+    if p.arm:
         for i in range(3):
-            q[3 + i] = qpos[ip[I_JOINT_Q + i]]
-        q[6] = qpos[ip[I_PHI_Q]]
-        q[7] = qpos[ip[I_RHO_Q]]
+            q[3 + i] = qpos[p.joint_q[i]]
+        q[6] = qpos[p.phi_q]
+        q[7] = qpos[p.rho_q]
         if gear_wheels:
-            q[4] = -fp[F_A2] * qpos[ip[I_SIN1_Q]]
-            q[5] = -fp[F_A3] * qpos[ip[I_SIN2_Q]]
-        z[2] = qvel[ip[I_JOINT_V0]]
-        z[3] = qvel[ip[I_ETA2_ROWS]]
+            q[4] = -p.a2 * qpos[p.sin_q[0]]
+            q[5] = -p.a3 * qpos[p.sin_q[1]]
+        z[2] = qvel[p.joint_v0]
+        z[3] = qvel[p.eta2_rows[0]]
     return th
 
 
 @_jit
-def admissible(qpos, qvel, xmat, ip, fp, q, z, zg, G, gdz, R):  # pragma: no cover - compiled
-    """q (8,) as the controller reads it (``ip[I_GEAR_WHEELS]``: θ2, θ3 at the gear wheels),
-    ζ (4,) from qpos and qvel, G (nv, 4) and Ġζ (nv,) along ``zg`` (pass ``z`` itself for
-    the ζ just read); R is scratch (2, 3, 3)."""
+def admissible(mj, par, ws, zg):  # pragma: no cover - compiled
+    """q (8,) as the controller reads it (``par.gear_wheels``: θ2, θ3 at the gear wheels)
+    and ζ (4,) from ``mj`` (:class:`.arguments.MjViews`) into ``ws``
+    (:class:`.arguments.Workspace`), with G (nv, 4) and Ġζ (nv,) along ``zg`` (pass
+    ``ws.z`` itself for the ζ just read); ``ws.R`` is scratch."""
+    mj, ws, p = MjViews(*mj), Workspace(*ws), par[0]
+    qpos, xmat, G, gdz, R = mj.qpos, mj.xmat, ws.G, ws.gdz, ws.R
     G[:, :] = 0.0
     gdz[:] = 0.0
-    th = read_qz(qpos, qvel, ip, fp, ip[I_GEAR_WHEELS], q, z)
-    plat, arm = ip[I_PLATFORM], ip[I_ARM]
+    th = read_qz(qpos, mj.qvel, par, p.gear_wheels, ws.q, ws.z)
+    plat, arm = p.platform, p.arm
     v, om, e1, e2 = zg[0], zg[1], zg[2], zg[3]
     if plat:
-        a = ip[I_ROOT_Q]
+        a = p.root_q
         c, s = math.cos(th), math.sin(th)
-        b = ip[I_ROOT_V]
+        b = p.root_v
         G[b, 0], G[b + 1, 0] = c, s
-        ch = ip[I_CHASSIS] * 9
+        ch = p.chassis * 9
         G[b + 3, 1], G[b + 4, 1], G[b + 5, 1] = xmat[ch + 6], xmat[ch + 7], xmat[ch + 8]
-        r = 0.5 * (fp[F_WHEEL_R] + qpos[a + 2])
-        hb = fp[F_HALF_TRACK]
-        w0, w1 = ip[I_WHEEL_V0], ip[I_WHEEL_V1]
+        r = 0.5 * (p.wheel_r + qpos[a + 2])
+        hb = p.half_track
+        w0, w1 = p.wheel_v[0], p.wheel_v[1]
         G[w0, 0], G[w0, 1] = 1 / r, -hb / r
         G[w1, 0], G[w1, 1] = 1 / r, hb / r
         gdz[b], gdz[b + 1] = -v * om * s, v * om * c
     if arm:
-        t1, t2 = qpos[ip[I_JOINT_Q]], qpos[ip[I_JOINT_Q + 1]]
+        t1, t2 = qpos[p.joint_q[0]], qpos[p.joint_q[1]]
         c1, s1, c2, s2 = math.cos(t1), math.sin(t1), math.cos(t2), math.sin(t2)
         f = np.empty(6)
         for g in range(2):  # (c_in, f_cos, f_sin) of gear 1, then gear 2
@@ -142,29 +136,29 @@ def admissible(qpos, qvel, xmat, ip, fp, q, z, zg, G, gdz, R):  # pragma: no cov
             rw = np.empty(3)
             for k in range(3):
                 j = 3 * g + k
-                half_pen = 0.5 * (qpos[ip[I_SLIDE_Q + j]] - fp[F_SLIDE_GAP + j])
-                rb[k] = fp[F_BALL_R] - half_pen
-                rw[k] = fp[F_GEAR_R] - half_pen
+                half_pen = 0.5 * (qpos[p.slide_q[j]] - p.slide_gap[j])
+                rb[k] = p.ball_r - half_pen
+                rw[k] = p.gear_r - half_pen
             c_in = rw[0] / rb[0]
             f[3 * g] = c_in
             f[3 * g + 1] = rb[1] / rw[1] * c_in
             f[3 * g + 2] = rb[2] / rw[2] * c_in
         cin1, fc1, fs1, cin2, fc2, fs2 = f[0], f[1], f[2], f[3], f[4], f[5]
-        a2, a3 = fp[F_A2], fp[F_A3]
+        a2, a3 = p.a2, p.a3
         rho2 = fc1 * c1
-        G[ip[I_JOINT_V0], 2] = 1.0
-        e = I_ETA2_ROWS
-        G[ip[e], 3] = 1.0
-        G[ip[e + 1], 3] = fc1 * c1
-        G[ip[e + 2], 3] = -fs1 * s1
-        G[ip[e + 3], 3] = a2 * fs1 * s1
-        G[ip[e + 4], 3] = rho2
-        G[ip[e + 5], 3] = fc2 * c2 * rho2
-        G[ip[e + 6], 3] = -fs2 * s2 * rho2
-        G[ip[e + 7], 3] = a3 * fs2 * s2 * rho2
-        _quat2mat(qpos, ip[I_BALL_Q0], R[0])
-        _quat2mat(qpos, ip[I_BALL_Q1], R[1])
-        b1, b2 = ip[I_BALL_V0], ip[I_BALL_V1]
+        G[p.joint_v0, 2] = 1.0
+        e = p.eta2_rows
+        G[e[0], 3] = 1.0
+        G[e[1], 3] = fc1 * c1
+        G[e[2], 3] = -fs1 * s1
+        G[e[3], 3] = a2 * fs1 * s1
+        G[e[4], 3] = rho2
+        G[e[5], 3] = fc2 * c2 * rho2
+        G[e[6], 3] = -fs2 * s2 * rho2
+        G[e[7], 3] = a3 * fs2 * s2 * rho2
+        _quat2mat(qpos, p.ball_q[0], R[0])
+        _quat2mat(qpos, p.ball_q[1], R[1])
+        b1, b2 = p.ball_v[0], p.ball_v[1]
         k2 = a2 * fs1 * s1
         k3 = cin2 * rho2
         for i in range(3):
@@ -174,13 +168,13 @@ def admissible(qpos, qvel, xmat, ip, fp, q, z, zg, G, gdz, R):  # pragma: no cov
         t1d = e1
         t2d = a2 * fs1 * s1 * e2
         rho2d = -fc1 * s1 * t1d * e2
-        gdz[ip[e + 1]] = -fc1 * s1 * t1d * e2
-        gdz[ip[e + 2]] = -fs1 * c1 * t1d * e2
-        gdz[ip[e + 3]] = a2 * fs1 * c1 * t1d * e2
-        gdz[ip[e + 4]] = rho2d
-        gdz[ip[e + 5]] = fc2 * (-s2 * t2d * rho2 * e2 + c2 * rho2d)
-        gdz[ip[e + 6]] = -fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d)
-        gdz[ip[e + 7]] = a3 * fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d)
+        gdz[e[1]] = -fc1 * s1 * t1d * e2
+        gdz[e[2]] = -fs1 * c1 * t1d * e2
+        gdz[e[3]] = a2 * fs1 * c1 * t1d * e2
+        gdz[e[4]] = rho2d
+        gdz[e[5]] = fc2 * (-s2 * t2d * rho2 * e2 + c2 * rho2d)
+        gdz[e[6]] = -fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d)
+        gdz[e[7]] = a3 * fs2 * (c2 * t2d * rho2 * e2 + s2 * rho2d)
         k4 = a2 * fs1 * c1 * t1d * e2
         k5 = cin2 * rho2d
         for i in range(3):
@@ -188,51 +182,42 @@ def admissible(qpos, qvel, xmat, ip, fp, q, z, zg, G, gdz, R):  # pragma: no cov
 
 
 @_jit
-def control(
-    qpos,
-    qvel,
-    xmat,
-    M,
-    bias,
-    passive,
-    ip,
-    fp,
-    G,
-    gdz,
-    R,
-    q,
-    z,
-    act,
-    B,
-    Q,
-    Bs,
-    CD,
-    tmp,
-    rhs,
-    tau,
-    Km,
-    t,
-    law_i,
-    pp,
-    pa,
-    zr,
-    zrd,
-    ctrl,
-    motors,
-):  # pragma: no cover - compiled
-    """One control step of the exact linearization with a compiled law, after ``mj_step1``
-    and ``mj_fullM``: q, ζ, G, Ġζ (:func:`admissible`); the law's (ζr, ζ̇r)
-    (:func:`nhmm.control.kernels.robot_reference`, laws ``law_i`` = (platform, arm)); the
-    starred terms; τ written to ``ctrl[motors]``. Returns 0, 1 (the law's state is off the
-    arm's chart) or 2 (τ singular or not finite); ctrl is untouched unless 0."""
-    admissible(qpos, qvel, xmat, ip, fp, q, z, z, G, gdz, R)
-    if robot_reference(law_i[0], pp, law_i[1], pa, t, q, z, True, zr, zrd) != 0:
+def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
+    """One control step of the exact linearization with compiled laws, after ``mj_step1``
+    and ``mj_fullM`` (into ``ws.M``): q, ζ, G, Ġζ (:func:`admissible`); the laws' (ζr, ζ̇r)
+    (:func:`nhmm.control.kernels.robot_reference`); the starred terms; τ written to
+    ``mj.ctrl[motors.actuators]``.
+
+    Args:
+        mj: The robot's :class:`.arguments.MjViews`.
+        par: The model's :data:`.arguments.PARAMS`, shape (1,).
+        ws: Its :class:`.arguments.Workspace` (written).
+        motors: Its :class:`.arguments.Motors`.
+        laws: Its :class:`.arguments.Laws`.
+        Km: The exact linearization's gain [1/s].
+        t: Time [s].
+
+    Returns:
+        0, 1 (the law's state is off the arm's chart) or 2 (τ singular or not finite);
+        ``ctrl`` is untouched unless 0.
+    """
+    mj, ws, motors, laws = MjViews(*mj), Workspace(*ws), Motors(*motors), Laws(*laws)
+    admissible(mj, par, ws, ws.z)
+    q, z, zr, zrd = ws.q, ws.z, ws.zr, ws.zrd
+    if (
+        robot_reference(
+            laws.kinds[0], laws.platform, laws.kinds[1], laws.arm, t, q, z, True, zr, zrd
+        )
+        != 0
+    ):
         return 1
-    starred(M, bias, gdz, passive, G, act, B, Q, Bs, CD, tmp)
-    if not exact_torque(Q, Bs, CD, z, zr, zrd, Km, act, tau, rhs):
+    act, B = motors.act, motors.B
+    starred(ws.M, mj.bias, ws.gdz, mj.passive, ws.G, act, B, ws.Q, ws.Bs, ws.CD, ws.tmp)
+    if not exact_torque(ws.Q, ws.Bs, ws.CD, z, zr, zrd, Km, act, ws.tau, ws.rhs):
         return 2
-    for i in range(motors.shape[0]):
-        ctrl[motors[i]] = tau[i]
+    ids, ctrl, tau = motors.actuators, mj.ctrl, ws.tau
+    for i in range(ids.shape[0]):
+        ctrl[ids[i]] = tau[i]
     return 0
 
 

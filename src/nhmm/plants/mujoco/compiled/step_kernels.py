@@ -25,8 +25,8 @@ from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
 from nhmm.control.governor import GovernedController
 from nhmm.plants.mujoco.compiled import contact_kernels as ck
+from nhmm.plants.mujoco.compiled.arguments import Laws, MjViews, Motors, Workspace, pack
 from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
-from nhmm.plants.mujoco.compiled.state import pack
 from nhmm.plants.mujoco.divergence import (
     COS_TIP,
     check_upright,
@@ -61,32 +61,34 @@ class StepKernels:
         self.model, self.n = m, n
         self.inv_h = 1.0 / m.opt.timestep
         self.geom_mask = rolling_geoms(m, n.rolling_bodies)
-        self.ip, self.fp = pack(n, plant)
-        nv = m.nv
-        self.q = np.zeros(8)
-        self.z = np.zeros(4)
-        self.G = np.zeros((nv, 4))
-        self.gdz = np.zeros(nv)
-        self.R = np.zeros((2, 3, 3))
-        self.M = np.zeros((nv, nv))
-        self.act = np.array(plant.active, dtype=np.int64)
-        ka = len(self.act)
-        self.B = np.ascontiguousarray(plant.B)
-        self.Q = np.zeros((ka, ka))
-        self.Bs = np.zeros((ka, self.B.shape[1]))
-        self.CD = np.zeros(ka)
-        self.tmp = np.zeros((ka, nv))
-        self.tau = np.zeros(ka)
-        self.rhs = np.zeros(ka)
-        self.motors = np.array(plant.motors.actuators, dtype=np.int64)
-        self.zr = np.zeros(4)
-        self.zrd = np.zeros(4)
+        r = plant.ratios
+        self.par = pack(n, r.a2, r.a3, plant.arm_feedback == "gear_wheels")
+        """The model's parameters (:data:`.arguments.PARAMS`, shape (1,))."""
+        act = np.array(plant.active, dtype=np.int64)
+        B = np.ascontiguousarray(plant.B)
+        self.motors = Motors(act, B, np.array(plant.motors.actuators, dtype=np.int64))
+        """The motors' velocities, moments and actuators (:class:`.arguments.Motors`)."""
+        nv, ka = m.nv, len(act)
+        self.ws = Workspace(
+            q=np.zeros(8), z=np.zeros(4), G=np.zeros((nv, 4)), gdz=np.zeros(nv),
+            R=np.zeros((2, 3, 3)), M=np.zeros((nv, nv)), Q=np.zeros((ka, ka)),
+            Bs=np.zeros((ka, B.shape[1])), CD=np.zeros(ka), tmp=np.zeros((ka, nv)),
+            rhs=np.zeros(ka), tau=np.zeros(ka), zr=np.zeros(4), zrd=np.zeros(4),
+        )  # fmt: skip
+        """The robot's scratch arrays and results (:class:`.arguments.Workspace`)."""
         d = plant.data
         self.warn = d.warning.number  # a view: MuJoCo's counts as they grow
         # views of the data's fixed arrays (not the per-step arena), taken once
-        self.qpos, self.qvel, self.ctrl = d.qpos, d.qvel, d.ctrl
-        self.xmat = d.xmat.reshape(-1)
-        self.bias, self.passive = d.qfrc_bias, d.qfrc_passive
+        self.mj = MjViews(
+            qpos=d.qpos, qvel=d.qvel, xmat=d.xmat.reshape(-1), bias=d.qfrc_bias,
+            passive=d.qfrc_passive, ctrl=d.ctrl,
+        )  # fmt: skip
+        """Views of the data's arrays the kernels read and write (:class:`.arguments.MjViews`)."""
+        self.laws: Laws | None = None
+        """The controller's compiled laws (:meth:`fused`), None until looked up or if none."""
+        # plain tuples cross numba's dispatcher faster than named ones (.arguments)
+        self._mj, self._ws, self._motors = tuple(self.mj), tuple(self.ws), tuple(self.motors)
+        self._laws: tuple[np.ndarray, ...] = ()
         self.acc = np.zeros(ck.S_LEN)
         self.part = n.part.astype(np.int64)
         self._fused_for: RobotController | None = None
@@ -145,7 +147,7 @@ class StepKernels:
         bit for bit (the C-API layer apart from the kernels)."""
         native = self.native
         if native is not None:
-            native.ints[0, native.N_UNSTABLE0] = plant.unstable
+            native.restart(0, plant.unstable)
             native.step(native.ONE, k)
             if native.status[0]:
                 native.fail(0, plant, controller)
@@ -180,44 +182,42 @@ class StepKernels:
 
     def read(self, d: mujoco.MjData, zeta: np.ndarray | None = None) -> None:
         """q, ζ (the controller's), G and Ġζ along ``zeta`` (default the ζ read) into
-        ``self.q``, ``self.z``, ``self.G``, ``self.gdz``."""
-        zg = self.z if zeta is None else np.asarray(zeta, dtype=float)
-        self.k.admissible(
-            self.qpos, self.qvel, self.xmat, self.ip, self.fp, self.q, self.z, zg, self.G,
-            self.gdz, self.R,
-        )  # fmt: skip
+        ``ws.q``, ``ws.z``, ``ws.G``, ``ws.gdz`` (:func:`.kernels.admissible`)."""
+        zg = self.ws.z if zeta is None else np.asarray(zeta, dtype=float)
+        self.k.admissible(self._mj, self.par, self._ws, zg)
 
     def starred(self, d: mujoco.MjData) -> None:
         """The starred terms at the state of ``d`` (after mj_step1) along the ζ of the last
-        :meth:`read`, into ``self.Q``, ``self.Bs``, ``self.CD``."""
-        mujoco.mj_fullM(self.model, d, self.M)
+        :meth:`read`, into ``ws.Q``, ``ws.Bs``, ``ws.CD``."""
+        ws, mj, mo = self.ws, self.mj, self.motors
+        mujoco.mj_fullM(self.model, d, ws.M)
         self.k.starred(
-            self.M, self.bias, self.gdz, self.passive, self.G, self.act, self.B, self.Q,
-            self.Bs, self.CD, self.tmp,
-        )  # fmt: skip
+            ws.M, mj.bias, ws.gdz, mj.passive, ws.G, mo.act, mo.B, ws.Q, ws.Bs, ws.CD, ws.tmp
+        )
 
     def starred_terms(self, plant: MujocoPlant, zeta: np.ndarray) -> Starred:
         """:meth:`MujocoPlant.starred` on the compiled path (new arrays)."""
         self.read(plant.data, zeta)
         self.starred(plant.data)
-        return Starred(Q=self.Q.copy(), B=self.Bs.copy(), CD=self.CD.copy())
+        ws = self.ws
+        return Starred(Q=ws.Q.copy(), B=ws.Bs.copy(), CD=ws.CD.copy())
 
     def control(self, plant: MujocoPlant, controller: RobotController) -> np.ndarray:
         """The exact-linearization torque of one control step (the plant's reference
         ``torque`` without a governor): read, the law at the controller's q, the starred
         terms, the solve."""
-        d = plant.data
+        d, ws = plant.data, self.ws
         self.read(d)
-        q = plant.sensing.read(float(d.time), self.q, plant.index.has_arm)
+        q = plant.sensing.read(float(d.time), ws.q, plant.index.has_arm)
         self.starred(d)
-        ref, ref_dot = controller.reference(float(d.time), q, self.z)
+        ref, ref_dot = controller.reference(float(d.time), q, ws.z)
         assert plant.dynamic is not None
         if not self.k.exact_torque(
-            self.Q, self.Bs, self.CD, self.z, ref, ref_dot, plant.dynamic.Km, self.act,
-            self.tau, self.rhs,
+            ws.Q, ws.Bs, ws.CD, ws.z, ref, ref_dot, plant.dynamic.Km, self.motors.act, ws.tau,
+            ws.rhs,
         ):  # fmt: skip
             raise np.linalg.LinAlgError("the exact-linearization torque is singular or not finite")
-        return self.tau.copy()
+        return ws.tau.copy()
 
     def torque_step(
         self,
@@ -246,8 +246,9 @@ class StepKernels:
             laws = controller.compiled_laws()
             self._fused = laws is not None and plant.sensing.exact and plant.sensing.delay == 0
             if laws is not None:
-                (kp, self.pp), (ka, self.pa) = laws
-                self.law_i = np.array([kp, ka], dtype=np.int64)
+                (kp, pp), (ka, pa) = laws
+                self.laws = Laws(np.array([kp, ka], dtype=np.int64), pp, pa)
+                self._laws = tuple(self.laws)
             self.native = NativeSteps.of([plant]) if self._fused else None
         return self._fused
 
@@ -265,16 +266,14 @@ class StepKernels:
         """One control step's torque into ``ctrl`` (after mj_step1); a law off its chart or
         a singular torque is left to the reference code to report."""
         d = plant.data
-        mujoco.mj_fullM(self.model, d, self.M)
+        mujoco.mj_fullM(self.model, d, self.ws.M)
         assert plant.dynamic is not None
+        t = float(d.time)
         r = self.k.control(
-            self.qpos, self.qvel, self.xmat, self.M, self.bias, self.passive, self.ip,
-            self.fp, self.G, self.gdz, self.R, self.q, self.z, self.act, self.B, self.Q,
-            self.Bs, self.CD, self.tmp, self.rhs, self.tau, plant.dynamic.Km, float(d.time),
-            self.law_i, self.pp, self.pa, self.zr, self.zrd, self.ctrl, self.motors,
-        )  # fmt: skip
+            self._mj, self.par, self._ws, self._motors, self._laws, plant.dynamic.Km, t
+        )
         if r == 1:  # the reference raises the chart's error, naming the values
-            controller.reference(float(d.time), self.q.copy(), self.z.copy())
+            controller.reference(t, self.ws.q.copy(), self.ws.z.copy())
         if r != 0:
             raise np.linalg.LinAlgError("the exact-linearization torque is singular or not finite")
 

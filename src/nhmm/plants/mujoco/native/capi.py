@@ -30,13 +30,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-DATA_FIELDS = (
-    "time", "qpos", "qvel", "ctrl", "xmat", "qfrc_bias", "qfrc_passive", "actuator_force",
-    "efc_J", "efc_aref", "efc_vel", "efc_force", "efc_pos", "contact", "ncon", "nefc", "ne",
-    "warning",
-)  # fmt: skip
-CONTACT_FIELDS = ("geom", "efc_address", "dim", "frame", "friction")
-FUNCTIONS = ("mj_step1", "mj_step2", "mj_fullM")
+from nhmm.plants.mujoco.native.layout import CONTACT_FIELDS, DATA_FIELDS, FUNCTIONS
 
 WHY_NOT: list[str] = []
 """Why the native path is unavailable (empty while it is, or before :func:`layout`)."""
@@ -169,17 +163,16 @@ def layout() -> Layout | None:
 
 
 def offsets_array(lay: Layout) -> np.ndarray:
-    """The layout as the int64 array the native kernels index (:mod:`.kernels`)."""
-    from nhmm.plants.mujoco.native import layout as L
+    """The layout as the record the native kernels read (:data:`.layout.LAYOUT`, shape (1,))."""
+    from nhmm.plants.mujoco.native.layout import LAYOUT
 
-    out = np.zeros(L.O_LEN, dtype=np.int64)
+    out = np.zeros(1, dtype=LAYOUT)
+    o = out[0]
     for f in DATA_FIELDS:
-        out[getattr(L, "O_" + f.upper())] = lay.data[f]
+        o[f] = lay.data[f]
     for f in CONTACT_FIELDS:
-        out[getattr(L, "OC_" + f.upper())] = lay.contact[f]
-    out[L.OC_SIZE] = lay.contact_size
-    out[L.OW_SIZE], out[L.OW_NUMBER] = lay.warning_size, lay.warning_number
-    out[L.F_STEP1] = lay.functions["mj_step1"]
-    out[L.F_STEP2] = lay.functions["mj_step2"]
-    out[L.F_FULLM] = lay.functions["mj_fullM"]
+        o["c_" + f] = lay.contact[f]
+    o["c_size"], o["w_size"], o["w_number"] = lay.contact_size, lay.warning_size, lay.warning_number
+    for f in FUNCTIONS:
+        o[f] = lay.functions[f]
     return out

@@ -163,7 +163,7 @@ def run_natively(
         plant.native_run = cached = (log, group)
     group = cached[1]
     group.done[0], group.logged[0] = log.k, log.rows
-    group.native.ints[0, group.native.N_UNSTABLE0] = plant.unstable
+    group.native.restart(0, plant.unstable)
     group.advance(until=log.k + n)
     log.rows = int(group.logged[0])
     bad_row = int(group.native.status[0]) == group.native.k.LOG_STATE

@@ -1,25 +1,75 @@
-"""The slots of the native kernels' tables (:mod:`.kernels`): the layout array of
-:func:`.capi.offsets_array` (``O_*``, ``OC_*``, ``OW_*``, ``F_*``), a robot's row of
-addresses (``T_*``), its integers (``N_*``) and numbers (``S_*``), and the model's sizes
-(``D_*``)."""
+"""The native kernels' tables by name (:mod:`.kernels`): numpy record types.
 
-# ----- the layout array (capi.offsets_array) ---------------------------------------------------
-(O_TIME, O_QPOS, O_QVEL, O_CTRL, O_XMAT, O_QFRC_BIAS, O_QFRC_PASSIVE, O_ACTUATOR_FORCE) = range(8)
-(O_EFC_J, O_EFC_AREF, O_EFC_VEL, O_EFC_FORCE, O_EFC_POS, O_CONTACT) = range(8, 14)
-(O_NCON, O_NEFC, O_NE, O_WARNING) = range(14, 18)
-(OC_GEOM, OC_EFC_ADDRESS, OC_DIM, OC_FRAME, OC_FRICTION, OC_SIZE) = range(18, 24)
-(OW_SIZE, OW_NUMBER, F_STEP1, F_STEP2, F_FULLM) = range(24, 29)
-O_LEN = 29
-# ----- a robot's row of addresses (T) --------------------------------------------------------
-(T_M, T_D, T_IP, T_FP, T_G, T_GDZ, T_R, T_MM, T_Q, T_Z, T_QS, T_BS, T_CD, T_TMP) = range(14)
-(T_RHS, T_TAU, T_ZR, T_ZRD, T_B, T_ACT, T_MOTORS, T_LAW, T_PP, T_PA, T_MASK) = range(14, 25)
-(T_PART, T_STATE, T_ROWS, T_KEY, T_PKEY, T_PREVJ, T_ACC, T_UNSTABLE) = range(25, 33)
-T_LEN = 33
-# ----- a robot's integers (N) and numbers (S) ------------------------------------------------
-N_COMPENSATE, N_CHASSIS, N_ELLIPTIC, N_UNSTABLE0, N_PP, N_PA, N_PLATFORM, N_NUNSTABLE = range(8)
-N_LEN = 8
-S_KM, S_INV_H = range(2)
-S_LEN = 2
-# ----- the model's sizes (shared by a batch) -------------------------------------------------
-D_NQ, D_NV, D_NU, D_NBODY, D_NGEOM, D_KA, D_CAP, D_NWARN = range(8)
-D_LEN = 8
+- :data:`LAYOUT`: where the kernels find MuJoCo's fields and functions, one record
+  (:func:`.capi.offsets_array`): byte offsets into ``mjData`` (the field's name), into
+  ``mjContact`` (``c_*``), the sizes of a contact and a warning, and the addresses of
+  ``mj_step1``, ``mj_step2``, ``mj_fullM``;
+- :data:`ROBOT`: one robot, a record per robot of a batch: the addresses of its
+  ``MjModel``, ``MjData`` and of the arrays of its
+  :class:`.compiled.step_kernels.StepKernels` (named as the fields of
+  :class:`.compiled.arguments.Workspace`, ``Motors`` and ``Laws``), and its numbers;
+- :data:`SIZES`: the model's sizes, shared by a batch.
+
+Addresses and offsets are uint64 (numba turns uint64 mixed with int64 into a float).
+Inside compiled code a record's fields read as attributes (``o.qpos``, ``r.tau``), at the
+cost of an indexed load (:func:`.kernels.robot_step` measured against the slot tables
+these replace: the report of issue 25).
+"""
+
+import numpy as np
+
+from nhmm.plants.mujoco.compiled.arguments import Workspace
+
+DATA_FIELDS = (
+    "time", "qpos", "qvel", "ctrl", "xmat", "qfrc_bias", "qfrc_passive", "actuator_force",
+    "efc_J", "efc_aref", "efc_vel", "efc_force", "efc_pos", "contact", "ncon", "nefc", "ne",
+    "warning",
+)  # fmt: skip
+"""The ``mjData`` fields the kernels read (their byte offsets)."""
+CONTACT_FIELDS = ("geom", "efc_address", "dim", "frame", "friction")
+"""The ``mjContact`` fields the kernels read (offsets ``c_*`` in a contact)."""
+FUNCTIONS = ("mj_step1", "mj_step2", "mj_fullM")
+"""The C functions the kernels call (their addresses)."""
+
+_U64 = np.uint64
+LAYOUT = np.dtype(
+    [(f, _U64) for f in DATA_FIELDS]
+    + [("c_" + f, _U64) for f in CONTACT_FIELDS]
+    + [("c_size", _U64), ("w_size", _U64), ("w_number", _U64)]
+    + [(f, _U64) for f in FUNCTIONS]
+)
+"""MuJoCo's layout for the kernels: offsets [bytes] and function addresses."""
+
+ROBOT_ARRAYS = (
+    ("f8", Workspace._fields),
+    ("f8", ("B", "law_platform", "law_arm", "prevJ", "acc")),
+    ("i8", ("act", "actuators", "law_kinds", "part", "state", "unstable")),
+    ("i4", ("rows", "key", "prev_key")),
+    ("?", ("mask",)),
+)
+"""The robot's arrays the table holds the addresses of, by element type (``par`` apart)."""
+
+ROBOT = np.dtype(
+    [("m", _U64), ("d", _U64), ("par", _U64)]
+    + [(name, _U64) for _, names in ROBOT_ARRAYS for name in names]
+    + [
+        ("compensate", np.bool_),  # restore the J̇q̇ term of the rolling contacts
+        ("has_platform", np.bool_),
+        ("elliptic", np.bool_),  # elliptic friction cones
+        ("chassis", np.int64),  # the chassis body (0 without a platform)
+        ("unstable0", np.int64),  # MuJoCo's diverged-state warnings at the last reset
+        ("n_unstable", np.int64),  # entries of ``unstable``
+        ("n_law_platform", np.int64),  # parameters of the platform law
+        ("n_law_arm", np.int64),  # parameters of the arm law
+        ("km", np.float64),  # the exact linearization's gain [1/s]
+        ("inv_h", np.float64),  # 1 / physics step [1/s]
+    ],
+    align=True,
+)
+"""One robot's row of the native table: addresses (uint64) and numbers."""
+
+SIZES = np.dtype(
+    [(f, np.int64) for f in ("nq", "nv", "nu", "nbody", "ngeom", "ka", "cap", "nwarn")]
+)
+"""The model's sizes (a batch's robots share them); ``ka``: active velocities, ``cap``:
+contacts the workspace holds, ``nwarn``: MuJoCo's warning kinds."""

@@ -12,8 +12,7 @@ import numpy as np
 
 from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco.compiled.contact_kernels import S_LEN as ACC_LEN
-from nhmm.plants.mujoco.compiled.kernels import F_LEN, I_GEAR_WHEELS, I_LEN, read_qz
-from nhmm.plants.mujoco.native import layout as L
+from nhmm.plants.mujoco.compiled.kernels import read_qz
 from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
     CONTACTS,
@@ -26,30 +25,31 @@ from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: stat
     control_steps,
     robot_step,
 )
-from nhmm.plants.mujoco.native.memory import _f64, _field, _i64p
+from nhmm.plants.mujoco.native.layout import LAYOUT, ROBOT, SIZES
+from nhmm.plants.mujoco.native.memory import _f64, _field, laws, params
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 @_jit
-def observe_one(o, row, n, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
-    """What a run logs of the robot of table row ``row`` (its integers ``n``): its time,
-    q, ζ, the law's (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False
-    if the law's state is off the arm's chart (ζr, ζ̇r are then not written)."""
-    nq, nv, nu = nd[L.D_NQ], nd[L.D_NV], nd[L.D_NU]
-    d = row[L.T_D]
-    qpos, qvel = _field(d, o[L.O_QPOS], nq), _field(d, o[L.O_QVEL], nv)
-    ip = numba.carray(_i64p(row[L.T_IP]), I_LEN)
-    fp = _f64(row[L.T_FP], F_LEN)
-    t[0] = _f64(d + o[L.O_TIME], 1)[0]
-    read_qz(qpos, qvel, ip, fp, False, q, z)
-    read_qz(qpos, qvel, ip, fp, ip[I_GEAR_WHEELS], qfb, zfb)
-    law = numba.carray(_i64p(row[L.T_LAW]), 2)
-    pp, pa = _f64(row[L.T_PP], n[L.N_PP]), _f64(row[L.T_PA], n[L.N_PA])
-    force = _field(d, o[L.O_ACTUATOR_FORCE], nu)
-    for i in range(nu):
+def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
+    """What a run logs of the robot of table record ``r``: its time, q, ζ, the law's
+    (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False if the law's
+    state is off the arm's chart (ζr, ζ̇r are then not written)."""
+    d = r.d
+    qpos, qvel = _field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv)
+    par = params(r)
+    t[0] = _f64(d + o.time, 1)[0]
+    read_qz(qpos, qvel, par, False, q, z)
+    read_qz(qpos, qvel, par, par[0].gear_wheels, qfb, zfb)
+    law = laws(r)
+    force = _field(d, o.actuator_force, nd.nu)
+    for i in range(nd.nu):
         tau[i] = force[i]
-    return robot_reference(law[0], pp, law[1], pa, t[0], qfb, z, True, zr, zrd) == 0
+    kinds = law.kinds
+    return (
+        robot_reference(kinds[0], law.platform, kinds[1], law.arm, t[0], qfb, z, True, zr, zrd) == 0
+    )
 
 
 @_jit
@@ -68,11 +68,9 @@ def _state_ok(q, z, arm):  # pragma: no cover - compiled
 @_jit
 def run_robots(
     ids,
-    o,
-    table,
-    ints,
-    nums,
-    nd,
+    layout,
+    robots,
+    sizes,
     k_sub,
     until,
     log_every,
@@ -94,41 +92,40 @@ def run_robots(
     stays in the cache, as MuJoCo's rollout)."""
     qfb = np.empty(8)
     zfb = np.empty(4)
+    o, nd = layout[0], sizes[0]
     for b in ids:
         if status[b] != OK:
             continue
         k = done[b]
         if k == 0 and logged[b] == 0:
-            status[b] = _log(o, table[b], ints[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
+            status[b] = _log(o, robots[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
         while status[b] == OK and k < until[b]:
-            status[b] = robot_step(o, table[b], ints[b], nums[b], nd, k_sub, t0s, b)
+            status[b] = robot_step(o, robots[b], nd, k_sub, t0s, b)
             if status[b] != OK:
                 break
             k += 1
             done[b] = k
             if k % log_every == 0:
                 r = k // log_every
-                status[b] = _log(
-                    o, table[b], ints[b], nd, qfb, zfb, r, b, logs, rec, logged, arm[b]
-                )
+                status[b] = _log(o, robots[b], nd, qfb, zfb, r, b, logs, rec, logged, arm[b])
 
 
 @_jit
-def _log(o, row, n, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
+def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
     """Log robot b at row r; its status: OK, LOG_CHART (not logged) or LOG_STATE (logged,
     as :func:`nhmm.run.simulate` logs the row before it checks it)."""
     lt, lq, lz, lzr, lzrd, ltau = logs
     every, rec_qpos, rec_slip = rec
     if not observe_one(
-        o, row, n, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
+        o, row, nd, qfb, zfb, lt[r, b : b + 1], lq[r, b], lz[r, b], lzr[r, b], lzrd[r, b],
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
     logged[b] = r + 1
     if every > 0 and r % every == 0:
         j = r // every
-        rec_qpos[j, b, :] = _field(row[L.T_D], o[L.O_QPOS], nd[L.D_NQ])
-        acc = _f64(row[L.T_ACC], ACC_LEN)
+        rec_qpos[j, b, :] = _field(row.d, o.qpos, nd.nq)
+        acc = _f64(row.acc, ACC_LEN)
         rec_slip[j, b, :] = acc[ACC_LEN - rec_slip.shape[2] :]
     if not _state_ok(lq[r, b], lz[r, b], arm):
         return LOG_STATE
@@ -138,17 +135,5 @@ def _log(o, row, n, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no c
 def warm() -> None:
     """Load the kernels from numba's cache (or compile them) before the first step."""
     ids = np.zeros(0, dtype=np.int64)
-    z = np.zeros((0, L.T_LEN), dtype=np.uint64)
-    zi = np.zeros((0, L.N_LEN), dtype=np.int64)
-    zf = np.zeros((0, L.S_LEN))
-    control_steps(
-        ids,
-        np.zeros(L.O_LEN, dtype=np.uint64),
-        z,
-        zi,
-        zf,
-        np.zeros(L.D_LEN, dtype=np.int64),
-        1,
-        np.zeros(0, dtype=np.int64),
-        np.zeros(0),
-    )
+    layout, robots, sizes = np.zeros(1, LAYOUT), np.zeros(0, ROBOT), np.zeros(1, SIZES)
+    control_steps(ids, layout, robots, sizes, 1, np.zeros(0, dtype=np.int64), np.zeros(0))

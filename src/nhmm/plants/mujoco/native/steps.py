@@ -19,9 +19,11 @@ import numpy as np
 
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
+from nhmm.plants.mujoco.compiled.arguments import PARAMS
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
 from nhmm.plants.mujoco.native import capi
-from nhmm.plants.mujoco.native import layout as L
+from nhmm.plants.mujoco.native.layout import ROBOT, ROBOT_ARRAYS
+from nhmm.plants.mujoco.native.layout import SIZES as ROBOT_SIZES
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -33,8 +35,9 @@ KERNELS = "nhmm.plants.mujoco.native.loop"
 _WARNED: list[bool] = []
 
 
-def _addr(a: np.ndarray, dtype: type) -> int:
-    if a.dtype != np.dtype(dtype) or not a.flags.c_contiguous:
+def _addr(a: np.ndarray, dtype: np.dtype) -> int:
+    """The address of array ``a``, checked to be contiguous of ``dtype``."""
+    if a.dtype != dtype or not a.flags.c_contiguous:
         raise TypeError(f"native path: a workspace array is {a.dtype}, not contiguous {dtype}")
     return int(a.ctypes.data)
 
@@ -49,20 +52,23 @@ class NativeSteps:
 
     def __init__(self, plants: list[MujocoPlant], lay: capi.Layout, k: ModuleType) -> None:
         self.k = k
-        self.N_UNSTABLE0 = L.N_UNSTABLE0
         self.plants = plants
-        self.o = capi.offsets_array(lay).astype(np.uint64)
+        self.layout = capi.offsets_array(lay)
+        """MuJoCo's layout (:data:`.layout.LAYOUT`, shape (1,))."""
         m0 = plants[0].model
         fast0 = plants[0].step_kernels
         assert fast0 is not None
-        sizes = (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom, len(fast0.act), fast0.cap)
-        self.nd = np.array([*sizes, int(mujoco.mjtWarning.mjNWARNING)], dtype=np.int64)
+        self.sizes = np.zeros(1, dtype=ROBOT_SIZES)
+        """The model's sizes (:data:`.layout.SIZES`, shape (1,))."""
+        s = self.sizes[0]
+        s["nq"], s["nv"], s["nu"], s["nbody"], s["ngeom"] = m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom
+        s["ka"], s["cap"] = len(fast0.motors.act), fast0.cap
+        s["nwarn"] = int(mujoco.mjtWarning.mjNWARNING)
         step, number = lay.warning_size, lay.warning_number
         self.unstable = np.array([(w * step + number) // 4 for w in UNSTABLE], dtype=np.int64)
         b = len(plants)
-        self.table = np.zeros((b, L.T_LEN), dtype=np.uint64)
-        self.ints = np.zeros((b, L.N_LEN), dtype=np.int64)
-        self.nums = np.zeros((b, L.S_LEN))
+        self.robots = np.zeros(b, dtype=ROBOT)
+        """One record per robot (:data:`.layout.ROBOT`)."""
         self.status = np.zeros(b, dtype=np.int64)
         self.t0s = np.zeros(b)
         for i, p in enumerate(plants):
@@ -89,46 +95,38 @@ class NativeSteps:
 
     def _fill(self, i: int, p: MujocoPlant) -> None:
         f = p.step_kernels
-        assert f is not None
+        assert f is not None and f.laws is not None and p.dynamic is not None
         m0 = self.plants[0].model
         shape = (p.model.nq, p.model.nv, p.model.nu, p.model.nbody, p.model.ngeom)
         if shape != (m0.nq, m0.nv, m0.nu, m0.nbody, m0.ngeom):
             raise ValueError("native path: a batch's robots must share one model structure")
-        row = self.table[i]
-        row[L.T_M], row[L.T_D] = p.model._address, p.data._address
-        f64 = {
-            L.T_FP: f.fp, L.T_G: f.G, L.T_GDZ: f.gdz, L.T_R: f.R, L.T_MM: f.M, L.T_Q: f.q,
-            L.T_Z: f.z, L.T_QS: f.Q, L.T_BS: f.Bs, L.T_CD: f.CD, L.T_TMP: f.tmp,
-            L.T_RHS: f.rhs, L.T_TAU: f.tau, L.T_ZR: f.zr, L.T_ZRD: f.zrd, L.T_B: f.B,
-            L.T_PP: f.pp, L.T_PA: f.pa, L.T_PREVJ: f.prevJ, L.T_ACC: f.acc,
+        r = self.robots[i]
+        r["m"], r["d"], r["par"] = p.model._address, p.data._address, _addr(f.par, PARAMS)
+        arrays = {
+            **f.ws._asdict(), **f.motors._asdict(), "law_kinds": f.laws.kinds,
+            "law_platform": f.laws.platform, "law_arm": f.laws.arm, "mask": f.geom_mask,
+            "part": f.part, "state": f.state_i, "rows": f.rows, "key": f.key,
+            "prev_key": f.prev_key, "prevJ": f.prevJ, "acc": f.acc, "unstable": self.unstable,
         }  # fmt: skip
-        i64 = {
-            L.T_IP: f.ip, L.T_ACT: f.act, L.T_MOTORS: f.motors, L.T_LAW: f.law_i,
-            L.T_PART: f.part, L.T_STATE: f.state_i, L.T_UNSTABLE: self.unstable,
-        }  # fmt: skip
-        i32 = {L.T_ROWS: f.rows, L.T_KEY: f.key, L.T_PKEY: f.prev_key}
-        for slots, dtype in ((f64, np.float64), (i64, np.int64), (i32, np.int32)):
-            for slot, a in slots.items():
-                row[slot] = _addr(a, dtype)
-        row[L.T_MASK] = _addr(f.geom_mask, np.bool_)
-        n = self.ints[i]
-        n[L.N_COMPENSATE] = p.compensate
-        n[L.N_CHASSIS] = p.index.chassis if p.index.has_platform else 0
-        n[L.N_ELLIPTIC] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        n[L.N_UNSTABLE0] = p.unstable
-        n[L.N_PP], n[L.N_PA] = len(f.pp), len(f.pa)
-        n[L.N_PLATFORM] = p.index.has_platform
-        n[L.N_NUNSTABLE] = len(self.unstable)
-        assert p.dynamic is not None
-        self.nums[i, L.S_KM] = p.dynamic.Km
-        self.nums[i, L.S_INV_H] = f.inv_h
+        for dtype, names in ROBOT_ARRAYS:
+            for name in names:
+                r[name] = _addr(arrays[name], np.dtype(dtype))
+        r["compensate"], r["has_platform"] = p.compensate, p.index.has_platform
+        r["elliptic"] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        r["chassis"] = p.index.chassis if p.index.has_platform else 0
+        r["unstable0"], r["n_unstable"] = p.unstable, len(self.unstable)
+        r["n_law_platform"], r["n_law_arm"] = len(f.laws.platform), len(f.laws.arm)
+        r["km"], r["inv_h"] = p.dynamic.Km, f.inv_h
+
+    def restart(self, i: int, unstable: int) -> None:
+        """Robot i starts afresh with MuJoCo's ``unstable`` diverged-state warnings (its
+        plant's :attr:`~.plant.MujocoPlant.unstable`: a step that adds one stops it)."""
+        self.robots[i]["unstable0"] = unstable
 
     def step(self, ids: np.ndarray, k: int) -> None:
         """One control step of k physics steps for the robots ``ids`` (their statuses in
         :attr:`status`)."""
-        self.k.control_steps(
-            ids, self.o, self.table, self.ints, self.nums, self.nd, k, self.status, self.t0s
-        )
+        self.k.control_steps(ids, self.layout, self.robots, self.sizes, k, self.status, self.t0s)
 
     def run(
         self,
@@ -146,7 +144,7 @@ class NativeSteps:
         (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...), and every ``rec[0]``-th row the qpos and
         slip sample into ``rec[1:]`` (:func:`.loop.run_robots`)."""
         self.k.run_robots(
-            ids, self.o, self.table, self.ints, self.nums, self.nd, k_sub, until, log_every,
+            ids, self.layout, self.robots, self.sizes, k_sub, until, log_every,
             logs, rec, arm, self.status, self.t0s, done, logged,
         )  # fmt: skip
 
@@ -160,7 +158,7 @@ class NativeSteps:
         f = plant.step_kernels
         assert f is not None
         if code == k.CHART:  # the reference law raises the chart's error, naming the values
-            controller.reference(float(d.time), f.q.copy(), f.z.copy())
+            controller.reference(float(d.time), f.ws.q.copy(), f.ws.z.copy())
         if code == k.LOG_CHART:  # the same, at a logged instant
             controller.reference(float(d.time), plant.q_feedback, plant.zeta)
         if code == k.CONTACTS:
