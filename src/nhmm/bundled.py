@@ -28,6 +28,7 @@ def bundled_scenario_dir() -> Path:
 
 
 def bundled_scenarios() -> list[Path]:
+    """The bundled scenario files, sorted by name."""
     return sorted(bundled_scenario_dir().glob("*.toml"))
 
 

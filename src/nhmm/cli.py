@@ -11,22 +11,16 @@ from typing import Any
 
 from nhmm import __version__
 from nhmm.bundled import bundled_scenarios, resolve_scenario
-from nhmm.cli_types import add_style_argument, positive_float
+from nhmm.cli_types import EXAMPLES, add_style_argument, positive_float
 from nhmm.errors import NhmmError, ScenarioError
 from nhmm.law_table import LAW_OPTION, LIST_DOC, LIST_LAWS
 from nhmm.outputs import print_table
 from nhmm.plants import PLANTS
 from nhmm.study.cli import add_study_commands
 
-EXAMPLES = """examples:
-  nhmm list
-  nhmm run paper_7_2_platform_astolfi
-  nhmm run scenarios/paper_7_1_arm_ncs.toml --out recordings/ncs --duration 12
-  nhmm inspect recordings/ncs/run.rrd
-"""
-
 
 def cmd_run(args: argparse.Namespace) -> int:
+    """``nhmm run``: one scenario headless into its folder (summary.json, plots, recordings)."""
     from nhmm.controllers import laws_from_options
     from nhmm.outputs import run_to_folder
     from nhmm.recording.session import RecordOptions
@@ -93,6 +87,7 @@ def progress_mode(args: argparse.Namespace) -> bool | str:
 
 
 def cmd_list(args: argparse.Namespace) -> int:
+    """``nhmm list``: the bundled scenarios (``--laws``: the registered laws)."""
     from nhmm.law_table import print_laws
     from nhmm.scenario import load_scenario
 
@@ -105,6 +100,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
+    """``nhmm compare``: runs, or a scenario on several plants, side by side."""
     from nhmm.comparison import compare, runs_of_items
 
     items, names = runs_of_items(args.items, plants=args.plants, duration=args.duration)
@@ -121,6 +117,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
+    """``nhmm inspect``: what a recording holds."""
     from nhmm.recording.inspect import format_report, inspect_file
 
     infos = [inspect_file(Path(f)) for f in args.files]
@@ -132,6 +129,7 @@ def cmd_inspect(args: argparse.Namespace) -> int:
 
 
 def cmd_recover(args: argparse.Namespace) -> int:
+    """``nhmm recover``: make a killed run's recordings complete files."""
     from nhmm.recording.recover import recover_run
 
     for r in recover_run(Path(args.run_dir)):
@@ -144,6 +142,7 @@ def cmd_recover(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``nhmm`` argument parser with its subcommands."""
     parser = argparse.ArgumentParser(
         prog="nhmm",
         description="Simulate and control (nh, nh) mobile manipulators.",

@@ -1,13 +1,21 @@
-"""argparse types of the command line (``nhmm`` and ``nhmm study``)."""
+"""The command line's argparse types and help text (``nhmm`` and ``nhmm study``)."""
 
 from __future__ import annotations
 
 import argparse
 import math
 
+EXAMPLES = """examples:
+  nhmm list
+  nhmm run paper_7_2_platform_astolfi
+  nhmm run scenarios/paper_7_1_arm_ncs.toml --out recordings/ncs --duration 12
+  nhmm inspect recordings/ncs/run.rrd
+"""
+"""The examples ``nhmm --help`` ends with."""
+
 
 def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
+    """An argparse type: a finite number > 0."""
     try:
         value = float(text)
     except ValueError:
@@ -18,7 +26,7 @@ def positive_float(text: str) -> float:
 
 
 def positive_int(text: str) -> int:
-    """argparse type: an integer >= 1."""
+    """An argparse type: an integer >= 1."""
     try:
         value = int(text)
     except ValueError:

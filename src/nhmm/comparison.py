@@ -33,10 +33,12 @@ class Run:
 
     @property
     def plant_label(self) -> str:
+        """The plant's name, with the run's tag where two runs share a plant."""
         return f"{self.summary['plant']}, {self.tag}" if self.tag else self.summary["plant"]
 
     @property
     def label(self) -> str:
+        """The run's label in tables and plots: scenario (plant, tag)."""
         return f"{self.summary['name']} ({self.plant_label})"
 
 
@@ -151,6 +153,7 @@ def compare(
 
 
 def load_run(path: Path) -> Run:
+    """The run in folder ``path`` (its summary.json and arrays.npz; else an error)."""
     s, a = path / "summary.json", path / "arrays.npz"
     if not (s.is_file() and a.is_file()):
         raise NhmmError(f"{path}: not a run folder (needs summary.json and arrays.npz)")
@@ -160,6 +163,7 @@ def load_run(path: Path) -> Run:
 
 
 def table(runs: list[Run]) -> list[dict[str, Any]]:
+    """One row per run for ``nhmm compare``'s table: status, final errors, drift, torque, slip."""
     tag_duplicates(runs)
     rows = []
     for r in runs:

@@ -75,7 +75,7 @@ def model_at(model: type[BaseModel] | None, loc: tuple[Any, ...]) -> type[BaseMo
 
 
 def unknown_key_message(name: str, model: type[BaseModel] | None, where: str) -> str:
-    """ "unknown key", the nearest allowed key and the keys ``where`` takes."""
+    """The message for an unknown key: the nearest allowed one and the keys ``where`` takes."""
     if model is None:
         return "unknown key"
     keys = list(model.model_fields)

@@ -102,6 +102,7 @@ def _window_text(w: dict[str, Any] | None) -> str:
 
 
 def print_table(summary: dict[str, Any], out_dir: Path) -> None:
+    """Print a run's summary as the table ``nhmm run`` shows, with where its files went."""
     rows: list[tuple[str, str]] = [
         ("scenario", summary["name"]),
         ("plant", summary["plant"]),

@@ -42,6 +42,7 @@ class LineProgress:
         self.t0 = t0 or self.last  # perf_counter() when the run began (default: now)
 
     def update(self, n: int) -> None:
+        """Count ``n`` more control steps done; report if ``every_s`` passed since the last line."""
         self.n += n
         now = time.perf_counter()
         if now - self.last >= self.every_s:
@@ -59,6 +60,7 @@ class LineProgress:
         )
 
     def close(self) -> None:
+        """Report the last line (the run's end)."""
         self._line(time.perf_counter())
 
 
@@ -83,10 +85,11 @@ def simulate(
             ``"lines"``: a line every 5 s of wall time (for logs and pipes).
         record_dir: Write the scenario's recordings (MCAP, Rerun) here; None records nothing.
         record: Overrides of the scenario's ``[record]`` section.
-        platform_law, arm_law: A law given in Python in place of the part's
-            ``controller`` table: ``f(t, x) -> (u1, u2)`` in the part's chained
-            coordinates, an ``nhmm.ChainedLaw``, an ``nhmm.QLaw`` or a part controller
+        platform_law: A law given in Python in place of the platform's ``controller``
+            table: ``f(t, x) -> (u1, u2)`` in the part's chained coordinates, an
+            ``nhmm.ChainedLaw``, an ``nhmm.QLaw`` or a part controller
             (docs/guide/own_law.md).
+        arm_law: The same for the arm.
 
     Returns:
         The run's logged arrays; ``status`` is not "ok" when the run stopped

@@ -91,6 +91,8 @@ ArmLaw: TypeAlias = Annotated[SerializeAsAny[LawConfig], _law_config("arm")]
 
 
 class PlatformConfig(_Strict):
+    """The ``[platform]`` table: the platform's start, target and controller."""
+
     start: tuple[POSITION_M, POSITION_M, ANGLE_RAD] = Field(description="x [m], y [m], θ [rad]")
     target: tuple[POSITION_M, POSITION_M, ANGLE_RAD] = (0.0, 0.0, 0.0)
     controller: PlatformLaw
@@ -113,6 +115,8 @@ def _check_joint_deg(values: tuple[float, float, float], name: str) -> None:
 
 
 class ArmConfig(_Strict):
+    """The ``[arm]`` table: the arm's start, target (in degrees) and controller."""
+
     start_deg: tuple[JOINT_DEG, JOINT_DEG, JOINT_DEG] = Field(description="θ1..θ3 [deg]")
     target_deg: tuple[JOINT_DEG, JOINT_DEG, JOINT_DEG]
     phi_start: ANGLE_RAD = Field(default=0.0, description="φ(0) [rad]")
@@ -139,14 +143,18 @@ class ArmConfig(_Strict):
 
     @property
     def start_rad(self) -> tuple[float, float, float]:
+        """The start's joint angles θ1..θ3 [rad]."""
         return tuple(math.radians(v) for v in self.start_deg)  # type: ignore[return-value]
 
     @property
     def target_rad(self) -> tuple[float, float, float]:
+        """The target's joint angles θ1..θ3 [rad]."""
         return tuple(math.radians(v) for v in self.target_deg)  # type: ignore[return-value]
 
 
 class Scenario(_Strict):
+    """A validated scenario file: which robot, where it starts and goes, how it is run."""
+
     version: Annotated[int, Strict(), Field(ge=1, le=1, description="file format version: 1")]
     name: Annotated[
         str, Strict(), Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=100)

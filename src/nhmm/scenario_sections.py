@@ -18,11 +18,15 @@ from nhmm.plants.mujoco.settings import MAX_TIMESTEP, MIN_TIMESTEP, ArmFeedback,
 
 
 class RobotConfig(_Strict):
+    """The ``[robot]`` table: the arm's gear ratios."""
+
     a2: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 2 [-]")
     a3: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 3 [-]")
 
 
 class IntegrationConfig(_Strict):
+    """The ``[integration]`` table: the integration, control and log steps."""
+
     dt: Annotated[StrictNum, Rng(1e-6, 0.1)] = Field(description="integration / control step [s]")
     log_dt: Annotated[StrictNum, Rng(1e-6, 10.0)] | None = Field(
         default=None, description="logging interval [s], a whole multiple of dt; default dt"
@@ -127,6 +131,7 @@ class PerturbationConfig(_Strict):
 
     @property
     def is_nominal(self) -> bool:
+        """No parameter is off its nominal value."""
         return self == PerturbationConfig()
 
 

@@ -177,6 +177,7 @@ class AstolfiLaw:
     def from_poles(
         cls, n: int, k: float, eigenvalues: Vec | None = None, *, x1_deadband: float | None = None
     ) -> AstolfiLaw:
+        """The law for n states with the closed loop's ``eigenvalues`` (default −k·(1, 2, ...))."""
         p = tuple(float(v) for v in place_poles(n, k, eigenvalues))
         return cls(n, k, p, -1.0 if x1_deadband is None else x1_deadband)
 
@@ -200,6 +201,7 @@ class AstolfiLaw:
         return -self.k * x1, u2
 
     def inputs_dot(self, x: Vec, xdot: Vec) -> tuple[float, float]:
+        """d(u1, u2)/dt along ẋ = ``xdot`` (0 inside the band |x1| ≤ δ)."""
         x1, x1d = x[0], xdot[0]
         if abs(x1) <= self.x1_deadband:
             return 0.0, 0.0
@@ -231,12 +233,14 @@ class Astolfi(PartController):
             )
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The part's (v, ω) or (η1, η2) reference at configuration q [SI units]."""
         w = self.law.inputs(self.chart.to_chained(q))
         return self.chart.zeta_from_inputs(q, w)
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
         x = self.chart.to_chained(q)
         w = self.law.inputs(x)
         zr = self.chart.zeta_from_inputs(q, w)

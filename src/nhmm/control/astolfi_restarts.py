@@ -166,6 +166,7 @@ class RestartingAstolfi(PartController):
         return self._move * self.law.k, 0.0
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The part's ζr at q: the law's, or the move's while a restart moves the part."""
         if self._move:
             return self.chart.zeta_from_inputs(q, self._move_inputs())
         return self._active.zeta_ref(t, q)
@@ -173,12 +174,15 @@ class RestartingAstolfi(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
         if self._move:
             return inputs_reference(self.chart, q, self._move_inputs(), (0.0, 0.0), zeta)
         return self._active.reference(t, q, zeta)
 
 
 class AstolfiConfig(LawConfig):
+    """The ``astolfi`` law's keys (a ``[platform.controller]`` or ``[arm.controller]`` table)."""
+
     kind: Literal["astolfi"]
     k: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gain of u1 = -k x1 [1/s]")
     eigenvalues: (
@@ -211,7 +215,7 @@ class AstolfiConfig(LawConfig):
 
 @law("astolfi", part="both", config=AstolfiConfig)
 def build_astolfi(cfg: AstolfiConfig, setup: PartSetup) -> PartController:
-    """Astolfi's discontinuous feedback (eqs. 13–16), with restarts where ξ lags"""
+    """Astolfi's discontinuous feedback (eqs. 13–16), with restarts where ξ lags."""
     chart = setup.chart
     law_ = AstolfiLaw.from_poles(chart.n, cfg.k, cfg.eigenvalues, x1_deadband=cfg.x1_deadband)
     if cfg.restarts == 0:

@@ -127,11 +127,13 @@ class Hold(PartController):
     """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """Hold still: ζr = 0."""
         return 0.0, 0.0
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Hold still: ζr = 0 and ζ̇r = 0."""
         return (0.0, 0.0), (0.0, 0.0)
 
     def compiled(self) -> tuple[int, np.ndarray] | None:

@@ -1,5 +1,6 @@
-"""The keys of the two correcting laws and their registration (``ncs_correcting``,
-``astolfi_correcting``): the laws are :mod:`nhmm.control.ncs_correcting` and
+"""The keys of the two correcting laws and their registration.
+
+``ncs_correcting`` and ``astolfi_correcting``: the laws are :mod:`nhmm.control.ncs_correcting` and
 :mod:`nhmm.control.astolfi_correcting`; their shared correction keys are
 :class:`CorrectionKeys`. (Kept apart from those modules only for their length.)"""
 
@@ -60,7 +61,7 @@ class NCSCorrectingConfig(CorrectionKeys):
 
 @law("ncs_correcting", part="arm", config=NCSCorrectingConfig)
 def build_ncs_correcting(cfg: NCSCorrectingConfig, setup: PartSetup) -> CorrectingNCS:
-    """An NCS plan, then short correcting plans from the measured state"""
+    """An NCS plan, then short correcting plans from the measured state."""
     start = setup.start
     q0 = (start[0], start[1], start[2], start[3])
     return CorrectingNCS(q0, setup.target[3], cfg.T, cfg.corrector(setup))
@@ -87,6 +88,6 @@ class AstolfiCorrectingConfig(CorrectionKeys):
 
 @law("astolfi_correcting", part="arm", config=AstolfiCorrectingConfig)
 def build_astolfi_correcting(cfg: AstolfiCorrectingConfig, setup: PartSetup) -> AstolfiCorrecting:
-    """Astolfi far from the target, then the correcting plans of ncs_correcting"""
+    """Astolfi far from the target, then the correcting plans of ncs_correcting."""
     law_ = AstolfiLaw.from_poles(4, cfg.k, cfg.eigenvalues)
     return AstolfiCorrecting(setup.target[3], law_, cfg.corrector(setup), cfg.x1_switch)

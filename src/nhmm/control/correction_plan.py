@@ -27,6 +27,7 @@ class Correction:
 
     @property
     def T(self) -> float:
+        """Duration [s] of the whole plan (its segments' sum)."""
         return sum(s[0] for s in self.segments)
 
     def inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:

@@ -44,6 +44,7 @@ class Derivative:
     """"complex" or "central" once settled."""
 
     def __call__(self, t: float, y: np.ndarray, ydot: np.ndarray) -> tuple[float, float]:
+        """d(u1, u2)/dt at time t along the chained state y and its rate ``ydot``."""
         if self.time_invariant and not np.any(ydot):
             return 0.0, 0.0
         if self.method == "central":

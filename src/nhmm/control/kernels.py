@@ -148,6 +148,8 @@ def ncs_arm(t, p, zr, zrd):  # pragma: no cover - compiled
 
 @_jit
 def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover - compiled
+    """One part's compiled law ``kind`` (parameters ``p``): its (ζr, ζ̇r) into ``zr``,
+    ``zrd``; returns OK, or nonzero if the state is off the part's chart."""
     if kind == CIRCLE:
         circle(t, q, zeta, has_zeta, p, zr, zrd)
         return OK

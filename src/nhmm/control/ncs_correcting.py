@@ -168,6 +168,7 @@ class Corrector:
         return self._corr.inputs(t - self._t_corr)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The correction's ζr at q (0 while the arm holds)."""
         if self._corr is None:
             return 0.0, 0.0
         return self.chart.zeta_from_inputs(q, self._inputs(t)[0])
@@ -175,6 +176,7 @@ class Corrector:
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the correction at q (0 while the arm holds)."""
         if self._corr is None:
             return (0.0, 0.0), (0.0, 0.0)
         w, wdot = self._inputs(t)
@@ -221,6 +223,7 @@ class CorrectingNCS(PartController):
         return self.corrector.at_step(t, q)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The NCS plan's ζr until T, then the corrector's."""
         if t < self.T or not self.corrector.started:
             return self._plan.zeta_ref(t, q)
         return self.corrector.zeta_ref(t, q)
@@ -228,6 +231,7 @@ class CorrectingNCS(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r): the NCS plan's until T, then the corrector's."""
         if t < self.T or not self.corrector.started:
             return self._plan.reference(t, q, zeta)
         return self.corrector.reference(t, q, zeta)

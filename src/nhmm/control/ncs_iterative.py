@@ -133,6 +133,7 @@ class IterativeNCS(PartController):
         return {"plan_start_s": [h[0] for h in self.history]} if self.history else {}
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The current plan's ζr at q (0 once the arm holds)."""
         if self._holding:
             return 0.0, 0.0
         return self.plan.zeta_ref(t - self.t_start, q)
@@ -140,6 +141,7 @@ class IterativeNCS(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the current plan at q (0 once the arm holds)."""
         if self._holding:
             return (0.0, 0.0), (0.0, 0.0)
         return self.plan.reference(t - self.t_start, q, zeta)
@@ -161,7 +163,7 @@ class NCSIterativeConfig(LawConfig):
 
 @law("ncs_iterative", part="arm", config=NCSIterativeConfig)
 def build_ncs_iterative(cfg: NCSIterativeConfig, setup: PartSetup) -> PartController:
-    """NCS plans, each later one from the measured state with the φ move that swings least"""
+    """NCS plans, each later one from the measured state with the φ move that swings least."""
     t = setup.target
     return IterativeNCS(
         setup.ratios,

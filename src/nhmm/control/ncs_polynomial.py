@@ -195,12 +195,14 @@ class NCSPolynomial(PartController):
         return self.chart.from_chained(self.nominal_chained(t))
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The plan's ζr at time t (open loop: on the nominal path, q unused)."""
         (w, _) = self.inputs(t)
         return self.chart.zeta_from_inputs(self.nominal_q(t), w)
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the plan at time t (open loop)."""
         w, wdot = self.inputs(t)
         qn = self.nominal_q(t)
         zr = self.chart.zeta_from_inputs(qn, w)
@@ -209,6 +211,8 @@ class NCSPolynomial(PartController):
 
 
 class NCSPolynomialConfig(LawConfig):
+    """The ``ncs_polynomial`` law's keys (scenario table ``[arm.controller]``)."""
+
     kind: Literal["ncs_polynomial"]
     T: Annotated[StrictNum, Rng(1e-3, 1e4)] = Field(description="horizon [s]")
     timing: Timing = Field(
@@ -220,5 +224,5 @@ class NCSPolynomialConfig(LawConfig):
 
 @law("ncs_polynomial", part="both", config=NCSPolynomialConfig)
 def build_ncs_polynomial(cfg: NCSPolynomialConfig, setup: PartSetup) -> PartController:
-    """Open-loop polynomial steering (eqs. 17–19) from the start to the target in T"""
+    """Open-loop polynomial steering (eqs. 17–19) from the start to the target in T."""
     return NCSPolynomial(setup.chart, tuple(setup.start), cfg.T, cfg.timing)

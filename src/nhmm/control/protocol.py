@@ -86,6 +86,7 @@ class ChainedLaw(LawHooks):
         raise NotImplementedError(f"{type(self).__name__} must define u(t, x)")
 
     def __call__(self, t: float, x: np.ndarray) -> tuple[float, float]:
+        """The law's (u1, u2) at time t and chained state x (:meth:`u`)."""
         return self.u(t, x)
 
     def du(self, t: float, x: np.ndarray, xdot: np.ndarray) -> tuple[float, float] | None:
@@ -102,6 +103,7 @@ class QLaw(LawHooks):
         raise NotImplementedError(f"{type(self).__name__} must define zeta(t, q)")
 
     def __call__(self, t: float, q: np.ndarray) -> tuple[float, float]:
+        """The law's ζr = (ζ1, ζ2) at time t and configuration q (:meth:`zeta`)."""
         return self.zeta(t, q)
 
     def dzeta(self, t: float, q: np.ndarray, qdot: np.ndarray) -> tuple[float, float] | None:
@@ -117,6 +119,7 @@ class FunctionLaw(ChainedLaw):
     time_invariant: bool = False
 
     def u(self, t: float, x: np.ndarray) -> tuple[float, float]:
+        """The wrapped function's (u1, u2) at time t and chained state x."""
         return self.f(t, x)
 
     def __repr__(self) -> str:
@@ -131,6 +134,7 @@ class FunctionQLaw(QLaw):
     time_invariant: bool = False
 
     def zeta(self, t: float, q: np.ndarray) -> tuple[float, float]:
+        """The wrapped function's ζr at time t and configuration q."""
         return self.f(t, q)
 
     __repr__ = FunctionLaw.__repr__
@@ -199,11 +203,13 @@ class ChainedController(_LawController):
         return np.array(self.chart.to_chained(q), dtype=float)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The part's ζr at q: the law's (u1, u2) through the chart."""
         return self.chart.zeta_from_inputs(q, self._value(t, self._at(t, q)))
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the part at q (ζ̇r from the law's ``du``, else by complex step)."""
         x = self._at(t, q)
         w = self._value(t, x)
         zr = self.chart.zeta_from_inputs(q, w)
@@ -226,11 +232,13 @@ class QController(_LawController):
         return np.array(q, dtype=float)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The part's ζr at q: the law's value."""
         return self._value(t, self._at(t, q))
 
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the part at q (ζ̇r from the law's ``du``, else by complex step)."""
         qa = self._at(t, q)
         zr = self._value(t, qa)
         za = zr if zeta is None else zeta

@@ -106,6 +106,7 @@ class LawEntry:
 
     @property
     def parts(self) -> tuple[str, ...]:
+        """The parts the law serves: ``("platform",)``, ``("arm",)`` or both."""
         return PARTS if self.part == "both" else (self.part,)
 
     def keys(self) -> list[str]:
@@ -191,7 +192,7 @@ def register(
         build=build,
         source=_source[-1] if _source else (BUILTIN if is_builtin else module),
         module=module,
-        summary=doc.splitlines()[0] if doc else "",
+        summary=doc.splitlines()[0].rstrip(".") if doc else "",
         time_reference=time_reference,
     )
     _LAWS[kind] = entry

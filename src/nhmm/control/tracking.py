@@ -80,6 +80,7 @@ class CircleTracking(PartController):
 
     @property
     def omega_r(self) -> float:
+        """The reference's yaw rate [rad/s] (negative when clockwise)."""
         w = self.speed / self.radius
         return -w if self.clockwise else w
 
@@ -97,6 +98,7 @@ class CircleTracking(PartController):
         return ex, ey, wrap_angle(eth)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """(v, ω) of Kanayama's law on the pose error to the circle's point at time t."""
         ex, ey, eth = self._errors(t, q)
         vr = self.speed
         return vr * cos(eth) + self.kx * ex, self.omega_r + vr * (
@@ -106,6 +108,7 @@ class CircleTracking(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the tracking law at t and q, along ζ where given (else along q̇ = G ζr)."""
         ex, ey, eth = self._errors(t, q)
         vr = self.speed
         zr = (
@@ -122,6 +125,8 @@ class CircleTracking(PartController):
 
 
 class CircleConfig(LawConfig):
+    """The ``circle`` law's keys (scenario table ``[platform.controller]``)."""
+
     kind: Literal["circle"]
     center: tuple[POSITION_M, POSITION_M]
     radius: Annotated[StrictNum, Rng(1e-3, 1e3)]
@@ -135,7 +140,7 @@ class CircleConfig(LawConfig):
 
 @law("circle", part="platform", config=CircleConfig, time_reference=True)
 def build_circle(cfg: CircleConfig, setup: PartSetup) -> PartController:
-    """Kanayama tracking of a circle (a reference in time)"""
+    """Kanayama tracking of a circle (a reference in time)."""
     return CircleTracking(
         cfg.center, cfg.radius, cfg.speed, cfg.phase, cfg.clockwise, cfg.kx, cfg.ky, cfg.ktheta
     )

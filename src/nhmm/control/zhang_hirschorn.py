@@ -149,6 +149,7 @@ class ZhangHirschorn(PartController):
         return self._frame.relative(q)
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """(v, ω) of the stabilizer at configuration q."""
         x, y, th = self.relative_pose(q)
         e = wrap_angle(th - tangent_angle(x, y))
         eps = self.epsilon
@@ -165,6 +166,7 @@ class ZhangHirschorn(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the stabilizer at q, along ζ where given (else along q̇ = G ζr)."""
         zr = self.zeta_ref(t, q)
         x, y, th = self.relative_pose(q)
         e = wrap_angle(th - tangent_angle(x, y))
@@ -189,7 +191,7 @@ class ZhangHirschorn(PartController):
 
 
 def _tangent_rate_per_v(x: float, y: float, th: float) -> float:
-    """g = 2 (x sin θ − y cos θ) / r²: θ̇d = v g along q̇ = (v cos θ, v sin θ, ω)."""
+    """The tangent's rate per unit speed, g = 2 (x sin θ − y cos θ) / r² (θ̇d = v g)."""
     r2 = x * x + y * y
     return 2.0 * (x * sin(th) - y * cos(th)) / r2 if r2 > 0 else 0.0
 
@@ -218,6 +220,8 @@ def sampled_band_gain(k1: float, epsilon: float, control_dt: float, Km: float) -
 
 
 class ZhangHirschornConfig(LawConfig):
+    """The ``zhang_hirschorn`` law's keys (scenario table ``[platform.controller]``)."""
+
     kind: Literal["zhang_hirschorn"]
     k1: GAIN
     k2: GAIN
@@ -233,7 +237,7 @@ class ZhangHirschornConfig(LawConfig):
 
 @law("zhang_hirschorn", part="platform", config=ZhangHirschornConfig)
 def build_zhang_hirschorn(cfg: ZhangHirschornConfig, setup: PartSetup) -> PartController:
-    """Zhang–Hirschorn's discontinuous stabilizer: turn to the tangent, then drive"""
+    """Zhang–Hirschorn's discontinuous stabilizer: turn to the tangent, then drive."""
     band_gain = cfg.band_gain
     if band_gain is None and setup.sampled:
         band_gain = sampled_band_gain(cfg.k1, cfg.epsilon, setup.control_dt, setup.Km)

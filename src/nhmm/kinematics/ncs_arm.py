@@ -153,21 +153,27 @@ class ArmChart:
         object.__setattr__(self, "z_target", tuple(chained_from_joint(self.target, self.ratios)))
 
     def to_chained(self, q: Vec) -> list[float]:
+        """Chained state (4,) of joint configuration q = (θ1, θ2, θ3, φ), relative to the target."""
         return shift_to_target(chained_from_joint(q, self.ratios), self.z_target)
 
     def from_chained(self, x: Vec) -> list[float]:
+        """Joint configuration (θ1, θ2, θ3, φ) of chained state x (relative to the target)."""
         return joint_from_chained(unshift_from_target(x, self.z_target), self.ratios)
 
     def qdot(self, q: Vec, zeta: Vec) -> list[float]:
+        """q̇ of the arm's configuration along (η1, η2) = ``zeta``."""
         c1, s1, c2, s2 = cos(q[0]), sin(q[0]), cos(q[1]), sin(q[1])
         e1, e2 = zeta
         return [e1, self.ratios.a2 * s1 * e2, self.ratios.a3 * s2 * c1 * e2, c1 * c2 * e2]
 
     def inputs_from_zeta(self, q: Vec, zeta: Vec) -> tuple[float, float]:
+        """Chained inputs (u1, u2) of (η1, η2) at q."""
         return nu_from_eta(q, zeta, self.ratios)
 
     def zeta_from_inputs(self, q: Vec, w: Vec) -> tuple[float, float]:
+        """(η1, η2) of chained inputs w = (u1, u2) at q."""
         return eta_from_nu(q, w, self.ratios)
 
     def zeta_from_inputs_dot(self, q: Vec, qdot: Vec, w: Vec, wdot: Vec) -> tuple[float, float]:
+        """d(η1, η2)/dt of inputs w changing at ``wdot``, along q̇ = ``qdot``."""
         return eta_from_nu_dot(q, qdot, w, wdot, self.ratios)

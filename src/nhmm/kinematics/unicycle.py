@@ -31,7 +31,7 @@ from nhmm.kinematics.chart import Vec
 
 
 def G1(theta: float) -> np.ndarray:
-    """Admissible velocity basis of the platform, shape (3, 2): q̇ = G1(θ) (v, ω)."""
+    """The platform's admissible velocity basis at heading θ, shape (3, 2): q̇ = G1 (v, ω)."""
     return np.array([[cos(theta), 0.0], [sin(theta), 0.0], [0.0, 1.0]])
 
 
@@ -56,11 +56,13 @@ class PlatformChart:
         return self.frame.relative(q)
 
     def to_chained(self, q: Any, *, xp: Any = math) -> list[Any]:
+        """Chained state (3,) of platform pose q = (x, y, θ), in the target's frame."""
         xr, yr, thr = self.frame.relative(q)
         c, s = xp.cos(thr), xp.sin(thr)
         return [thr, -xr * c - yr * s, -xr * s + yr * c]
 
     def from_chained(self, x: Vec) -> list[float]:
+        """Platform pose (x, y, θ) of chained state x (the target's frame undone)."""
         thr = x[0]
         c, s = cos(thr), sin(thr)
         xr = -x[1] * c - x[2] * s
@@ -70,15 +72,18 @@ class PlatformChart:
         return [xt + ct * xr - st * yr, yt + st * xr + ct * yr, thr + tht]
 
     def qdot(self, q: Any, zeta: Any, *, xp: Any = math) -> list[Any]:
+        """q̇ = (v cos θ, v sin θ, ω) of the pose q along ζ = (v, ω)."""
         v, w = zeta
         return [v * xp.cos(q[2]), v * xp.sin(q[2]), w]
 
     def inputs_from_zeta(self, q: Vec, zeta: Vec) -> tuple[float, float]:
+        """Chained inputs (u1, u2) of ζ = (v, ω) at q."""
         v, w = zeta
         z3 = self.to_chained(q)[2]
         return w, -v - w * z3
 
     def zeta_from_inputs(self, q: Any, w: Any, *, xp: Any = math) -> tuple[Any, Any]:
+        """(v, ω) of chained inputs w = (u1, u2) at q."""
         return self.zeta_from_chained(self.to_chained(q, xp=xp), w)
 
     @staticmethod
@@ -88,6 +93,7 @@ class PlatformChart:
         return -u2 - u1 * z[2], u1
 
     def zeta_from_inputs_dot(self, q: Vec, qdot: Vec, w: Vec, wdot: Vec) -> tuple[float, float]:
+        """d(v, ω)/dt of inputs w changing at ``wdot``, along q̇ = ``qdot``."""
         # v = -u2 - u1 z3  =>  v̇ = -u̇2 - u̇1 z3 - u1 ż3, with ż3 = z2 θ̇ (chained form).
         u1, _ = w
         u1d, u2d = wdot

@@ -53,6 +53,7 @@ class IdealPlant(Plant):
         self._tau = np.zeros(len(self.active))
 
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        """Start afresh at q0 with ζ0 (default 0) at t = 0."""
         self._t, self._k = 0.0, 0
         self._q = np.asarray(q0, dtype=float).copy()
         self._zeta = np.zeros(NZETA)
@@ -95,6 +96,7 @@ class IdealPlant(Plant):
         return np.asarray(qdot(q, zeta, self.ratios)), zdot, tau
 
     def step(self, controller: RobotController, dt: float) -> None:
+        """One control step of ``dt`` [s]: classical Runge–Kutta (RK4) on the reduced dynamics."""
         t, q, z = self._t, self._q, self._zeta
         h2 = 0.5 * dt
         q1, z1, tau = self.rhs(controller, t, q, z)
@@ -113,6 +115,7 @@ class IdealPlant(Plant):
 
     @property
     def robot_model(self) -> RobotModel:
+        """The MuJoCo model the plant's dynamics come from."""
         return self.mp.robot
 
     def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
@@ -126,12 +129,15 @@ class IdealPlant(Plant):
 
     @property
     def t(self) -> float:
+        """Simulated time [s]."""
         return self._t
 
     @property
     def q(self) -> np.ndarray:
+        """Configuration q (8,)."""
         return self._q.copy()
 
     @property
     def zeta(self) -> np.ndarray:
+        """ζ (4,)."""
         return self._zeta.copy()

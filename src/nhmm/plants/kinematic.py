@@ -44,6 +44,7 @@ class KinematicPlant(Plant):
         self._controller = None
 
     def step(self, controller: RobotController, dt: float) -> None:
+        """One control step of ``dt`` [s]: classical Runge–Kutta (RK4) of q̇ = G(q) ζr(t, q)."""
         t, q, r = self._t, self._q, self.ratios
         zr = controller.zeta_ref
         z1 = zr(nextafter(t, inf), q)
@@ -66,10 +67,12 @@ class KinematicPlant(Plant):
 
     @property
     def t(self) -> float:
+        """Simulated time [s]."""
         return self._t
 
     @property
     def q(self) -> np.ndarray:
+        """Configuration q (8,)."""
         return np.array(self._q)
 
     @property

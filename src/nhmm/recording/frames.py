@@ -49,6 +49,7 @@ _KINDS = {
 
 
 def body_name(m: mujoco.MjModel, b: int) -> str:
+    """Body ``b``'s name in model ``m`` (``body<b>`` if it has none)."""
     return m.body(b).name or f"body{b}"
 
 

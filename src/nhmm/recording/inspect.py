@@ -128,6 +128,7 @@ def inspect_file(path: Path) -> dict[str, Any]:
 
 
 def format_report(info: dict[str, Any]) -> str:
+    """What ``nhmm inspect`` prints of a recording (from :func:`inspect_file`'s dict)."""
     lines = [f"{info['file']} ({info['format']})"]
     lines.append(f"  scenario: {info.get('scenario')}")
     span = info.get("time_span_s")

@@ -64,6 +64,7 @@ SCENE_UPDATE_SCHEMA = {
 
 
 def numbers_schema(title: str, keys: list[str], units: dict[str, str]) -> dict[str, Any]:
+    """A JSON schema for an object of number fields ``keys``, each with its unit from ``units``."""
     return {
         "title": title,
         "type": "object",

@@ -230,6 +230,7 @@ class McapRecorder:
         self._add("/tf", ns, self._tf.SerializeToString())
 
     def write(self, f: Frame) -> None:
+        """Write one frame: its messages on each topic, at its time."""
         t = f.t
         q = f.q
         if self.has_platform:
@@ -260,6 +261,7 @@ class McapRecorder:
             self._flushed_t = t
 
     def close(self) -> None:
+        """Finish the file (its summary and footer) and close it."""
         try:
             self._w.finish()
         finally:

@@ -48,6 +48,7 @@ class MujocoView:
         return self.poser.model, self.poser.data
 
     def write(self, frame: Frame) -> None:
+        """Show one frame in the viewer (skipped once its window is closed)."""
         if not self.handle.is_running():
             return  # the user closed the window: the run goes on
         with self.handle.lock():
@@ -55,4 +56,5 @@ class MujocoView:
         self.handle.sync()
 
     def close(self) -> None:
+        """Close the viewer."""
         self.handle.close()

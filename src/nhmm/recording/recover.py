@@ -45,6 +45,7 @@ class Recovered:
 
 
 def has_magic(path: Path, magic: bytes) -> bool:
+    """Whether the file at ``path`` starts with the bytes ``magic``."""
     with path.open("rb") as fh:
         return fh.read(len(magic)) == magic
 
@@ -120,6 +121,7 @@ def rerun_cli() -> list[str]:
 
 
 def rrd_verifies(path: Path) -> bool:
+    """Whether ``rerun rrd verify`` accepts the file at ``path``."""
     env = dict(os.environ, RERUN_TELEMETRY_ENABLED="false")
     proc = subprocess.run(
         [*rerun_cli(), "rrd", "verify", str(path)], capture_output=True, env=env, check=False

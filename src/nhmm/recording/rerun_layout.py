@@ -55,6 +55,8 @@ def blueprint(
     paper's plots, ζ actual vs reference, errors, torques and slip (and λ when governed).
 
     Args:
+        has_platform: The model has the platform (its plots).
+        has_arm: The model has the arm (its plots).
         start: The platform's start (x, y) [m]: where the camera looks first.
         governed: The run has a governor (a plot of its λ).
         playback_speed: The time panel's speed (e.g. 1000: a recording plays to its end

@@ -167,6 +167,7 @@ class RerunRecorder:
                 self.rec.log(path, arch, static=True)
 
     def write(self, f: Frame) -> None:
+        """Buffer one frame (sent at the next :meth:`flush`)."""
         self._t.append(f.t)
         self._pos.append(f.xpos.copy())
         self._quat.append(f.xquat.copy())
@@ -209,6 +210,7 @@ class RerunRecorder:
             self.flush()
 
     def flush(self) -> None:
+        """Send the buffered frames to the recording as columns."""
         self._flushed_at = time.monotonic()
         if not self._t:
             return
@@ -255,6 +257,7 @@ class RerunRecorder:
         self._zeta, self._zeta_ref = [], []
 
     def close(self) -> None:
+        """Flush what is buffered and close the recording."""
         try:
             self.flush()
         finally:

@@ -159,6 +159,7 @@ class RecordingSession:
     def frame(
         self, t: float, q: np.ndarray, zeta: np.ndarray, zr: np.ndarray, zrd: np.ndarray
     ) -> Frame:
+        """The frame the recorders draw at time t: poses, torques, slip and the logged values."""
         plant = self.plant
         poses = plant.body_poses() if self.poser is None else None
         xpos, xquat = poses if poses is not None else self.poser.pose(q)
@@ -238,6 +239,7 @@ class RecordingSession:
         return out
 
     def write(self, i_log: int, t: float, q: Any, zeta: Any, zr: Any, zrd: Any) -> None:
+        """Hand logged row ``i_log`` to the recorders (every ``every``-th row)."""
         if not self.recorders or i_log % self.every:
             return
         f = self.frame(t, np.asarray(q), np.asarray(zeta), np.asarray(zr), np.asarray(zrd))
@@ -245,6 +247,7 @@ class RecordingSession:
             r.write(f)
 
     def close(self) -> None:
+        """Close every recorder, then raise the first error any of them raised."""
         errors: list[BaseException] = []
         for r in self.recorders:
             try:

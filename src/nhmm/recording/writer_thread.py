@@ -22,9 +22,15 @@ QUEUE = 2
 
 
 class Recorder(Protocol):
-    def write(self, frame: Frame) -> None: ...
+    """What the writer thread hands frames to (an MCAP or Rerun writer, a viewer)."""
 
-    def close(self) -> None: ...
+    def write(self, frame: Frame) -> None:
+        """Record one frame."""
+        ...
+
+    def close(self) -> None:
+        """Finish and close the recording."""
+        ...
 
 
 Job: TypeAlias = Frame | Callable[[], list[Frame]]

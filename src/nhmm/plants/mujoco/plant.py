@@ -1,15 +1,13 @@
 r"""The ``mujoco`` plant: full MuJoCo physics, rolling enforced by contacts only.
 
-Wheels roll on the floor and the gear balls roll on their wheels through frictional
-contacts (elliptic cones, impratio 10, NoSlip); the gear trains are joint equalities.
-Nothing assumes rolling: slip and constraint violation are measured once per control
-step (:mod:`.slip`). A control step of ``dt`` is k = dt / h physics steps with the
-command held: the exact linearization's torque (paper §6, from the starred terms on the
-first physics step; governed by :mod:`.governor`) or, with ``dynamic=None``, a PI servo
-per motor (:mod:`.servo`); each physics step restores the J̇q̇ term of the rolling
-contacts (:mod:`.rolling`). Its paths (:mod:`nhmm.plants.mujoco`): the compiled one
-(:mod:`.compiled`), the reference (:mod:`.reference`), whole stretches in one call where
-the run allows it (:mod:`.native`, :meth:`MujocoPlant.run_steps`).
+Wheels roll on the floor and the gear balls on their wheels through frictional contacts
+(elliptic cones, impratio 10, NoSlip); the gear trains are joint equalities. Nothing
+assumes rolling: slip and constraint violation are measured once per control step
+(:mod:`.slip`). A control step of ``dt`` is k = dt / h physics steps with the command
+held: the exact linearization's torque (paper §6; governed by :mod:`.governor`) or, with
+``dynamic=None``, a PI servo per motor (:mod:`.servo`); each physics step restores the
+J̇q̇ term of the rolling contacts (:mod:`.rolling`). Its :class:`.stepper.Stepper` is the
+compiled path or the reference; whole stretches run natively where the run allows it.
 """
 
 from __future__ import annotations
@@ -41,6 +39,7 @@ from nhmm.plants.mujoco.sensing import Sensing
 from nhmm.plants.mujoco.servo import Motors
 from nhmm.plants.mujoco.settings import ARM_FEEDBACK, ServoGains, apply_timestep, substeps
 from nhmm.plants.mujoco.slip import SlipMeter
+from nhmm.plants.mujoco.stepper import Stepper
 from nhmm.state import NZETA, Z
 
 
@@ -86,9 +85,8 @@ class MujocoPlant(Plant):
         self.sensing = sensing or Sensing()
         self.ratios = ratios
         self.robot = build_model(parts, ratios, scales)
-        train_stiffness = (scales or ModelScales()).train_stiffness
         self.model = self.robot.model
-        apply_timestep(self.model, timestep, train_stiffness)
+        apply_timestep(self.model, timestep, (scales or ModelScales()).train_stiffness)
         self.data = mujoco.MjData(self.model)
         self.index = ModelIndex(self.robot)
         self.compensate = compensate
@@ -100,30 +98,28 @@ class MujocoPlant(Plant):
         self._elliptic = self.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         self.motors = Motors(self.model, self.index, servo or ServoGains())
         self.admissible = AdmissibleVelocities(self.model, self.index, ratios)
-        k = kernels(compiled)
-        config = Configuration if k is None else FastConfiguration
-        self.configuration = config(self.model, self.index, ratios, self.data)
         self.B = actuator_moments(self.model, self.data, self.motors.actuators)
         """Actuator moments of the motors, shape (nv, motors) (constant: joint transmissions)."""
-        self.step_kernels = StepKernels(self, k) if k is not None else None
+        k = kernels(compiled)
+        self.step_kernels = fast = StepKernels(self, k) if k is not None else None
         """The compiled path (:mod:`.compiled.step_kernels`); None: the reference path."""
-        self.stepper = self.step_kernels or ReferenceStep(self)
+        self.stepper: Stepper = fast or ReferenceStep(self.model, self.index)
         """Takes the physics steps: the compiled path or the reference (:mod:`.reference.step`)."""
-        if isinstance(self.configuration, FastConfiguration) and self.step_kernels is not None:
-            self.configuration.bind(self.step_kernels.k, self.step_kernels.par)
+        c = (self.model, self.index, ratios, self.data)
+        self.configuration = (
+            FastConfiguration(*c).bind(fast.k, fast.par) if fast else Configuration(*c)
+        )
         self.reset_slip()
         self._actuator_names = [self.model.actuator(i).name for i in range(self.model.nu)]
         self.unstable = unstable_count(self.data)
-        """MuJoCo's diverged-state warnings on the data at the last reset (a step that adds one
-        stops the run)."""
+        """MuJoCo's diverged-state warnings at the last reset (one more stops the run)."""
         self.governing = Governing(self, margins or Margins())
-        """The governor's side of the plant: its limits and its choice of λ̇
-        (:mod:`.governor.governing`)."""
+        """The governor's side of the plant: its limits and λ̇ (:mod:`.governor.governing`)."""
         self.native_run: tuple[RunLog, NativeGroup] | None = None
         """The log the native path last ran for, and its group (:func:`.run_natively`)."""
 
-    # ----- state ---------------------------------------------------------------------------
     def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        """Start afresh at q0 with ζ0 (default 0), its slip metrics, servo and sensing."""
         self.set_state(q0, np.zeros(NZETA) if zeta0 is None else np.asarray(zeta0, dtype=float))
         self.reset_slip()
         self.stepper.reset()
@@ -150,8 +146,7 @@ class MujocoPlant(Plant):
         self.configuration.write_qpos(self.data, q)
 
     def pose(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Body poses (xpos, xquat without the world body) of configuration q (for viewers;
-        overwrites the state: for a model used only to pose bodies)."""
+        """Body poses (xpos, xquat) of q (overwrites the state: for a model that poses)."""
         self.set_qpos(q)
         return self.body_poses()
 
@@ -162,9 +157,11 @@ class MujocoPlant(Plant):
 
     @property
     def robot_model(self) -> RobotModel:
+        """The MuJoCo model built for the robot."""
         return self.robot
 
     def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """The model and data, kinematics brought up to date (for viewers)."""
         mujoco.mj_kinematics(self.model, self.data)
         return self.model, self.data
 
@@ -173,18 +170,22 @@ class MujocoPlant(Plant):
         return dict(zip(self._actuator_names, self.data.actuator_force.tolist(), strict=True))
 
     def torque_values(self) -> np.ndarray:
+        """Actuator forces [N m] of the last step, shape (nu,)."""
         return self.data.actuator_force.copy()
 
     def observe(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
+        """(q, ζ, the controller's q) of the current state."""
         q, z = self.configuration.read_q_zeta(self.data)
         if self.arm_feedback == "joints" and self.sensing.exact:
             return q, z, q
         return q, z, self.q_feedback
 
     def slip_summary(self) -> dict[str, float]:
+        """The slip metrics since the last reset (:meth:`.slip.SlipMeter.summary`)."""
         return self.slip.summary()
 
     def slip_now(self) -> dict[str, float]:
+        """The slip metrics of the last measured step."""
         return dict(self.slip.last)
 
     def read_q(self) -> np.ndarray:
@@ -193,21 +194,16 @@ class MujocoPlant(Plant):
 
     @property
     def q_feedback(self) -> np.ndarray:
-        """What the kinematic controller is given: q, with θ2, θ3 read at the joints
-        (``arm_feedback = "joints"``) or at the gear wheels that drive them through the
-        trains, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
-        (``"gear_wheels"``; they differ by the trains' deflection); through the encoders'
-        noise and quantization (:mod:`.sensing`)."""
+        """What the kinematic controller is given: q, θ2, θ3 read at the joints (``"joints"``)
+        or at the gear wheels, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
+        (``"gear_wheels"``: off by the trains' deflection); through the encoders
+        (:mod:`.sensing`)."""
         q = self.configuration.q_feedback(self.data, self.arm_feedback)
         return self.sensing.read(self.t, q, self.index.has_arm)
 
     def read_zeta(self) -> np.ndarray:
         """ζ from qpos and qvel alone (valid after mj_step2 too, when xmat is a step old)."""
         return self.configuration.read_zeta(self.data)
-
-    def rolling_radius(self) -> float:
-        """Platform wheel radius at the contact point [m] (:mod:`.admissible`)."""
-        return self.admissible.rolling_radius(self.data)
 
     def G(self) -> np.ndarray:
         """Admissible velocity basis at the current state, shape (nv, 4): q̇ = G ζ."""
@@ -225,12 +221,12 @@ class MujocoPlant(Plant):
         """Q*, B*, C*ζ + D* over the active ζ at the current state (after mj_step1/forward)."""
         return self.stepper.starred_terms(self, zeta)
 
-    # ----- stepping ------------------------------------------------------------------------
     def substeps(self, dt: float) -> int:
         """Physics steps per control step ``dt`` [s] (:func:`.settings.substeps`)."""
         return substeps(self.model.opt.timestep, dt)
 
     def check_step(self, dt: float) -> None:
+        """Raise if ``dt`` [s] is not a whole number of physics steps."""
         self.substeps(dt)
 
     def physics_step(self, rate_ref: np.ndarray, *, measure: bool = True) -> None:
@@ -253,7 +249,7 @@ class MujocoPlant(Plant):
         k = self.substeps(dt)
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.q_feedback)
-            r = self.rolling_radius() if self.index.has_platform else None
+            r = self.admissible.rolling_radius(self.data) if self.index.has_platform else None
             rates = self.sensing.command(self.motors.rates(np.asarray(zr), r))
             for i in range(k):
                 self.physics_step(rates, measure=i == 0)
@@ -270,6 +266,7 @@ class MujocoPlant(Plant):
             self.advance(None, False)
 
     def why_not_native(self, controller: RobotController) -> str | None:
+        """Why ``controller``'s run cannot take the native path; None: it can."""
         if self.step_kernels is None:
             return "the compiled path is off (NHMM_COMPILED=0) or cannot load"
         return self.step_kernels.why_not_native(self, controller)
@@ -289,12 +286,15 @@ class MujocoPlant(Plant):
 
     @property
     def t(self) -> float:
+        """Simulated time [s]."""
         return float(self.data.time)
 
     @property
     def q(self) -> np.ndarray:
+        """Configuration q (8,)."""
         return self.read_q()
 
     @property
     def zeta(self) -> np.ndarray:
+        """ζ (4,) of the current state."""
         return self.read_zeta()

@@ -19,6 +19,7 @@ class Contacts:
 
     @classmethod
     def of(cls, d: mujoco.MjData) -> Contacts:
+        """The contacts of ``d`` (after mj_step1 or mj_forward)."""
         ncon = d.ncon
         con = d.contact
         adr = con.efc_address[:ncon]
@@ -56,6 +57,7 @@ class RollingCompensator:
         self.reset()
 
     def reset(self) -> None:
+        """Forget the last step's rows (the next step starts without a J̇q̇ term)."""
         self._layout: tuple[bytes, bytes] | None = None
         self._rows = np.zeros(0, dtype=int)
         self._key: bytes | None = None
@@ -68,6 +70,7 @@ class RollingCompensator:
         return np.column_stack((a + 1, a + 2)).ravel(), c.geom[sel]
 
     def jacobian_rows(self, m: mujoco.MjModel, d: mujoco.MjData, rows: np.ndarray) -> np.ndarray:
+        """Rows ``rows`` of the constraint Jacobian, dense, shape (len(rows), nv)."""
         if not self.sparse:
             return d.efc_J.reshape(d.nefc, m.nv)[rows]
         dense = np.zeros((d.nefc, m.nv))
@@ -75,6 +78,7 @@ class RollingCompensator:
         return dense[rows]
 
     def __call__(self, m: mujoco.MjModel, d: mujoco.MjData, c: Contacts | None = None) -> None:
+        """Restore the J̇q̇ term of the rolling contacts in ``aref`` (after mj_step1)."""
         c = Contacts.of(d) if c is None else c
         layout = (c.geom.tobytes(), c.adr.tobytes())
         if layout != self._layout:  # contacts made or lost, or the efc rows moved

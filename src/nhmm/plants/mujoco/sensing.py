@@ -50,9 +50,11 @@ class Sensing:
 
     @property
     def exact(self) -> bool:
+        """No noise and no quantization: the encoders read the state as it is."""
         return self.noise == 0.0 and self.step == 0.0
 
     def reset(self) -> None:
+        """Start afresh: the noise's generator from its seed, no reading drawn yet."""
         self._rng = np.random.default_rng(self.seed)
         self._at = None
         self._offset = np.zeros(len(ENCODERS))

@@ -40,6 +40,7 @@ class SlipStats:
 
     @property
     def rms(self) -> float:
+        """Root mean square of the samples (0 without any)."""
         return (self.sum_sq / self.n) ** 0.5 if self.n else 0.0
 
 
@@ -76,6 +77,7 @@ class SlipMeter:
     )
 
     def summary(self) -> dict[str, float]:
+        """The slip metrics since the meter was made: maxima and RMS by kind."""
         return {
             "platform_lateral_max_mps": self.lateral.max_abs,
             "platform_lateral_rms_mps": self.lateral.rms,

@@ -56,7 +56,7 @@ def starred(M, bias, gdz, passive, G, act, B, Q, Bs, CD, tmp):  # pragma: no cov
 
 @_jit
 def solve(A, b, x):  # pragma: no cover - compiled
-    """x = A⁻¹ b by Gaussian elimination with partial pivoting (A, b kept)."""
+    """Solve A x = b into x, by Gaussian elimination with partial pivoting (A, b kept)."""
     n = b.shape[0]
     U = A.copy()
     y = b.copy()

@@ -70,7 +70,7 @@ def _quat2mat(qpos, a, R):  # pragma: no cover - compiled
 
 @_jit
 def read_qz(qpos, qvel, par, gear_wheels, q, z):  # pragma: no cover - compiled
-    """q (8,) (θ2, θ3 at the gear wheels if ``gear_wheels``) and ζ (4,) from qpos and qvel,
+    """Read q (8,) (θ2, θ3 at the gear wheels if ``gear_wheels``) and ζ (4,) from qpos, qvel
     as :class:`.mujoco.configuration.Configuration`, with the model's ``par``
     (:data:`.arguments.PARAMS`, shape (1,)); returns θ."""
     p = par[0]
@@ -103,7 +103,7 @@ def read_qz(qpos, qvel, par, gear_wheels, q, z):  # pragma: no cover - compiled
 
 @_jit
 def admissible(mj, par, ws, zg):  # pragma: no cover - compiled
-    """q (8,) as the controller reads it (``par.gear_wheels``: θ2, θ3 at the gear wheels)
+    """Read q (8,) as the controller does (``par.gear_wheels``: θ2, θ3 at the gear wheels)
     and ζ (4,) from ``mj`` (:class:`.arguments.MjViews`) into ``ws``
     (:class:`.arguments.Workspace`), with G (nv, 4) and Ġζ (nv,) along ``zg`` (pass
     ``ws.z`` itself for the ζ just read); ``ws.R`` is scratch."""

@@ -44,6 +44,7 @@ class CompiledSlipMeter:
     def rows(
         self, d: mujoco.MjData, c: Contacts
     ) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+        """The contact rows of ``d`` (:meth:`.mujoco.slip.SlipMeter.rows`)."""
         return self._ref.rows(d, c)
 
     def _rms(self, i: int) -> float:
@@ -51,6 +52,7 @@ class CompiledSlipMeter:
         return float((self.acc[i + 1] / n) ** 0.5) if n else 0.0
 
     def summary(self) -> dict[str, float]:
+        """The slip metrics since the meter was made (:meth:`.mujoco.slip.SlipMeter.summary`)."""
         k, a = self.k, self.acc
         return {
             "platform_lateral_max_mps": float(a[k.S_LAT_MAX]),

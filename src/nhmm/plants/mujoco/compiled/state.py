@@ -30,7 +30,7 @@ class FastConfiguration(Configuration):
         return self._read(d, False)[0]
 
     def q_feedback(self, d: mujoco.MjData, arm_feedback: str) -> np.ndarray:
-        """q (8,) with θ2, θ3 read where ``arm_feedback`` says."""
+        """The controller's q (8,): θ2, θ3 read where ``arm_feedback`` says."""
         return self._read(d, arm_feedback == "gear_wheels")[0]
 
     def read_zeta(self, d: mujoco.MjData) -> np.ndarray:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from types import ModuleType
-from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -37,9 +36,7 @@ from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
-
-if TYPE_CHECKING:
-    from nhmm.plants.mujoco.plant import MujocoPlant
+from nhmm.plants.mujoco.stepper import StepPlant
 
 KERNELS = "nhmm.plants.mujoco.compiled.kernels"
 CONTACT_CAP = 128
@@ -53,12 +50,18 @@ def kernels(choice: bool | None = None) -> ModuleType | None:
 
 
 class StepKernels:
-    """The compiled path of one :class:`MujocoPlant` (module doc)."""
+    """The compiled path of one mujoco plant, a :class:`.stepper.Stepper`: its kernels,
+    the model's parameters and the robot's arrays they work on (this module's doc).
 
-    def __init__(self, plant: MujocoPlant, k: ModuleType) -> None:
+    Args:
+        plant: The plant (its model, data, indices, motors and feedback choice).
+        k: The kernel module (:func:`kernels`).
+    """
+
+    def __init__(self, plant: StepPlant, k: ModuleType) -> None:
         self.k = k
         m, n = plant.model, plant.index
-        self.model, self.n = m, n
+        self.model = m
         self.inv_h = 1.0 / m.opt.timestep
         self.geom_mask = rolling_geoms(m, n.rolling_bodies)
         r = plant.ratios
@@ -111,10 +114,8 @@ class StepKernels:
         """Forget the compensator's last rows (as :meth:`RollingCompensator.reset`)."""
         self.state_i[0] = -1
 
-    def advance(
-        self, plant: MujocoPlant, control: Callable[[], None] | None, measure: bool
-    ) -> None:
-        """:meth:`MujocoPlant.advance` on the compiled path (the same steps and checks; the
+    def advance(self, plant: StepPlant, control: Callable[[], None] | None, measure: bool) -> None:
+        """:meth:`.plant.MujocoPlant.advance` on the compiled path (the same steps and checks; the
         warnings and the tilt are read by the slip kernel on measured steps)."""
         m, d = self.model, plant.data
         t0 = d.time
@@ -137,7 +138,7 @@ class StepKernels:
         if bad:
             stop_diverged(d, t0, plant.unstable)
 
-    def fused_step(self, plant: MujocoPlant, controller: RobotController, k: int) -> None:
+    def fused_step(self, plant: StepPlant, controller: RobotController, k: int) -> None:
         """A whole control step of ``k`` physics steps with a compiled law: one call of the
         native path (:mod:`.native.steps`), or, where it cannot load (no C compiler),
         :meth:`fused_control` between the per-step kernels: kept because the Python law
@@ -195,14 +196,14 @@ class StepKernels:
             ws.M, mj.bias, ws.gdz, mj.passive, ws.G, mo.act, mo.B, ws.Q, ws.Bs, ws.CD, ws.tmp
         )
 
-    def starred_terms(self, plant: MujocoPlant, zeta: np.ndarray) -> Starred:
-        """:meth:`MujocoPlant.starred` on the compiled path (new arrays)."""
+    def starred_terms(self, plant: StepPlant, zeta: np.ndarray) -> Starred:
+        """:meth:`.plant.MujocoPlant.starred` on the compiled path (new arrays)."""
         self.read(plant.data, zeta)
         self.starred(plant.data)
         ws = self.ws
         return Starred(Q=ws.Q.copy(), B=ws.Bs.copy(), CD=ws.CD.copy())
 
-    def control(self, plant: MujocoPlant, controller: RobotController) -> np.ndarray:
+    def control(self, plant: StepPlant, controller: RobotController) -> np.ndarray:
         """The exact-linearization torque of one control step (the plant's reference
         ``torque`` without a governor): read, the law at the controller's q, the starred
         terms, the solve."""
@@ -221,7 +222,7 @@ class StepKernels:
 
     def torque_step(
         self,
-        plant: MujocoPlant,
+        plant: StepPlant,
         controller: RobotController,
         gov: GovernedController | None,
         dt: float,
@@ -238,7 +239,7 @@ class StepKernels:
 
         return control
 
-    def fused(self, plant: MujocoPlant, controller: RobotController) -> bool:
+    def fused(self, plant: StepPlant, controller: RobotController) -> bool:
         """Whether a control step can run as one :func:`.kernels.control` call: exact
         sensing, no delay, and both laws compiled (:meth:`RobotController.compiled_laws`)."""
         if self._fused_for is not controller:  # looked up once per controller
@@ -252,8 +253,8 @@ class StepKernels:
             self.native = NativeSteps.of([plant]) if self._fused else None
         return self._fused
 
-    def why_not_native(self, plant: MujocoPlant, controller: RobotController) -> str | None:
-        """:meth:`MujocoPlant.why_not_native` of a plant on the compiled path."""
+    def why_not_native(self, plant: StepPlant, controller: RobotController) -> str | None:
+        """:meth:`.plant.MujocoPlant.why_not_native` of a plant on the compiled path."""
         if isinstance(controller, GovernedController) and controller.limits is not None:
             return "it is governed (the governor's search runs in Python)"
         if plant.dynamic is None:
@@ -262,7 +263,7 @@ class StepKernels:
             return "a law is not compiled or re-plans, or the encoders are noisy or delayed"
         return None
 
-    def fused_control(self, plant: MujocoPlant, controller: RobotController) -> None:
+    def fused_control(self, plant: StepPlant, controller: RobotController) -> None:
         """One control step's torque into ``ctrl`` (after mj_step1); a law off its chart or
         a singular torque is left to the reference code to report."""
         d = plant.data

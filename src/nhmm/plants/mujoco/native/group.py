@@ -20,12 +20,12 @@ import numpy as np
 
 from nhmm.plants.mujoco.compiled.slip import LAST_LEN
 from nhmm.plants.mujoco.native.steps import NativeSteps
+from nhmm.plants.mujoco.stepper import StepPlant
 from nhmm.state import NQ, NZETA
 
 if TYPE_CHECKING:
     from nhmm.control.base import RobotController
     from nhmm.plants.base import Plant, RunLog
-    from nhmm.plants.mujoco.plant import MujocoPlant
 
 Logs = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 """A group's logged rows: (t, q, ζ, ζr, ζ̇r, τ), each of shape (rows, robots, ...)."""
@@ -60,7 +60,7 @@ class NativeGroup:
             why = plant.why_not_native(controller)
             if why is not None:
                 raise ValueError(f"the native path cannot run this {plant.name} run: {why}")
-        self.plants = [cast("MujocoPlant", p) for p, _ in runs]
+        self.plants = [cast(StepPlant, p) for p, _ in runs]
         self.controllers = [c for _, c in runs]
         native = NativeSteps.of(self.plants)
         assert native is not None  # why_not_native() saw it load
@@ -93,7 +93,7 @@ class NativeGroup:
     def key(plant: Plant, dt: float) -> tuple[int | float, ...]:
         """What the robots of one group share: the model's structure, the control step
         [s] and its physics steps (``plant`` runs natively: :meth:`Plant.why_not_native`)."""
-        p = cast("MujocoPlant", plant)
+        p = cast(StepPlant, plant)
         m = p.model
         return (m.nq, m.nv, m.nu, m.nbody, m.ngeom, dt, p.substeps(dt))
 
@@ -141,7 +141,7 @@ class NativeGroup:
 
 
 def run_natively(
-    plant: MujocoPlant, controller: RobotController, n: int, log: RunLog, dt: float
+    plant: StepPlant, controller: RobotController, n: int, log: RunLog, dt: float
 ) -> None:
     """:meth:`~nhmm.plants.base.Plant.run_steps` of one plant on the native path: ``n``
     control steps in one compiled call, the logged rows written into ``log``'s arrays
@@ -152,7 +152,7 @@ def run_natively(
         logs = cast(Logs, tuple(a[:, None] for a in (
             log.t, log.q, log.zeta, log.zeta_ref, log.zeta_ref_dot, log.torque)))  # fmt: skip
         group = NativeGroup(
-            [(plant, controller)],
+            [(cast("Plant", plant), controller)],  # a mujoco plant is a Plant
             [np.iinfo(np.int64).max],
             dt,
             log.every,

@@ -24,12 +24,12 @@ from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
 from nhmm.plants.mujoco.native import capi
 from nhmm.plants.mujoco.native.layout import ROBOT, ROBOT_ARRAYS
 from nhmm.plants.mujoco.native.layout import SIZES as ROBOT_SIZES
+from nhmm.plants.mujoco.stepper import StepPlant
 
 if TYPE_CHECKING:
     from types import ModuleType
 
     from nhmm.control.base import RobotController
-    from nhmm.plants.mujoco.plant import MujocoPlant
 
 KERNELS = "nhmm.plants.mujoco.native.loop"
 _WARNED: list[bool] = []
@@ -50,7 +50,7 @@ class NativeSteps:
     ONE = np.zeros(1, dtype=np.int64)
     """The ids of a single robot's table."""
 
-    def __init__(self, plants: list[MujocoPlant], lay: capi.Layout, k: ModuleType) -> None:
+    def __init__(self, plants: list[StepPlant], lay: capi.Layout, k: ModuleType) -> None:
         self.k = k
         self.plants = plants
         self.layout = capi.offsets_array(lay)
@@ -75,7 +75,7 @@ class NativeSteps:
             self._fill(i, p)
 
     @classmethod
-    def of(cls, plants: list[MujocoPlant]) -> NativeSteps | None:
+    def of(cls, plants: list[StepPlant]) -> NativeSteps | None:
         """The native steps of these plants (each already ``fused`` for its controller, all
         of one model structure), or None where the layout or the kernels cannot load."""
         lay = capi.layout()
@@ -93,7 +93,7 @@ class NativeSteps:
             return None
         return cls(plants, lay, k)
 
-    def _fill(self, i: int, p: MujocoPlant) -> None:
+    def _fill(self, i: int, p: StepPlant) -> None:
         f = p.step_kernels
         assert f is not None and f.laws is not None and p.dynamic is not None
         m0 = self.plants[0].model
@@ -148,7 +148,7 @@ class NativeSteps:
             logs, rec, arm, self.status, self.t0s, done, logged,
         )  # fmt: skip
 
-    def fail(self, i: int, plant: MujocoPlant, controller: RobotController) -> None:
+    def fail(self, i: int, plant: StepPlant, controller: RobotController) -> None:
         """Raise the error of robot i's status (the reference code's own, where it has one)."""
         k, code, d = self.k, int(self.status[i]), plant.data
         if code == k.DIVERGED:

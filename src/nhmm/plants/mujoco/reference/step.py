@@ -15,35 +15,41 @@ from nhmm.plants.mujoco.divergence import check_upright, stop_diverged, unstable
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts, RollingCompensator
 from nhmm.plants.mujoco.slip import SlipMeter
+from nhmm.plants.mujoco.stepper import StepPlant
 
 if TYPE_CHECKING:
     from nhmm.control.base import RobotController
     from nhmm.control.governor import GovernedController
-    from nhmm.plants.mujoco.plant import MujocoPlant
 
 
 class ReferenceStep:
-    """The reference path's physics step of one plant (its compensator's memory)."""
+    """The reference path's physics step (a :class:`.stepper.Stepper`) of one model.
 
-    def __init__(self, plant: MujocoPlant) -> None:
-        self.compensator = RollingCompensator(plant.model, plant.index.rolling_bodies)
+    Args:
+        model: The plant's model.
+        index: Its named indices (which bodies roll).
+    """
+
+    def __init__(self, model: mujoco.MjModel, index: ModelIndex) -> None:
+        self.compensator = RollingCompensator(model, index.rolling_bodies)
 
     def reset(self) -> None:
+        """Forget the compensator's last rows."""
         self.compensator.reset()
 
     def slip_meter(self, n: ModelIndex, elliptic: bool) -> SlipMeter:
         """A fresh slip meter."""
         return SlipMeter(n, elliptic)
 
-    def starred_terms(self, plant: MujocoPlant, zeta: np.ndarray) -> Starred:
-        """:meth:`MujocoPlant.starred` (:func:`nhmm.control.dynamic.starred_terms`)."""
+    def starred_terms(self, plant: StepPlant, zeta: np.ndarray) -> Starred:
+        """:meth:`.plant.MujocoPlant.starred` (:func:`nhmm.control.dynamic.starred_terms`)."""
         G, gdz = plant.G_and_Gdot(zeta)
         acts = plant.motors.actuators
         return starred_terms(plant.model, plant.data, G[:, plant.active], gdz, acts, plant.B)
 
     def torque_step(
         self,
-        plant: MujocoPlant,
+        plant: StepPlant,
         controller: RobotController,
         gov: GovernedController | None,
         dt: float,
@@ -52,12 +58,10 @@ class ReferenceStep:
         :mod:`.governor.governing`), held over the control step."""
         return lambda: reference_torque(plant, controller, gov, dt)
 
-    def advance(
-        self, plant: MujocoPlant, control: Callable[[], None] | None, measure: bool
-    ) -> None:
+    def advance(self, plant: StepPlant, control: Callable[[], None] | None, measure: bool) -> None:
         """One physics step on the reference path: ``mj_step1``, the J̇q̇ compensation and
         ``control`` (which sets ``ctrl``), ``mj_step2``, then the divergence checks and, if
-        ``measure``, the slip metrics (:meth:`MujocoPlant.advance` says which raise)."""
+        ``measure``, the slip metrics (:meth:`.plant.MujocoPlant.advance` says which raise)."""
         m, d = plant.model, plant.data
         t0 = d.time
         mujoco.mj_step1(m, d)
@@ -79,7 +83,7 @@ class ReferenceStep:
 
 
 def reference_torque(
-    plant: MujocoPlant, controller: RobotController, gov: GovernedController | None, dt: float
+    plant: StepPlant, controller: RobotController, gov: GovernedController | None, dt: float
 ) -> None:
     """Set ``ctrl`` to the step's torque: read ζ and q, the starred terms, the law's
     (ζr, ζ̇r) (or the governor's choice, :meth:`.Governing.torque`), the solve."""
