@@ -102,16 +102,17 @@ def read_qz(qpos, qvel, par, gear_wheels, q, z):  # pragma: no cover - compiled
 
 
 @_jit
-def admissible(mj, par, ws, zg):  # pragma: no cover - compiled
-    """Read q (8,) as the controller does (``par.gear_wheels``: θ2, θ3 at the gear wheels)
-    and ζ (4,) from ``mj`` (:class:`.arguments.MjViews`) into ``ws``
-    (:class:`.arguments.Workspace`), with G (nv, 4) and Ġζ (nv,) along ``zg`` (pass
-    ``ws.z`` itself for the ζ just read); ``ws.R`` is scratch."""
-    mj, ws, p = MjViews(*mj), Workspace(*ws), par[0]
-    qpos, xmat, G, gdz, R = mj.qpos, mj.xmat, ws.G, ws.gdz, ws.R
+def admissible(qpos, qvel, xmat, par, q, z, zg, G, gdz, R):  # pragma: no cover - compiled
+    """Read q (8,) as the controller does (``par[0].gear_wheels``: θ2, θ3 at the gear
+    wheels) and ζ (4,) from qpos, qvel, with G (nv, 4) and Ġζ (nv,) along ``zg`` (pass
+    ``z`` itself for the ζ just read); R is scratch (2, 3, 3). The arguments are the
+    fields of the same names of :class:`.arguments.MjViews` and
+    :class:`.arguments.Workspace` (passed one by one: from Python each array costs
+    ≈ 0.07 µs, and this kernel needs 10 of their 20)."""
+    p = par[0]
     G[:, :] = 0.0
     gdz[:] = 0.0
-    th = read_qz(qpos, mj.qvel, par, p.gear_wheels, ws.q, ws.z)
+    th = read_qz(qpos, qvel, par, p.gear_wheels, q, z)
     plat, arm = p.platform, p.arm
     v, om, e1, e2 = zg[0], zg[1], zg[2], zg[3]
     if plat:
@@ -202,7 +203,7 @@ def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
         ``ctrl`` is untouched unless 0.
     """
     mj, ws, motors, laws = MjViews(*mj), Workspace(*ws), Motors(*motors), Laws(*laws)
-    admissible(mj, par, ws, ws.z)
+    admissible(mj.qpos, mj.qvel, mj.xmat, par, ws.q, ws.z, ws.z, ws.G, ws.gdz, ws.R)
     q, z, zr, zrd = ws.q, ws.z, ws.zr, ws.zrd
     if (
         robot_reference(

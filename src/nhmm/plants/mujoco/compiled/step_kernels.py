@@ -184,8 +184,9 @@ class StepKernels:
     def read(self, d: mujoco.MjData, zeta: np.ndarray | None = None) -> None:
         """q, ζ (the controller's), G and Ġζ along ``zeta`` (default the ζ read) into
         ``ws.q``, ``ws.z``, ``ws.G``, ``ws.gdz`` (:func:`.kernels.admissible`)."""
-        zg = self.ws.z if zeta is None else np.asarray(zeta, dtype=float)
-        self.k.admissible(self._mj, self.par, self._ws, zg)
+        mj, ws = self.mj, self.ws
+        zg = ws.z if zeta is None else np.asarray(zeta, dtype=float)
+        self.k.admissible(mj.qpos, mj.qvel, mj.xmat, self.par, ws.q, ws.z, zg, ws.G, ws.gdz, ws.R)
 
     def starred(self, d: mujoco.MjData) -> None:
         """The starred terms at the state of ``d`` (after mj_step1) along the ζ of the last

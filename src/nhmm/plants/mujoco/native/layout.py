@@ -11,9 +11,11 @@
 - :data:`SIZES`: the model's sizes, shared by a batch.
 
 Addresses and offsets are uint64 (numba turns uint64 mixed with int64 into a float).
-Inside compiled code a record's fields read as attributes (``o.qpos``, ``r.tau``), at the
-cost of an indexed load (:func:`.kernels.robot_step` measured against the slot tables
-these replace: the report of issue 25).
+Inside compiled code a record's fields read as attributes (``o.qpos``, ``r.tau``): a load
+at a constant offset, as the slot tables these replace were. A 2 s native run of 7.1 NCS
+took the same CPU time with either (new/old median 1.01, range 0.82 to 1.52: process
+CPU time of 7 interleaved pairs of processes, old and new tree, on a loaded machine,
+2026-12-17).
 """
 
 import numpy as np
