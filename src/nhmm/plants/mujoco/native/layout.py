@@ -13,8 +13,8 @@
 Addresses and offsets are uint64 (numba turns uint64 mixed with int64 into a float).
 Inside compiled code a record's fields read as attributes (``o.qpos``, ``r.tau``): a load
 at a constant offset, as the slot tables these replace were. A 2 s native run of 7.1 NCS
-took the same CPU time with either (new/old median 1.01, range 0.82 to 1.52: process
-CPU time of 7 interleaved pairs of processes, old and new tree, on a loaded machine,
+took the same CPU time with either (new/old median 1.03, range 0.68 to 1.79: process
+CPU time of 16 interleaved pairs of processes, old and new tree, on a loaded machine,
 2026-12-17).
 """
 
