@@ -84,6 +84,11 @@ def test_path_deviation_is_the_distance_to_the_polyline():
         ({"governor": {"enabled": True, "lambda_fixed": 0.5}}, "lambda_fixed"),
         ({"governor": {"lambda_fixed": 0.0}}, "governor.lambda_fixed"),
         ({"governor": {"friction_margin": 1.5}}, "governor.friction_margin"),
+        ({"governor": {"lambda_start": 0.0}}, "governor.lambda_start"),
+        (
+            {"plant": "mujoco", "governor": {"lambda_min": 0.5, "lambda_start": 0.2}},
+            r"lambda_start = 0.2: allowed \[lambda_min, 1\]",
+        ),
     ],
 )
 def test_bad_governor_keys_are_refused(over, match):
@@ -167,3 +172,40 @@ def test_a_governed_run_s_law_events_are_put_on_the_run_s_clock():
     ev = {"arm": {"correction_start_s": [0.25, 1.0, 2.5]}}
     assert run_clock_events(ev, t, s) == {"arm": {"correction_start_s": [0.5, 1.5, 3.0]}}
     assert run_clock_events(ev, t, None) == ev
+
+
+def test_the_arm_alone_on_the_clock_keeps_the_platform_s_time():
+    r"""``parts = ("arm",)``: the platform's command is its law at the run's time t, the arm's
+    λ ζr at the clock s (module doc, one part on the clock); the derivative the plant is
+    given, ζ̇_g = ζ̇f + λ̇ ζr + λ(λ ∂_sζr + ∂_qζr G ζ), is d/dt of ζ_g(t, q(t)) along
+    q̇ = G(q) ζ. Checked against a central difference of step h = 1e-5 s: its error is
+    O(h² ζ⃛) ≈ 1e-10 × (the third derivatives, O(100) here), so 1e-6 is far above it and
+    far below a missing term (λ̇ ζr alone is 0.3 × O(1))."""
+    from nhmm.control.governor import GovernedController
+    from nhmm.controllers import build_controller, initial_q
+    from nhmm.kinematics.ncs_arm import GearRatios
+    from nhmm.kinematics.robot import qdot
+    from nhmm.state import ARM_ZETA, PLATFORM_ZETA
+
+    sc = load_scenario(SCENARIOS / "lit_7_1_arm_homogeneous.toml")
+    inner = build_controller(sc, "kinematic")
+    gov = GovernedController.around(inner, lam=0.6, parts=("arm",))
+    gov.clock.t0, gov.clock.s0, gov.clock.lam0, gov.clock.lam_dot = 1.0, 0.7, 0.6, 0.3
+    t, q = 1.3, initial_q(sc) + 0.05
+    s, lam = gov.clock.at(t)
+    zg = np.array(gov.zeta_ref(t, q))
+    zi = np.array(inner.zeta_ref(t, q))
+    za = np.array(inner.zeta_ref(s, q))
+    assert zg[PLATFORM_ZETA] == pytest.approx(zi[PLATFORM_ZETA], abs=1e-15)
+    assert zg[ARM_ZETA] == pytest.approx(lam * za[ARM_ZETA], abs=1e-15)
+    ratios = GearRatios(sc.robot.a2, sc.robot.a3)
+    zeta = np.array([0.9, 0.15, 0.4, -0.3])  # a motion near, not at, the command
+    cmd, cmd_dot = gov.reference(t, q, zeta)
+    assert cmd == pytest.approx(zg, abs=1e-15)
+    h = 1e-5
+    dq = np.array(qdot(q, zeta, ratios))
+    fd = (np.array(gov.zeta_ref(t + h, q + h * dq)) - np.array(gov.zeta_ref(t - h, q - h * dq))) / (
+        2 * h
+    )
+    assert np.max(np.abs(cmd_dot - fd)) <= 1e-6
+    assert gov.time_to_jump(t, q) == math.inf  # the circle's time is not braked for

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.control.base import Hold, PartController, RobotController
-from nhmm.control.governor import GovernedController, GovernorLimits
+from nhmm.control.governor import PARTS, GovernedController, GovernorLimits
 from nhmm.control.protocol import ChainedLaw, QLaw, as_part_controller
 from nhmm.control.registry import PartSetup, lookup
 from nhmm.errors import ControllerSetupError, ScenarioError
@@ -120,7 +120,9 @@ def _time_reference(sc: Scenario) -> bool:
 def governor_enabled(sc: Scenario, plant: str, time_reference: bool | None = None) -> bool:
     """Whether λ is chosen online: ``governor.enabled``, by default on for the mujoco plant
     under the exact linearization unless the platform's law follows a reference in time
-    (circle tracking; ``time_reference``, default from the scenario's law)."""
+    (circle tracking; ``time_reference``, default from the scenario's law) and
+    ``governor.arm_alone`` is false. With such a platform the arm alone is governed
+    (:func:`governed`)."""
     g = sc.governor
     if g.lambda_fixed is not None:
         return False
@@ -129,7 +131,7 @@ def governor_enabled(sc: Scenario, plant: str, time_reference: bool | None = Non
         return (
             plant in SAMPLED_PLANTS
             and sc.dynamics.controller == "exact_linearization"
-            and (not circle)
+            and (not circle or g.arm_alone)
         )
     if g.enabled:
         if plant not in SAMPLED_PLANTS:
@@ -142,24 +144,24 @@ def governor_enabled(sc: Scenario, plant: str, time_reference: bool | None = Non
                 "enabled = true needs dynamics.controller = 'exact_linearization' (the "
                 "governor predicts that controller's torques)"
             )
-        if circle:
-            raise ControllerSetupError(
-                "enabled = true with the circle tracking law: its reference is a function of "
-                "time, which a re-timing would change"
-            )
     return g.enabled
 
 
 def governed(
     sc: Scenario, plant: str, inner: RobotController, time_reference: bool | None = None
 ) -> RobotController:
-    """``inner`` on the governor's clock where ``[governor]`` asks it; else ``inner``."""
+    """``inner`` on the governor's clock where ``[governor]`` asks it; else ``inner``. With a
+    platform that follows a reference in time (circle tracking) the arm alone is on the
+    clock: the platform keeps the run's time (:mod:`nhmm.control.governor`)."""
     g = sc.governor
+    circle = _time_reference(sc) if time_reference is None else time_reference
+    # a reference in time keeps the run's clock: only the arm is re-timed
+    parts = ("arm",) if circle else PARTS
     if g.lambda_fixed is not None:
-        return GovernedController.around(inner, g.lambda_fixed)
+        return GovernedController.around(inner, g.lambda_fixed, None, parts)
     if governor_enabled(sc, plant, time_reference):
-        limits = GovernorLimits(g.rate, g.lambda_min, g.brake)
-        return GovernedController.around(inner, 1.0, limits)
+        limits = GovernorLimits(g.rate, g.lambda_min, g.brake, g.lambda_start)
+        return GovernedController.around(inner, 1.0, limits, parts)
     return inner
 
 

@@ -18,11 +18,15 @@ from nhmm.plants.mujoco.settings import MAX_TIMESTEP, MIN_TIMESTEP, ArmFeedback,
 
 
 class RobotConfig(_Strict):
+    """The arm's gear ratios (``[robot]``)."""
+
     a2: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 2 [-]")
     a3: Annotated[StrictNum, Rng(1e-3, 1e3)] = Field(description="gear ratio to joint 3 [-]")
 
 
 class IntegrationConfig(_Strict):
+    """The control step and the log step (``[integration]``)."""
+
     dt: Annotated[StrictNum, Rng(1e-6, 0.1)] = Field(description="integration / control step [s]")
     log_dt: Annotated[StrictNum, Rng(1e-6, 10.0)] | None = Field(
         default=None, description="logging interval [s], a whole multiple of dt; default dt"
@@ -127,6 +131,7 @@ class PerturbationConfig(_Strict):
 
     @property
     def is_nominal(self) -> bool:
+        """Whether every perturbation is at its default (none)."""
         return self == PerturbationConfig()
 
 
@@ -152,7 +157,13 @@ class GovernorConfig(_Strict):
     enabled: StrictBool | None = Field(
         default=None,
         description="choose λ online within the margins; default: on for the mujoco plant "
-        "with the exact linearization (not for the circle tracking law), off elsewhere",
+        "with the exact linearization (not with the circle tracking law unless arm_alone; "
+        "true there re-times the arm alone), off elsewhere",
+    )
+    arm_alone: StrictBool = Field(
+        default=False,
+        description="with the circle tracking platform: on by default for the mujoco plant "
+        "too, re-timing the arm alone (the platform keeps the run's time)",
     )
     lambda_fixed: Annotated[StrictNum, Rng(1e-3, 1.0)] | None = Field(
         default=None, description="a constant λ instead (a fixed re-timing; any plant)"
@@ -171,6 +182,11 @@ class GovernorConfig(_Strict):
         description="largest braking rate of λ planned ahead of a law's known jump [1/s]",
     )
     lambda_min: Annotated[StrictNum, Rng(1e-6, 1.0)] = Field(default=1e-4, description="smallest λ")
+    lambda_start: Annotated[StrictNum, Rng(1e-6, 1.0)] = Field(
+        default=1.0,
+        description="largest λ(0): a law that decelerates hard from its start asks more of "
+        "the contacts within milliseconds than its first step shows (docs/literature.md)",
+    )
 
     @model_validator(mode="after")
     def _one_mode(self) -> GovernorConfig:

@@ -45,6 +45,14 @@ is left at the jump. β is what the plant can brake at, β̂: while the cap can 
 (sqrt(2 ``brake`` σ) < 1), the plant tries λ̇ = −β̂ against its limits each step and adapts
 β̂ (×1.05 when it fits, ×0.8 when not, within [``brake``/100, ``brake``]); the cap uses
 β = β̂ / 2.
+
+**One part on the clock.** A law that follows a reference in time (the circle tracking
+platform of 7.1) must keep the run's time t. ``parts`` names the parts on the clock s;
+the others keep their own command ζf(t, q) and its derivative ζ̇f. Since G is
+block-diagonal, each part's path is then its own: the governed part's q̂(s(t)) and the
+other's ungoverned q(t). The command is ζ_g = ζf + λ ζr (each on its own rows), still
+affine in λ̇ at t_k: τ₁ = (B*)⁻¹ Q* ζr with ζr zero on the rows of the fixed part
+(:meth:`GovernedController.line`).
 """
 
 from __future__ import annotations
@@ -56,101 +64,27 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nhmm.control.base import RobotController, part_time_invariant, part_time_to_jump
+from nhmm.control.retiming import (
+    PARTS,
+    SEARCH_ITERATIONS,
+    Clock,
+    GovernorLimits,
+    choose_rate,
+    clock_mask,
+    part_references,
+)
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
 from nhmm.state import ARM_Q, NZETA, PLATFORM_Q
 
-SEARCH_ITERATIONS = 40
-"""Bisection and golden-section steps of :func:`choose_rate` (interval / 1e8)."""
-
-
-@dataclass
-class Clock:
-    """s(t) and λ(t): λ linear over each control step from ``t0`` (module doc)."""
-
-    t0: float = 0.0
-    s0: float = 0.0
-    lam0: float = 1.0
-    lam_dot: float = 0.0
-
-    def at(self, t: float) -> tuple[float, float]:
-        """(s, λ) at time t [s]."""
-        h = t - self.t0
-        return self.s0 + h * (self.lam0 + 0.5 * self.lam_dot * h), self.lam0 + self.lam_dot * h
-
-    def start_step(self, t: float, lam_dot: float) -> None:
-        """Begin a control step at t with rate λ̇ (λ and s continuous at t)."""
-        s, lam = self.at(t)
-        self.t0, self.s0, self.lam0, self.lam_dot = t, s, lam, lam_dot
-
-
-def choose_rate(
-    lo: float,
-    hi: float,
-    excess: Callable[[float], float],
-    target: float | None = None,
-    iterations: int = SEARCH_ITERATIONS,
-) -> float:
-    """The λ̇ in [lo, hi] with ``excess(λ̇) <= 0`` nearest to ``target`` (default hi), for a
-    convex ``excess``; if there is none, the λ̇ that minimizes it (module doc). At most
-    ``iterations`` golden-section and as many bisection steps.
-
-    ``excess`` is the largest constraint value minus its limit over all limits."""
-    goal = hi if target is None else min(max(target, lo), hi)
-    if excess(goal) <= 0.0:
-        return goal
-    # the minimizer of a convex function: golden-section search on [lo, hi]
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = lo, hi
-    c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = excess(c), excess(d)
-    for _ in range(iterations):
-        if min(fc, fd) <= 0.0:
-            break
-        if fc < fd:
-            b, d, fd = d, c, fc
-            c = b - g * (b - a)
-            fc = excess(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + g * (b - a)
-            fd = excess(d)
-    best = c if fc <= fd else d
-    if excess(best) > 0.0:
-        return best  # nothing fits: violate least
-    # excess(best) <= 0 < excess(goal): the boundary in between, by bisection
-    a, b = best, goal
-    for _ in range(iterations):
-        mid = 0.5 * (a + b)
-        if excess(mid) <= 0.0:
-            a = mid
-        else:
-            b = mid
-    return a
-
-
-@dataclass(frozen=True)
-class GovernorLimits:
-    """How the governor moves λ (module doc).
-
-    Args:
-        rate: ρ, the largest λ̇ [1/s], > 0.
-        lam_min: Smallest λ, in (0, 1].
-        brake: The largest braking rate of λ planned ahead of a known jump [1/s], > 0.
-    """
-
-    rate: float = 2.0
-    lam_min: float = 1e-4
-    brake: float = 0.5
-
-    def __post_init__(self) -> None:
-        for name in ("rate", "brake"):
-            if not (getattr(self, name) > 0):
-                raise ControllerSetupError(
-                    f"governor {name} = {getattr(self, name)!r}: must be > 0"
-                )
-        if not (0 < self.lam_min <= 1):
-            raise ControllerSetupError(f"governor lam_min = {self.lam_min!r}: allowed (0, 1]")
+__all__ = [
+    "PARTS",
+    "SEARCH_ITERATIONS",
+    "Clock",
+    "GovernedController",
+    "GovernorLimits",
+    "choose_rate",
+]
 
 
 @dataclass(frozen=True)
@@ -165,10 +99,13 @@ class GovernedController(RobotController):
         arm: The arm's law, as in :class:`RobotController`.
         lam: λ at t = 0, in (0, 1].
         limits: How λ moves when the plant governs it; None: λ fixed.
+        parts: The parts on the clock s (a subset of :data:`PARTS`, not empty); the others
+            keep the run's time (module doc).
     """
 
     lam: float = 1.0
     limits: GovernorLimits | None = None
+    parts: tuple[str, ...] = PARTS
     clock: Clock = field(default_factory=Clock, compare=False, repr=False)
     brake_estimate: list[float] = field(default_factory=lambda: [math.inf], compare=False)
     """β̂: the braking rate of λ the plant found feasible lately (module doc)."""
@@ -183,57 +120,124 @@ class GovernedController(RobotController):
         super().__post_init__()
         if not (0 < self.lam <= 1):
             raise ControllerSetupError(f"governor lambda = {self.lam!r}: allowed (0, 1]")
+        if not self.parts or any(p not in PARTS for p in self.parts):
+            raise ControllerSetupError(
+                f"governor parts = {self.parts!r}: allowed a non-empty subset of {PARTS}"
+            )
         self.clock.lam0 = self.lam
 
     @classmethod
     def around(
-        cls, inner: RobotController, lam: float = 1.0, limits: GovernorLimits | None = None
+        cls,
+        inner: RobotController,
+        lam: float = 1.0,
+        limits: GovernorLimits | None = None,
+        parts: tuple[str, ...] = PARTS,
     ) -> GovernedController:
-        return cls(inner.platform, inner.arm, lam=lam, limits=limits)
+        """``inner``'s laws on the clock s: those of ``parts``; the others on the run's time."""
+        return cls(inner.platform, inner.arm, lam=lam, limits=limits, parts=tuple(parts))
+
+    @property
+    def all_parts(self) -> bool:
+        """Both parts run on the clock s."""
+        return len(set(self.parts)) == len(PARTS)
 
     # ----- the laws on the clock s -----------------------------------------------------------
     def zeta_ref(self, t: float, q: Vec) -> list[float]:
+        """ζ_g at t, shape (4,): λ ζr(s, q) on the clock's parts, ζf(t, q) on the others."""
         s, lam = self.clock.at(t)
-        return [lam * v for v in super().zeta_ref(s, q)]
+        if self.all_parts:
+            return [lam * v for v in super().zeta_ref(s, q)]
+        m = clock_mask(self.parts)
+        zr = part_references((self.platform, self.arm), self.parts, t, s, q, None)[0]
+        return list((1.0 - m) * zr + lam * m * zr)
 
     def terms(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(ζr, ∂_sζr, ∂_sζr + ∂_qζr G ζ) at (s(t), q), each shape (4,) (module doc)."""
+        """(ζr, ∂_sζr, ∂_sζr + ∂_qζr G ζ) at (s(t), q), each shape (4,) (module doc), of the
+        parts on the clock (zero on the rows of the others: :meth:`fixed`)."""
         s, _ = self.clock.at(t)
+        if not self.all_parts:
+            m = clock_mask(self.parts)
+            zr, full = part_references((self.platform, self.arm), self.parts, t, s, q, zeta)
+            if self._time_invariant:
+                return m * zr, np.zeros(NZETA), m * full
+            ds = part_references((self.platform, self.arm), self.parts, t, s, q, np.zeros(NZETA))[1]
+            return m * zr, m * ds, m * full
         zr, full = super().reference(s, q, zeta)
         if self._time_invariant:
             return np.array(zr), np.zeros(NZETA), np.array(full)
         _, ds = super().reference(s, q, np.zeros(NZETA))
         return np.array(zr), np.array(ds), np.array(full)
 
+    def fixed(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray]:
+        """(ζf, ζ̇f): the command and its derivative along ζ of the parts *not* on the clock,
+        at the run's time t (zero on the rows of the parts on it), each shape (4,)."""
+        if self.all_parts:
+            return np.zeros(NZETA), np.zeros(NZETA)
+        m = 1.0 - clock_mask(self.parts)
+        zr, full = part_references(
+            (self.platform, self.arm), self.parts, t, self.clock.at(t)[0], q, zeta
+        )
+        return m * zr, m * full
+
+    def line(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(ζr, ζ_g, ζ̇_g at λ̇ = 0): ζr of the parts on the clock (the direction λ̇ adds to
+        ζ̇_g), the command ζf + λ ζr and its derivative ζ̇f + λ(λ ∂_sζr + ∂_qζr G ζ) along
+        ζ; each shape (4,) (module doc)."""
+        zr, ds, full = self.terms(t, q, zeta)
+        zf, zfd = self.fixed(t, q, zeta)
+        lam = self.clock.at(t)[1]
+        return zr, zf + lam * zr, zfd + lam * (lam * ds + (full - ds))
+
     @property
     def _time_invariant(self) -> bool:
-        """Both laws depend on q only (``time_invariant``): ∂_sζr = 0 without asking."""
-        return all(part_time_invariant(p) for p in (self.platform, self.arm))
+        """The laws on the clock depend on q only (``time_invariant``): ∂_sζr = 0 without
+        asking."""
+        parts = (("platform", self.platform), ("arm", self.arm))
+        return all(part_time_invariant(p) for name, p in parts if name in self.parts)
 
     def reference(self, t: float, q: Vec, zeta: Vec | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(ζ_g, ζ̇_g) at t: λ ζr and λ̇ ζr + λ(λ ∂_sζr + ∂_qζr G ζ) (module doc)."""
         s, lam = self.clock.at(t)
         if zeta is None:  # ζ = ζ_g: the law's own ζ̇r along ζr is ∂_s + ∂_q G ζr
+            if not self.all_parts:
+                m = clock_mask(self.parts)
+                zr, along = part_references((self.platform, self.arm), self.parts, t, s, q, None)
+                g = (1.0 - m) + lam * m
+                return g * zr, (1.0 - m) * along + m * (self.clock.lam_dot * zr + lam * lam * along)
             zr, along = super().reference(s, q, None)
             return lam * zr, self.clock.lam_dot * zr + lam * lam * along
-        zr, ds, full = self.terms(t, q, zeta)
-        return lam * zr, self.clock.lam_dot * zr + lam * (lam * ds + (full - ds))
+        zr, cmd, cmd_dot = self.line(t, q, zeta)
+        return cmd, cmd_dot + self.clock.lam_dot * zr
 
     def at_step(self, t: float, q: Vec) -> None:
+        """Before each step: the parts' re-planning hooks, each on its own clock."""
         self._jump_memo[0] = None  # a law may change its mode here
-        super().at_step(self.clock.at(t)[0], q)
+        s = self.clock.at(t)[0]
+        if self.all_parts:
+            super().at_step(s, q)
+            return
+        changed = False
+        for hook, sl in self._hooks:
+            name = "platform" if sl == PLATFORM_Q else "arm"
+            if hook(s if name in self.parts else t, q[sl]):
+                changed = True
+        if changed:
+            self.forget()
 
     # ----- the plant's side ------------------------------------------------------------------
     def time_to_jump(self, t: float, q: Vec) -> float:
-        """Clock time σ to the next jump of ζr a law predicts (``time_to_jump(s, q_part)``);
-        inf when none does."""
+        """Clock time σ to the next jump of ζr a law on the clock predicts
+        (``time_to_jump(s, q_part)``); inf when none does (a part off the clock is not
+        braked for: λ does not scale its command)."""
         key = (t, np.asarray(q, dtype=float).tobytes())
         if self._jump_memo[0] == key:
             return float(self._jump_memo[1])  # type: ignore[arg-type]
         s, _ = self.clock.at(t)
         out = math.inf
-        for part, sl in ((self.platform, PLATFORM_Q), (self.arm, ARM_Q)):
-            out = min(out, part_time_to_jump(part, s, q[sl]))
+        for name, part, sl in (("platform", self.platform, PLATFORM_Q), ("arm", self.arm, ARM_Q)):
+            if name in self.parts:
+                out = min(out, part_time_to_jump(part, s, q[sl]))
         self._jump_memo[0], self._jump_memo[1] = key, out
         return out
 

@@ -76,7 +76,9 @@ class Governing:
         if gov.jump_due[0]:  # the law jumped during the last step: meet the robot there
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active
-            gov.reproject(self.p.t, zr[act], z[act], s.Q)
+            # the motion left to the clock's parts: ζ less the other parts' command
+            moving = z - gov.fixed(self.p.t, q, z)[0]
+            gov.reproject(self.p.t, zr[act], moving[act], s.Q)
         zr, tau0, tau1 = self._torque_line(gov, s, q, z)
         if self._cruising(gov, q):  # λ = 1 well inside the limits: the ungoverned law
             room = self.margins.cruise * self.margins.torque * self._limits().range
@@ -125,6 +127,14 @@ class Governing:
         gov.start_step(self.p.t, lam_dot)
         return tau0 + lam_dot * tau1
 
+    @staticmethod
+    def _start_zeta(gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray) -> np.ndarray:
+        """ζ(0) at the clock's λ(0): λ(0) ζr(0) on the parts on the clock, the others' own
+        command ζf(0) (``zeta0_ref``: ζr(0) at λ = 1)."""
+        if gov.all_parts:
+            return gov.clock.lam0 * zeta0_ref
+        return np.asarray(gov.zeta_ref(0.0, q0))
+
     def _cruising(self, gov: GovernedController, q: np.ndarray) -> bool:
         """λ is 1 (it cannot grow), no jump is near, and the contacts used at most the cruise
         margin in the last measured step: then λ̇ = 0 without solving (the forces move
@@ -145,7 +155,8 @@ class Governing:
         exact linearization's error e = ζ − ζ_g decays as e^{−Km t}, which moves q by
         G(q) e / Km more. A jump ahead is timed from there."""
         assert self.p.dynamic is not None
-        zg = gov.clock.at(self.p.t)[1] * zr  # the command λ ζr
+        # the command ζf + λ ζr
+        zg = gov.fixed(self.p.t, q, z)[0] + gov.clock.at(self.p.t)[1] * zr
         dq = qdot(q, z - zg, self.p.ratios)
         return q + np.asarray(dq) / self.p.dynamic.Km
 
@@ -156,9 +167,8 @@ class Governing:
         (:mod:`nhmm.control.governor`)."""
         assert self.p.dynamic is not None
         a = self.p.active
-        zr, ds, full = gov.terms(self.p.t, q, z)
-        lam = gov.clock.at(self.p.t)[1]
-        tau0 = self.p.dynamic.torque(s, z[a], lam * zr[a], (lam * (lam * ds + (full - ds)))[a])
+        zr, cmd, cmd_dot = gov.line(self.p.t, q, z)
+        tau0 = self.p.dynamic.torque(s, z[a], cmd[a], cmd_dot[a])
         return zr, tau0, np.linalg.solve(s.B, s.Q @ zr[a])
 
     def _limits_along(self, tau0: np.ndarray, tau1: np.ndarray) -> TractionLimits:
@@ -184,9 +194,10 @@ class Governing:
         dt: float,
         iterations: int = 30,
     ) -> float:
-        """Reset to q0 with the largest λ(0) in [λ_min, 1] whose first control step, holding
-        λ, keeps the cruise margins (bisection; ζ(0) = λ(0) ζr(0) when ``zeta0_ref`` is
-        given, else rest), and no higher than the braking ahead of a known jump allows.
+        """Reset to q0 with the largest λ(0) in [λ_min, ``lam_start``] whose first control
+        step, holding λ, keeps the cruise margins (bisection; ζ(0) = λ(0) ζr(0) on the
+        clock's parts when ``zeta0_ref`` is given, else rest), and no higher than the
+        braking ahead of a known jump allows.
 
         A run that starts at the law's own reference may start faster than the floor can
         brake it to the law's path: no later λ̇ could help (it would need λ > 1), so the
@@ -195,14 +206,14 @@ class Governing:
 
         def fits(lam0: float) -> bool:
             gov.clock.lam0, gov.clock.lam_dot = lam0, 0.0
-            self.p.reset(q0, None if zeta0_ref is None else lam0 * zeta0_ref)
+            self.p.reset(q0, None if zeta0_ref is None else self._start_zeta(gov, q0, zeta0_ref))
             z = self.p.read_zeta()
             zr, tau0, tau1 = self._torque_line(gov, self.p.starred(z), q0, z)
             tr = self._limits_along(tau0, tau1)
             hold = self._bounds(gov, q0, z, zr, dt, tr)[2]
             return tr.excess(self.margins.cruise)(hold) <= 0.0
 
-        lo, hi = gov.limits.lam_min, 1.0
+        lo, hi = gov.limits.lam_min, gov.limits.lam_start
         if not fits(hi):
             for _ in range(iterations):
                 mid = 0.5 * (lo + hi)
