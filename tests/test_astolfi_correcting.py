@@ -86,11 +86,14 @@ def test_on_mujoco_the_hybrid_reaches_the_target():
     (the end of its second 2 s correction, from 3.4e-4 rad) the arm is inside the 1e-5 band
     (measured 6.6e-7; the bound is the worst landing ratio measured at T_correct = 2 s, 8e-3,
     docs/arm_hold.md, × 3.4e-4 = 2.7e-6, with margin), friction-cone use below 0.9, and no
-    motor torque at its limit."""
+    motor torque at its limit. The scenario governs the arm (λ(0) <= 0.6), so the tick is
+    where the law's clock reaches 8 s (0.04 s later in run time; measured)."""
     sc = load_scenario(SC)
-    res = simulate(sc, plant="mujoco", duration=8.0, progress=False)
-    assert res.completed
-    assert _err(res)[-1] < sc.arm.controller.tolerance < _err(res)[0]  # type: ignore[union-attr]
+    res = simulate(sc, plant="mujoco", duration=8.2, progress=False)
+    assert res.completed and res.governor is not None
+    tick = int(np.argmax(res.governor[:, 1] >= 8.0 - 1e-9))
+    assert res.governor[tick, 1] >= 8.0 - 1e-9
+    assert _err(res)[tick] < sc.arm.controller.tolerance < _err(res)[0]  # type: ignore[union-attr]
     s = summarize(res)
     assert s["slip"]["gear_friction_use_max"] < 0.9 and s["slip"]["wheel_friction_use_max"] < 0.9
     from nhmm.plants import make_plant
