@@ -18,7 +18,10 @@ its load.
     against Peter Corke's Robotics Toolbox (``roboticstoolbox-python``) on the
     same Astolfi platform run, in its own environment (``.venv-peer``);
 (f) a study of short mujoco runs with 1 and 2 local workers (scaling, overhead);
-plus the peak memory (max RSS) of a 10 s 7.1 run on the mujoco plant.
+(g) issue 27's keys (``benchmarks/scale.py``): the share of bundled scenarios that run
+    native, every scenario's closed loop against raw ``mj_step``, a sample of
+    ``studies/arm_targets_7_1.toml`` projected to 10,000 runs beside its raw floor, and
+    the peak RSS of a 10 s recorded 7.1 run (that child's own, ``os.wait4``).
 """
 
 from __future__ import annotations
@@ -26,7 +29,6 @@ from __future__ import annotations
 import json
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -59,6 +61,12 @@ BATCH_STEPS = 200
 GOVERNOR_RUN_S = 5.0
 MEMORY_RUN_S = 10.0
 KINEMATIC_STEPS = 2000
+SCENARIO_S = 2.0
+"""Simulated seconds D of each scenario's differenced closed-loop runs (2D and D)."""
+SCENARIO_REPEATS = REPEATS
+STUDY_10K_RUNS = 200
+"""Runs of the timed sample that ``study_10k_projected_h`` projects (issue 27: 200)."""
+STUDY_10K_S = 20.0
 QUICK = {
     "REPEATS": 1,
     "CLOSED_LOOP_S": 0.6,  # the native breakdown steps 700 control steps into a 2× run
@@ -72,6 +80,10 @@ QUICK = {
     "STUDY_RUNS": 2,
     "STUDY_REPEATS": 1,
     "STUDY_RUN_S": 0.1,
+    "SCENARIO_S": 0.05,
+    "SCENARIO_REPEATS": 1,
+    "STUDY_10K_RUNS": 3,
+    "STUDY_10K_S": 0.2,
 }
 """``--quick OUT``: every measurement once, on tiny runs, written to OUT (not results.json):
 what the test suite runs so that a broken benchmark is caught before ``make bench``. Its
@@ -427,16 +439,21 @@ def kinematic_rates() -> dict[str, Any]:
     return out
 
 
-def peak_memory_mib() -> float:
-    """Max RSS of a child running 10 s of 7.1 NCS on the mujoco plant with recording."""
-    with tempfile.TemporaryDirectory() as tmp:
-        code = (
-            "from nhmm.cli import main; import sys; "
-            f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--plant', 'mujoco', "
-            f"'--duration', '{MEMORY_RUN_S}', '--out', {tmp!r}]))"
-        )
-        subprocess.run([sys.executable, "-c", code], check=True, capture_output=True)
-    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+def scale_keys() -> dict[str, Any]:
+    """Issue 27's keys (``benchmarks/scale.py``)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import scale
+
+    coverage = scale.native_coverage()
+    return {
+        "native_coverage": coverage["native_coverage"],
+        "native_coverage_why": coverage["why"],
+        "closed_loop_ratio_to_raw_by_scenario": scale.closed_loop_ratios(
+            SCENARIO_S, SCENARIO_REPEATS
+        ),
+        **scale.study_10k(STUDY_10K_RUNS, STUDY_10K_S, workers=2),
+        "peak_rss_mib_recorded_10s": scale.peak_rss_mib(MEMORY_RUN_S),
+    }
 
 
 def mcap_encodings() -> dict[str, float]:
@@ -558,6 +575,7 @@ def main(argv: list[str]) -> None:
     elif argv:
         sys.exit("usage: benchmarks/run.py [--quick OUT.json]")
     creep_cost = creep_model_cost()
+    issue27 = scale_keys()
     study = study_rates()
     gov = governor_overhead()
     batched = batch_rates()
@@ -589,7 +607,7 @@ def main(argv: list[str]) -> None:
         "closed_loop_breakdown_per_control_step_compiled": closed_loop_breakdown(True),
         "closed_loop_breakdown_per_control_step_native": native_breakdown(),
         **kin,
-        "peak_memory_10s_mujoco_run_mib": peak_memory_mib(),
+        **issue27,
         **mcap_encodings(),
         **study,
         "repeats": REPEATS,
@@ -601,6 +619,10 @@ def main(argv: list[str]) -> None:
             "kinematic_batch_ratio_to_peer": ">= 100",
             "study_scaling_2_workers": ">= 1.8",
             "study_overhead_ratio": "<= 1.1",
+            "native_coverage": "1.0 (the governor's exact solves aside)",
+            "closed_loop_ratio_to_raw_by_scenario": "each <= 1.3 (governed 7.2: <= 1.5)",
+            "peak_rss_mib_recorded_10s": "<= 300",
+            "study_10k_projected_h": "<= 2.0",
         },
         "machine": platform.machine(),
         "python": platform.python_version(),
@@ -613,6 +635,11 @@ def main(argv: list[str]) -> None:
             print(f"{k.ljust(width)}  {v['median']:12.4g}  {spread}")
         elif isinstance(v, float):
             print(f"{k.ljust(width)}  {v:12.4g}")
+        elif k == "closed_loop_ratio_to_raw_by_scenario":
+            for name, st in v.items():
+                path = "native" if st["native"] else "per step"
+                spread = f"({st['min']:.3g}-{st['max']:.3g}, n = {st['n']}, {path})"
+                print(f"  {name.ljust(width - 2)}  {st['median']:12.4g}  {spread}")
         elif isinstance(v, dict) and k.startswith("closed_loop_breakdown"):
             for kk, vv in v.items():
                 print(f"  {kk.ljust(width - 2)}  {vv:12.4g}")

@@ -57,6 +57,26 @@ def test_every_benchmark_runs_and_reports_each_ratio_with_its_spread(tmp_path):
         assert stats["n"] >= 1 and math.isfinite(stats["median"]), key
         # no sign: a quick run's differenced walls (2D s minus D s) are noise, may be < 0
         assert stats["min"] <= stats["median"] <= stats["max"], key
+    check_scale_keys(got)
+
+
+def check_scale_keys(got: dict) -> None:
+    """Issue 27's keys: a share, every bundled scenario's ratio with its path, a projection
+    beside its floor, and a peak RSS (a process of nhmm holds more than its interpreter)."""
+    scenarios = {p.stem for p in (ROOT / "scenarios").glob("*.toml")}
+    assert set(got["native_coverage_why"]) == scenarios
+    native = [k for k, v in got["native_coverage_why"].items() if v["why_not"] is None]
+    assert got["native_coverage"] == len(native) / len(scenarios)
+    by_scenario = got["closed_loop_ratio_to_raw_by_scenario"]
+    assert set(by_scenario) == scenarios
+    for name, stats in by_scenario.items():
+        assert set(stats) == {"median", "min", "max", "n", "native"}, name
+        assert stats["native"] == (name in native)
+        assert stats["min"] <= stats["median"] <= stats["max"], name
+    sample = got["study_10k_sample"]
+    assert sample["runs"] >= 1 and sample["physics_steps"] > 0
+    assert 0 < got["study_10k_raw_floor_h"] and 0 < got["study_10k_projected_h"]
+    assert got["peak_rss_mib_recorded_10s"] > 50
 
 
 def test_bench_refuses_unknown_arguments():

@@ -116,13 +116,13 @@ def execute(
     scheduler: Any = None,
     limit: int | None = None,
     progress: bool = True,
-    batch: int = 1,
+    batch: int | None = None,
 ) -> dict[str, Any]:
     """Run the study's unfinished runs (the first ``limit`` of the plan if given) and
     return counts. ``scheduler``: a Dask scheduler address (``tcp://…``) or an existing
     ``distributed.Client``; default a local process pool of ``workers`` processes.
     ``batch``: runs each local worker (or Dask task) takes at once, as one batch of robots
-    (:func:`run_batch_jobs`; 1: one run at a time)."""
+    (:func:`run_batch_jobs`; 1: one run at a time; None: :func:`auto_batch`)."""
     out = Path(out)
     prepare(plan, out)
     results = Results(out)
@@ -143,7 +143,9 @@ def execute(
     pending: list[dict[str, Any]] = []
     last = time.monotonic()
     failed = 0
-    rows = _engine(plan, todo, workers, scheduler, batch)
+    n_workers = workers or os.cpu_count() or 1
+    size = auto_batch(len(todo), n_workers) if batch is None else batch
+    rows = _engine(plan, todo, workers, scheduler, size)
     try:
         for row in rows:
             if _interrupted_row(row):  # Ctrl-C reached the run before it reached us
@@ -178,6 +180,18 @@ def execute(
         "skipped": len(wanted) - len(todo),
         "failed": failed,
     }
+
+
+AUTO_BATCH_MAX = 8
+"""The largest batch :func:`auto_batch` gives: a Ctrl-C drops at most this many runs under
+way per worker, and a batch's rows reach the table together."""
+
+
+def auto_batch(runs: int, workers: int) -> int:
+    """The batch size of a study of ``runs`` runs on ``workers`` workers when none is asked:
+    at least four batches per worker (so that the last ones balance), at most
+    :data:`AUTO_BATCH_MAX` runs each; 1 for a small study."""
+    return max(1, min(AUTO_BATCH_MAX, runs // (4 * max(1, workers))))
 
 
 class _sigint_ignored:

@@ -1,0 +1,222 @@
+"""Benchmarks of issue 27: native coverage, every scenario's closed loop against raw MuJoCo,
+a 10,000-run study projected from a timed sample, a recorded run's own peak memory.
+
+``make bench`` calls these through ``benchmarks/run.py``; each also runs alone:
+``python benchmarks/scale.py coverage | ratios [SECONDS REPEATS] | study [RUNS SECONDS
+WORKERS] | memory [SECONDS]`` prints its JSON.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY_10K = ROOT / "studies" / "arm_targets_7_1.toml"
+STUDY_10K_RUN_S = 20.0
+"""Simulated seconds of each run of the projected study (issue 27: 20 s each)."""
+
+
+def _stats(ratios: list[float]) -> dict[str, float | int]:
+    return {
+        "median": statistics.median(ratios),
+        "min": min(ratios),
+        "max": max(ratios),
+        "n": len(ratios),
+    }
+
+
+def _started(sc: Any) -> tuple[Any, Any, float]:
+    """A scenario's controller and mujoco plant, at its start; and its control step [s]."""
+    from nhmm.controllers import build_controller
+    from nhmm.plants import make_plant
+    from nhmm.run_plan import check_plant_step, plan_steps, start
+
+    ctrl = build_controller(sc, "mujoco")
+    dt, *_ = plan_steps(sc, ctrl, "mujoco", None)
+    plant = make_plant("mujoco", sc)
+    check_plant_step(plant, dt, sc)
+    start(sc, "mujoco", ctrl, plant, dt)
+    return ctrl, plant, dt
+
+
+def bundled() -> list[Path]:
+    return sorted((ROOT / "scenarios").glob("*.toml"))
+
+
+def native_coverage() -> dict[str, Any]:
+    """The share of bundled scenarios whose every step runs native on mujoco
+    (:meth:`Plant.why_not_native` at the start is None), and why each other one does not
+    (for a governed one, also why not with the governor off: whether its law is compiled)."""
+    from nhmm.control.governor import GovernedController
+    from nhmm.scenario import load_scenario
+
+    why: dict[str, dict[str, str | None]] = {}
+    for path in bundled():
+        sc = load_scenario(path)
+        ctrl, plant, _ = _started(sc)
+        reason = plant.why_not_native(ctrl)
+        laws = [getattr(part, "controller", None) for part in (sc.platform, sc.arm)]
+        row: dict[str, str | None] = {
+            "laws": " + ".join(str(getattr(c, "kind", "-")) for c in laws if c is not None),
+            "why_not": reason,
+        }
+        if reason is not None and isinstance(ctrl, GovernedController):
+            off = sc.with_overrides({"governor.enabled": False})
+            ctrl_off, plant_off, _ = _started(off)
+            row["ungoverned_why_not"] = plant_off.why_not_native(ctrl_off)
+        why[path.stem] = row
+    native = [k for k, v in why.items() if v["why_not"] is None]
+    return {"native_coverage": len(native) / len(why), "native_scenarios": native, "why": why}
+
+
+def closed_loop_ratios(seconds: float = 1.0, repeats: int = 3) -> dict[str, Any]:
+    """Every bundled scenario's closed loop on mujoco over raw ``mj_step`` of its own model,
+    per physics step (:func:`closed_loop_ratio`); which path ran is said beside it."""
+    return {p.stem: closed_loop_ratio(p, seconds, repeats) for p in bundled()}
+
+
+def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any]:
+    """One scenario's loop wall time of runs of 2D and D simulated seconds, differenced
+    (setup cancels), over D seconds of raw steps of its model from its start state:
+    ``repeats`` interleaved pairs."""
+    from nhmm.run import simulate
+    from nhmm.scenario import load_scenario
+
+    sc = load_scenario(path)
+    ctrl, plant, _ = _started(sc)
+    m, d = plant.model, plant.data
+    n_phys = round(seconds / m.opt.timestep)
+    spec = mujoco.mjtState.mjSTATE_INTEGRATION
+    s0 = np.zeros(mujoco.mj_stateSize(m, spec))
+    mujoco.mj_getState(m, d, s0, spec)
+
+    def raw() -> float:
+        mujoco.mj_setState(m, d, s0, spec)
+        t0 = time.perf_counter()
+        for _ in range(n_phys):
+            mujoco.mj_step(m, d)
+        return time.perf_counter() - t0
+
+    def closed() -> float:
+        long = simulate(sc, plant="mujoco", duration=2 * seconds, progress=False)
+        short = simulate(sc, plant="mujoco", duration=seconds, progress=False)
+        if not (long.completed and short.completed):
+            raise RuntimeError(f"{path.stem}: {long.status} / {short.status}")
+        return long.wall_s - short.wall_s
+
+    ratios = []
+    for _ in range(repeats):
+        cost = raw()
+        ratios.append(closed() / cost)
+    return {**_stats(ratios), "native": plant.why_not_native(ctrl) is None}
+
+
+def study_10k(
+    runs: int = 200, seconds: float = STUDY_10K_RUN_S, workers: int = 2
+) -> dict[str, Any]:
+    """A timed sample of the first ``runs`` runs of ``studies/arm_targets_7_1.toml`` (its
+    three laws in turn), ``seconds`` each, on ``workers`` local workers, projected to
+    10,000 runs [h]; beside it the floor: the sample's physics steps at the raw
+    ``mj_step`` cost measured before and after it (the median of both), spread over the
+    workers, projected likewise."""
+    import pyarrow.parquet as pq
+
+    from nhmm.study.execute import execute
+    from nhmm.study.spec import load_study
+
+    text = STUDY_10K.read_text().replace("duration = 60.0", f"duration = {seconds}")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "study.toml"
+        path.write_text(text)
+        plan = load_study(path)
+        raw_before, h = raw_step_s(plan.scenario_of(plan.runs[0]))
+        t0 = time.perf_counter()
+        execute(plan, Path(tmp) / "out", workers=workers, limit=runs, progress=False)
+        wall = time.perf_counter() - t0
+        raw_after, _ = raw_step_s(plan.scenario_of(plan.runs[0]))
+        rows = pq.read_table(Path(tmp) / "out" / "results.parquet").to_pylist()
+    phys = sum(round(float(r["summary.duration_s"]) / h) for r in rows if not r["failed"])
+    raw = statistics.median([raw_before, raw_after])
+    scale = 10_000 / len(rows) / 3600.0
+    return {
+        "study_10k_projected_h": wall * scale,
+        "study_10k_raw_floor_h": phys * raw / workers * scale,
+        "study_10k_sample": {
+            "runs": len(rows),
+            "failed": sum(bool(r["failed"]) for r in rows),
+            "seconds_each": seconds,
+            "workers": workers,
+            "wall_s": wall,
+            "loop_wall_s": sum(float(r.get("summary.wall_s") or 0.0) for r in rows),
+            "physics_steps": phys,
+            "raw_mj_step_us": raw * 1e6,
+            "by_law_loop_wall_s": {
+                law: sum(float(r.get("summary.wall_s") or 0.0) for r in rows if r["law"] == law)
+                for law in sorted({r["law"] for r in rows})
+            },
+        },
+    }
+
+
+def raw_step_s(sc: Any, steps: int = 2000) -> tuple[float, float]:
+    """Raw ``mj_step`` cost of a scenario's mujoco model from its start [s a step] (the median
+    of three loops) and the model's physics step [s]."""
+    _, plant, _ = _started(sc)
+    m, d = plant.model, plant.data
+
+    def loop() -> float:
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+        return (time.perf_counter() - t0) / steps
+
+    return statistics.median(loop() for _ in range(3)), float(m.opt.timestep)
+
+
+def peak_rss_mib(seconds: float = 10.0) -> float:
+    """Peak RSS [MiB] of one child process that runs ``nhmm run paper_7_1_arm_ncs --plant
+    mujoco`` for ``seconds`` with its recordings (MCAP, Rerun, plots): that child's own
+    rusage (``os.wait4``), not ``RUSAGE_CHILDREN``, which holds the largest of every child
+    waited for so far (a study's pool workers, the peer's process)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        code = (
+            "from nhmm.cli import main; import sys; "
+            f"sys.exit(main(['run', 'paper_7_1_arm_ncs', '--plant', 'mujoco', "
+            f"'--duration', '{seconds}', '--out', {tmp!r}]))"
+        )
+        proc = subprocess.Popen(
+            [sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        if proc.returncode:
+            raise RuntimeError(f"the recorded run exited with {proc.returncode}")
+    return usage.ru_maxrss / 1024.0
+
+
+if __name__ == "__main__":
+    what, *rest = sys.argv[1:] or ["coverage"]
+    nums = [float(v) for v in rest]
+    if what == "coverage":
+        got: Any = native_coverage()
+    elif what == "ratios":
+        got = closed_loop_ratios(nums[0] if nums else 1.0, int(nums[1]) if len(nums) > 1 else 3)
+    elif what == "study":
+        args = (int(nums[0]), nums[1], int(nums[2])) if len(nums) == 3 else ()
+        got = study_10k(*args)
+    elif what == "memory":
+        got = {"peak_rss_mib_recorded_10s": peak_rss_mib(nums[0] if nums else 10.0)}
+    else:
+        sys.exit("usage: benchmarks/scale.py coverage | ratios [S R] | study [N S W] | memory [S]")
+    print(json.dumps(got, indent=1))
