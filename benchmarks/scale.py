@@ -3,7 +3,8 @@ a 10,000-run study projected from a timed sample, a recorded run's own peak memo
 
 ``make bench`` calls these through ``benchmarks/run.py``; each also runs alone:
 ``python benchmarks/scale.py coverage | ratios [SECONDS REPEATS] | study [RUNS SECONDS
-WORKERS] | memory [SECONDS]`` prints its JSON.
+WORKERS] | memory [SECONDS] | model [REPEATS] | phases [RUNS SECONDS] | parquet [ROWS]``
+prints its JSON.
 """
 
 from __future__ import annotations
@@ -205,6 +206,117 @@ def peak_rss_mib(seconds: float = 10.0) -> float:
     return usage.ru_maxrss / 1024.0
 
 
+def model_build(repeats: int = 9) -> dict[str, Any]:
+    """The full robot's model built by dm_control's text (``cached=False``) over the same
+    model from the per-process spec (:func:`nhmm.model.build_model`): interleaved pairs,
+    each a different perturbation (a cache of whole models would not help a study that
+    varies the model); the two absolute medians beside [ms]."""
+    from nhmm.kinematics.ncs_arm import GearRatios
+    from nhmm.model import ModelScales, Parts, build_model
+
+    build_model(Parts.BOTH, GearRatios(1.0, 1.0))  # the spec parsed once, as in a worker
+    fresh, cached = [], []
+    for i in range(repeats):
+        args = (Parts.BOTH, GearRatios(1.0 + 1e-3 * i, 1.0), ModelScales(link_mass=1 + 0.01 * i))
+        t0 = time.perf_counter()
+        build_model(*args, cached=False)
+        fresh.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        build_model(*args)
+        cached.append(time.perf_counter() - t0)
+    return {
+        "model_build_fresh_over_cached": _stats(
+            [a / b for a, b in zip(fresh, cached, strict=True)]
+        ),
+        "model_build_fresh_ms": statistics.median(fresh) * 1e3,
+        "model_build_cached_ms": statistics.median(cached) * 1e3,
+    }
+
+
+def run_phases(runs: int = 6, seconds: float = 2.0) -> dict[str, Any]:
+    """Where a study run's time goes outside its loop [ms, medians over ``runs`` runs of
+    ``studies/arm_targets_7_1.toml`` at ``seconds`` each, in this process, after one
+    warm-up run]: the job (:func:`nhmm.study.jobs.run_job`) whole, its loop
+    (``summary.wall_s``), and the controller, the plant (of which the model and the
+    settling), the start and the summary, timed by wrapping those functions."""
+    import nhmm.metrics
+    import nhmm.plants.mujoco.plant as plant_mod
+    import nhmm.run as run_mod
+    from nhmm.plants.mujoco.configuration import Configuration
+    from nhmm.study.jobs import jobs_of, run_job
+    from nhmm.study.spec import load_study
+
+    times: dict[str, list[float]] = {}
+
+    def timed(owner: Any, name: str, key: str) -> None:
+        fn = getattr(owner, name)
+
+        def wrapper(*a: Any, **k: Any) -> Any:
+            t0 = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                times.setdefault(key, []).append(time.perf_counter() - t0)
+
+        setattr(owner, name, wrapper)
+
+    timed(run_mod, "build_controller", "controller")
+    timed(run_mod, "make_plant", "plant")
+    timed(plant_mod, "build_model", "of_which_model")
+    timed(Configuration, "_settle", "of_which_settle")
+    timed(run_mod, "start", "start")
+    timed(nhmm.metrics, "summarize", "summary")
+    plan = load_study(STUDY_10K)
+    jobs = list(jobs_of(plan, plan.runs[: runs + 1]))
+    for job in jobs:
+        job["scenario"]["duration"] = seconds
+    run_job(jobs[0])
+    times.clear()
+    total, loop = [], []
+    for job in jobs[1:]:
+        t0 = time.perf_counter()
+        row = run_job(job)
+        total.append(time.perf_counter() - t0)
+        loop.append(float(row["summary.wall_s"]))
+    out = {"job": statistics.median(total) * 1e3, "loop": statistics.median(loop) * 1e3}
+    out.update({k: statistics.median(v) * 1e3 for k, v in times.items()})
+    return {"runs": runs, "seconds_each": seconds, "median_ms": out}
+
+
+def results_cost(rows: int = 10_000, per_part: int = 4) -> dict[str, Any]:
+    """What the results folder costs a study of ``rows`` runs [s]: rows appended as parts of
+    ``per_part`` (a 2 s flush at two runs a second), the resume's ``done()`` over all of
+    them, and the final ``consolidate()``; each row a copy of one real 7.1 row (about 100
+    columns) with its own run id."""
+    from nhmm.study.jobs import jobs_of, run_job
+    from nhmm.study.results import Results
+    from nhmm.study.spec import load_study
+
+    plan = load_study(STUDY_10K)
+    job = next(jobs_of(plan, plan.runs[:1]))
+    job["scenario"]["duration"] = 0.05
+    row = run_job(job)
+    with tempfile.TemporaryDirectory() as tmp:
+        res = Results(Path(tmp))
+        t0 = time.perf_counter()
+        for start in range(0, rows, per_part):
+            part = range(start, min(rows, start + per_part))
+            res.append([{**row, "index": i, "run_id": f"r{i:05d}"} for i in part])
+        t1 = time.perf_counter()
+        assert len(res.done()) == rows
+        t2 = time.perf_counter()
+        res.consolidate()
+        t3 = time.perf_counter()
+    return {
+        "rows": rows,
+        "columns": len(row),
+        "append_s": t1 - t0,
+        "append_ms_per_row": (t1 - t0) / rows * 1e3,
+        "done_s": t2 - t1,
+        "consolidate_s": t3 - t2,
+    }
+
+
 if __name__ == "__main__":
     what, *rest = sys.argv[1:] or ["coverage"]
     nums = [float(v) for v in rest]
@@ -215,8 +327,17 @@ if __name__ == "__main__":
     elif what == "study":
         args = (int(nums[0]), nums[1], int(nums[2])) if len(nums) == 3 else ()
         got = study_10k(*args)
+    elif what == "model":
+        got = model_build(int(nums[0]) if nums else 9)
+    elif what == "phases":
+        got = run_phases(int(nums[0]), nums[1]) if len(nums) == 2 else run_phases()
+    elif what == "parquet":
+        got = results_cost(int(nums[0])) if nums else results_cost()
     elif what == "memory":
         got = {"peak_rss_mib_recorded_10s": peak_rss_mib(nums[0] if nums else 10.0)}
     else:
-        sys.exit("usage: benchmarks/scale.py coverage | ratios [S R] | study [N S W] | memory [S]")
+        sys.exit(
+            "usage: benchmarks/scale.py coverage | ratios [S R] | study [N S W] | memory [S] "
+            "| model [R] | phases [N S] | parquet [ROWS]"
+        )
     print(json.dumps(got, indent=1))

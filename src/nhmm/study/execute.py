@@ -5,8 +5,9 @@ Layout of a study folder (``--out``)::
 
     study.toml            the study file, as run
     plan.json             every run: index, id, sample, law, plant, parameters
-    results/part-*.parquet  finished runs, one file per flush (written to a temporary
-                          name, then renamed: a part on disk is always whole)
+    results/part-*.parquet  finished runs, one file per flush, every 32 merged into one
+                          (written to a temporary name, then renamed: a part on disk
+                          is always whole; :mod:`nhmm.study.results`)
     results.parquet       all rows in run order (rewritten when a run of the study ends)
     recordings/<run_id>/  the worst runs by ``rank_by``, if ``record_worst`` asks
 
