@@ -11,6 +11,7 @@ equilibrium found once per model (:meth:`Configuration.settled`).
 
 from __future__ import annotations
 
+import hashlib
 from math import cos, sin
 
 import mujoco
@@ -23,6 +24,21 @@ from nhmm.state import NQ, NZETA, Q, Z
 
 SETTLE_FREE_S = 1.0
 """Free steps [s] that let the chassis come to rest on its sprung casters when settling."""
+
+_SETTLED: dict[bytes, dict[str, float]] = {}
+"""Settled values by the digest of the model's saved bytes: a process's runs on one model (a
+study that varies starts, targets or gains) settle it once. Settling is a function of the
+model alone (MuJoCo is deterministic, and :meth:`Configuration._settle` starts from
+``mj_resetData``), so a memo hit gives the very same numbers."""
+SETTLED_CAP = 64
+"""Models :data:`_SETTLED` holds at most (emptied when full)."""
+
+
+def model_digest(model: mujoco.MjModel) -> bytes:
+    """SHA-256 of ``mj_saveModel``'s bytes: equal for bit-identical models only."""
+    buf = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buf)
+    return hashlib.sha256(buf.tobytes()).digest()
 
 
 class Configuration:
@@ -39,7 +55,16 @@ class Configuration:
         self, model: mujoco.MjModel, index: ModelIndex, ratios: GearRatios, d: mujoco.MjData
     ) -> None:
         self.model, self.n, self.ratios = model, index, ratios
-        self._settled = self._settle(d)
+        key = model_digest(model)
+        settled = _SETTLED.get(key)
+        if settled is None:
+            settled = self._settle(d)
+            if len(_SETTLED) >= SETTLED_CAP:
+                _SETTLED.clear()
+            _SETTLED[key] = settled
+        else:
+            mujoco.mj_resetData(model, d)  # as _settle leaves it
+        self._settled = dict(settled)
         pitch = self._settled.get("pitch", 0.0)
         self._tilt = np.array([cos(pitch / 2), 0.0, sin(pitch / 2), 0.0])
         """The chassis' settled pitch on its supports, as a quaternion (no yaw, no roll)."""
