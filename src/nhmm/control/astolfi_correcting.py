@@ -121,6 +121,8 @@ class AstolfiCorrecting(PartController):
         return 1.0 - sigma, -rate / BRAKE_S
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """ζr at (t, q): Astolfi's times the brake's factor (1 before the switch) until the
+        corrector starts, then the corrector's."""
         brake = self._brake(t)
         if brake is None:
             return self.corrector.zeta_ref(t, q)
@@ -130,6 +132,8 @@ class AstolfiCorrecting(PartController):
     def reference(
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) at (t, q), ζ̇r along ``zeta``: the brake's factor s and its rate ṡ
+        applied to Astolfi's (product rule) until the corrector starts, then the corrector's."""
         brake = self._brake(t)
         if brake is None:
             return self.corrector.reference(t, q, zeta)

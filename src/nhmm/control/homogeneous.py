@@ -149,7 +149,7 @@ class HomogeneousLaw(ChainLaw):
 
 @law("homogeneous", part="both", config=HomogeneousConfig)
 def build_homogeneous(cfg: HomogeneousConfig, setup: PartSetup) -> HomogeneousLaw:
-    """M'Closkey–Murray homogeneous time-varying feedback, exponential in the norm ρ"""
+    """M'Closkey–Murray homogeneous time-varying feedback, exponential in the norm ρ."""
     return HomogeneousLaw(setup.chart.n, cfg)
 
 

@@ -92,5 +92,5 @@ class PometLaw(ChainedLaw):
 
 @law("pomet", part="platform", config=PometConfig)
 def build_pomet(cfg: PometConfig, setup: PartSetup) -> PometLaw:
-    """Pomet-type C^∞ time-varying feedback for the platform (rate 1/sqrt(t))"""
+    """Pomet-type C^∞ time-varying feedback for the platform (rate 1/sqrt(t))."""
     return PometLaw(setup.chart.n, cfg)

@@ -163,5 +163,5 @@ class SampledSteering(ChainedLaw):
 
 @law("sampled_steering", part="both", config=SampledSteeringConfig)
 def build_sampled_steering(cfg: SampledSteeringConfig, setup: PartSetup) -> SampledSteering:
-    """Sinusoidal steering re-planned every period to a contracted state (ρ-exponential)"""
+    """Sinusoidal steering re-planned every period to a contracted state (ρ-exponential)."""
     return SampledSteering(setup.chart.n, cfg)

@@ -83,7 +83,8 @@ def chain_feedback(
     Args:
         x: Chained state, shape (n,) (x[0] = x1).
         xdot: ẋ, shape (n,), or None (then the rate is 0).
-        u1, du1: u1 and its rate.
+        u1: The first input u1.
+        du1: Its rate u̇1.
         k: k_2..k_n, shape (n−1,).
         scale: s_i for i = 2..n and their rates, shape (2, n−1) (Samson: ones and zeros).
 
@@ -192,5 +193,5 @@ class SamsonLaw(ChainLaw):
 
 @law("samson", part="both", config=SamsonConfig)
 def build_samson(cfg: SamsonConfig, setup: PartSetup) -> SamsonLaw:
-    """Samson's smooth time-varying feedback (asymptotic, polynomial rate, not exponential)"""
+    """Samson's smooth time-varying feedback (asymptotic, polynomial rate, not exponential)."""
     return SamsonLaw(setup.chart.n, cfg)

@@ -226,5 +226,5 @@ class SinusoidalSteering(ChainedLaw):
 
 @law("sinusoidal", part="both", config=SinusoidalConfig)
 def build_sinusoidal(cfg: SinusoidalConfig, setup: PartSetup) -> SinusoidalSteering:
-    """Murray–Sastry sinusoidal steering, open loop, start to target in `duration`"""
+    """Murray–Sastry sinusoidal steering, open loop, start to target in `duration`."""
     return SinusoidalSteering(setup.chart.n, cfg)

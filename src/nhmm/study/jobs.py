@@ -105,6 +105,7 @@ def _param(v: Any) -> Any:
 
 
 def jobs_of(plan: StudyPlan, runs: list[Run]) -> Iterator[dict[str, Any]]:
+    """The picklable job of each run: its ids, law, plant, parameters and scenario."""
     for run in runs:
         sc = plan.scenario_of(run)
         yield {
