@@ -44,6 +44,7 @@ def bundled_studies() -> list[str]:
 
 
 def cmd_study_run(args: argparse.Namespace) -> int:
+    """``nhmm study run``: run a study's unfinished runs; returns the exit code."""
     from nhmm.study.execute import StudyInterrupted, execute, record_worst
     from nhmm.study.spec import load_study
 
@@ -84,6 +85,7 @@ def cmd_study_run(args: argparse.Namespace) -> int:
 
 
 def cmd_study_status(args: argparse.Namespace) -> int:
+    """``nhmm study status``: print how far a study folder is; returns the exit code."""
     from nhmm.study.results import status
 
     s = status(Path(args.dir))
@@ -99,6 +101,7 @@ def cmd_study_status(args: argparse.Namespace) -> int:
 
 
 def cmd_study_report(args: argparse.Namespace) -> int:
+    """``nhmm study report``: write a study folder's report; returns the exit code."""
     from nhmm.study.report import report
 
     for p in report(Path(args.dir), style=args.style):

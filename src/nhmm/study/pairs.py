@@ -1,7 +1,8 @@
 """A study's laws against its open loop, pair by pair: each law's window figures and, per
 parameter set (the same start and target for every law), its error over the open loop's.
 
-The open loop is the law labelled :data:`OPEN_LOOP` (a study without one gets the window
+The open loop is the study's ``open_loop`` law, by default the one labelled
+:data:`OPEN_LOOP` (a study without one gets the window
 figures only). The ratio of a pair is ``window.<key>.max`` of the law over the open
 loop's on the same sample and plant: 1/30 means the feedback's worst error over the hold
 window is 30× below the open loop's there.
@@ -25,7 +26,7 @@ def _num(v: Any) -> float | None:
     return float(v) if isinstance(v, int | float) and np.isfinite(v) else None
 
 
-def pair_table(rows: list[dict[str, Any]], key: str) -> dict[str, Any]:
+def pair_table(rows: list[dict[str, Any]], key: str, open_loop: str = OPEN_LOOP) -> dict[str, Any]:
     """Per law × plant: median and worst of each window figure of ``key`` over the completed
     runs, and (laws other than the open loop) the ratio of its window max to the open loop's
     per sample: ``ratios`` (sample -> ratio), median, worst and the worst pair's sample.
@@ -33,6 +34,7 @@ def pair_table(rows: list[dict[str, Any]], key: str) -> dict[str, Any]:
     Args:
         rows: The study's rows (:class:`nhmm.study.results.Results`).
         key: An error key of summary.json ``window`` (e.g. ``arm_max_joint_rad``).
+        open_loop: The law label the ratios divide by (a study's ``open_loop``).
     """
     by: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
     for r in rows:
@@ -48,8 +50,8 @@ def pair_table(rows: list[dict[str, Any]], key: str) -> dict[str, Any]:
                 "median": float(np.median(vals)) if vals.size else None,
                 "worst": float(np.max(vals)) if vals.size else None,
             }
-        ref = by.get((OPEN_LOOP, plant))
-        if law != OPEN_LOOP and ref:
+        ref = by.get((open_loop, plant))
+        if law != open_loop and ref:
             ratios = {}
             for s, r in runs.items():
                 a = _num(r.get(f"summary.window.{key}.max"))
@@ -68,14 +70,14 @@ def pair_table(rows: list[dict[str, Any]], key: str) -> dict[str, Any]:
     return out
 
 
-def markdown(table: dict[str, Any], key: str) -> str:
+def markdown(table: dict[str, Any], key: str, open_loop: str = OPEN_LOOP) -> str:
     """The table as a report.md section."""
     lines = [
         "",
-        f"## Window figures of `{key}` and the ratio to `{OPEN_LOOP}`",
+        f"## Window figures of `{key}` and the ratio to `{open_loop}`",
         "",
         "Median and worst over the runs of the window max, RMS and median; ratio: the law's "
-        f"window max over `{OPEN_LOOP}`'s on the same sample (median, worst, worst sample).",
+        f"window max over `{open_loop}`'s on the same sample (median, worst, worst sample).",
         "",
         "| law | plant | runs | max med / worst | RMS med / worst | median med / worst "
         "| ratio median | ratio worst (sample) |",
@@ -93,15 +95,17 @@ def markdown(table: dict[str, Any], key: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write(rows: list[dict[str, Any]], rank_by: str, dest: Path, md: Path) -> list[Path]:
+def write(
+    rows: list[dict[str, Any]], rank_by: str, dest: Path, md: Path, open_loop: str = OPEN_LOOP
+) -> list[Path]:
     """Append the section to ``md`` and write ``dest/pairs.json`` when ``rank_by`` is a window
     figure (``window.<key>.<figure>``); returns the files written (none otherwise)."""
     parts = rank_by.split(".")
     if len(parts) != 3 or parts[0] != "window":
         return []
-    table = pair_table(rows, parts[1])
+    table = pair_table(rows, parts[1], open_loop)
     with md.open("a") as f:
-        f.write(markdown(table, parts[1]))
+        f.write(markdown(table, parts[1], open_loop))
     out = dest / "pairs.json"
     out.write_text(json.dumps(table, indent=1) + "\n")
     return [out]

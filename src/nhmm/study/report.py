@@ -24,28 +24,18 @@ from typing import Any
 import numpy as np
 
 from nhmm.plots import (
-    SCREEN,
-    FigureStyle,
     drawing,
     figure_style,
     legend_in,
     panels_and_legend,
     save_styled,
 )
-from nhmm.study import pairs
+from nhmm.study import coupling, leaderboard, pairs
+from nhmm.study.ecdf import ecdf_figure, ecdf_steps
+from nhmm.study.ecdf import groups_of as _groups
+from nhmm.study.ecdf import unit_of as _unit
+from nhmm.study.ecdf import values_of as _values
 from nhmm.study.results import Results, read_plan
-
-
-def _groups(rows: list[dict[str, Any]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
-    out: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        out.setdefault((r["law"], r["plant"]), []).append(r)
-    return out
-
-
-def _values(rows: list[dict[str, Any]], key: str) -> np.ndarray:
-    vals = [r.get(key) for r in rows if not r["failed"]]
-    return np.array([float(v) for v in vals if isinstance(v, int | float)], dtype=float)
 
 
 def _fmt(v: float | None) -> str:
@@ -94,6 +84,7 @@ def summary_table(rows: list[dict[str, Any]], rank_by: str) -> list[dict[str, An
 
 
 def markdown(name: str, rank_by: str, table: list[dict[str, Any]], threshold: Any) -> str:
+    """The report's first sections: ``rank_by`` per law × plant, and the platform's turns."""
     lines = [
         f"# Study {name}",
         "",
@@ -123,62 +114,6 @@ def markdown(name: str, rank_by: str, table: list[dict[str, Any]], threshold: An
                 f"| {_fmt(e.get('settle_median_s'))} |"
             )
     return "\n".join(lines) + "\n"
-
-
-def ecdf_steps(values: np.ndarray, n_runs: int, lo: float, hi: float) -> tuple[Any, Any]:
-    r"""The empirical CDF :math:`F(x) = \#\{v_i \le x\} / N` of ``values`` as a step
-    curve from ``lo`` to ``hi`` (``where="post"``): 0 up to the smallest value, a step of
-    1/N at each value, ``len(values) / N`` from the largest on; N = ``n_runs`` counts the
-    failed runs too (no value: the curve stops short of 1 by their fraction). One run is a
-    curve too (0, then one step).
-
-    Returns:
-        x and y, shape (len(values) + 2,) each.
-    """
-    v = np.sort(values)
-    x = np.concatenate([[lo], v, [hi]])
-    y = np.concatenate([[0.0], np.arange(1, v.size + 1) / n_runs, [v.size / n_runs]])
-    return x, y
-
-
-def ecdf_figure(
-    groups: dict[tuple[str, str], list[dict[str, Any]]],
-    key: str,
-    rank_by: str,
-    title: str,
-    style: FigureStyle = SCREEN,
-) -> Any:
-    """The ECDF of ``key`` per law × plant on a log x axis (:func:`ecdf_steps`)."""
-    with drawing(style):
-        fig, axes, legend_ax = panels_and_legend(
-            style, 1, panel_aspect=0.55, legend_rows=len(groups)
-        )
-        ax = axes[0]
-        values = {g: np.maximum(_values(rs, key), 1e-16) for g, rs in sorted(groups.items())}
-        drawn = [v for v in values.values() if v.size]
-        if drawn:
-            lo = min(float(v.min()) for v in drawn) / 2
-            hi = max(float(v.max()) for v in drawn) * 2
-            for (law, plant), v in values.items():
-                if v.size:
-                    x, y = ecdf_steps(v, len(groups[(law, plant)]), lo, hi)
-                    ax.step(x, y, where="post", label=f"{law} / {plant} ({v.size} runs)")
-        ax.set_xscale("log")
-        ax.set_xlabel(f"{rank_by} [{_unit(rank_by)}]")
-        ax.set_ylabel("fraction of runs ≤ x [-]")
-        ax.set_ylim(0, 1.02)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_title(title)
-        legend_in(legend_ax, axes)
-    return fig
-
-
-def _unit(key: str) -> str:
-    """The unit of a summary key by its suffix (``_m``, ``_rad``, ``_s``)."""
-    for suffix, unit in (("_m", "m"), ("_rad", "rad"), ("_s", "s"), ("_mps", "m/s")):
-        if key.endswith(suffix):
-            return unit
-    return "-"
 
 
 def report(out: str | os.PathLike[str], *, style: str = "screen") -> list[Path]:
@@ -248,7 +183,14 @@ def report(out: str | os.PathLike[str], *, style: str = "screen") -> list[Path]:
     threshold = next((r.get("summary.settle_threshold") for r in rows if not r["failed"]), None)
     md = dest / "report.md"
     md.write_text(markdown(plan["name"], rank_by, table, threshold))
-    written += pairs.write(rows, rank_by, dest, md)  # laws vs the open loop, per sample
+    laws = list(dict.fromkeys(r["law"] for r in plan["runs"]))
+    ol = leaderboard.open_loop_of(out, laws) or pairs.OPEN_LOOP
+    written += pairs.write(rows, rank_by, dest, md, ol)  # laws vs the open loop, per sample
+    written += leaderboard.write(out, plan, rows, dest, md, fig_style)
+    written += coupling.write(rows, plan, dest, md)
     (dest / "report.json").write_text(json.dumps(table, indent=1) + "\n")
     written += [md, dest / "report.json"]
     return written
+
+
+__all__ = ["ecdf_figure", "ecdf_steps", "markdown", "report", "summary_table"]

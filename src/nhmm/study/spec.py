@@ -20,7 +20,7 @@ import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, Strict, StrictInt, ValidationError, model_validator
@@ -32,85 +32,22 @@ from nhmm.errors import NhmmError, ScenarioError
 from nhmm.file_input import format_errors, read_toml
 from nhmm.plants import PlantName
 from nhmm.scenario import Scenario, load_scenario
+from nhmm.study.vary import Vary
 
-NUMBER = Annotated[StrictNum, Rng(-1e6, 1e6)]
 MAX_RUNS = 100_000
 """Most runs a study may plan."""
 
 
-KINDS = ("values", "uniform", "loguniform", "normal", "ring", "uniform_each")
-"""The ways a parameter varies (one per :class:`Vary`)."""
-
-
-class Vary(_Strict):
-    """How one parameter varies: exactly one of the keys."""
-
-    values: Annotated[list[Any], Field(min_length=1, max_length=1000)] | None = Field(
-        default=None, description="a grid axis: every value (numbers, or arrays)"
-    )
-    uniform: Annotated[list[NUMBER], Field(min_length=2, max_length=2)] | None = Field(
-        default=None, description="[lo, hi]: drawn uniformly"
-    )
-    loguniform: (
-        Annotated[list[Annotated[StrictNum, Rng(1e-300, 1e300)]], Field(min_length=2, max_length=2)]
-        | None
-    ) = Field(default=None, description="[lo, hi] > 0: log drawn uniformly")
-    normal: Annotated[list[NUMBER], Field(min_length=2, max_length=2)] | None = Field(
-        default=None, description="[mean, standard deviation]"
-    )
-    ring: (
-        Annotated[list[Annotated[StrictNum, Rng(0.0, 1e3)]], Field(min_length=2, max_length=2)]
-        | None
-    ) = Field(
-        default=None,
-        description="[r_min, r_max] [m]: a platform pose [r cos α, r sin α, θ], r uniform, "
-        "α and θ uniform on [−π, π)",
-    )
-    uniform_each: Annotated[list[NUMBER], Field(min_length=3, max_length=3)] | None = Field(
-        default=None,
-        description="[lo, hi, n]: an array of n values, each drawn uniformly (e.g. a start_deg)",
-    )
-
-    @model_validator(mode="after")
-    def _one(self) -> Vary:
-        given = [k for k in KINDS if getattr(self, k) is not None]
-        if len(given) != 1:
-            raise ValueError(f"give exactly one of {KINDS} (got {given or 'none'})")
-        for k in ("uniform", "loguniform", "ring", "uniform_each"):
-            v = getattr(self, k)
-            if v is not None and not v[0] <= v[1]:
-                raise ValueError(f"{k} = {v}: need lo <= hi")
-        if self.uniform_each is not None and self.uniform_each[2] not in range(1, 101):
-            raise ValueError(f"uniform_each = {self.uniform_each}: n must be a whole 1 … 100")
-        if self.normal is not None and self.normal[1] < 0:
-            raise ValueError(f"normal = {self.normal}: the standard deviation must be >= 0")
-        return self
-
-    @property
-    def is_grid(self) -> bool:
-        return self.values is not None
-
-    def draw(self, rng: np.random.Generator) -> Any:
-        if self.uniform is not None:
-            lo, hi = self.uniform
-            return float(rng.uniform(lo, hi))
-        if self.loguniform is not None:
-            lo, hi = self.loguniform
-            return float(math.exp(rng.uniform(math.log(lo), math.log(hi))))
-        if self.normal is not None:
-            mean, sd = self.normal
-            return float(rng.normal(mean, sd))
-        if self.uniform_each is not None:
-            lo, hi, n = self.uniform_each
-            return [float(v) for v in rng.uniform(lo, hi, int(n))]
-        assert self.ring is not None
-        r_lo, r_hi = self.ring
-        r = float(rng.uniform(r_lo, r_hi))
-        alpha, theta = (float(v) for v in rng.uniform(-math.pi, math.pi, 2))
-        return [r * math.cos(alpha), r * math.sin(alpha), theta]
+Axis = Literal["sample", "law", "plant"]
+ORDER: tuple[Axis, ...] = ("sample", "law", "plant")
+"""The default run order, outermost first: every law and plant of a sample before the next."""
+AXES = 2
+"""Law axes a ``cross`` takes (the platform's and the arm's)."""
 
 
 class Study(_Strict):
+    """A study file's keys (``studies/README.md``), validated."""
+
     version: Annotated[int, Strict(), Field(ge=1, le=1, description="file format version: 1")]
     name: Annotated[
         str, Strict(), Field(pattern=r"^[A-Za-z0-9_.-]+$", min_length=1, max_length=100)
@@ -120,9 +57,26 @@ class Study(_Strict):
         description="the base scenario: a bundled name, or a path relative to the study file"
     )
     plants: Annotated[list[PlantName], Field(min_length=1, max_length=3)]
-    laws: Annotated[dict[str, dict[str, Any]], Field(min_length=1, max_length=20)] = Field(
+    laws: Annotated[dict[str, dict[str, Any]], Field(max_length=20)] = Field(
+        default_factory=dict,
         description="label -> dotted overrides of the base ({} = the base as it is); "
-        "platform_law / arm_law: a registered kind, a law table, or module:name"
+        "platform_law / arm_law: a registered kind, a law table, or module:name",
+    )
+    cross: Annotated[
+        dict[str, Annotated[dict[str, dict[str, Any]], Field(min_length=1, max_length=20)]],
+        Field(max_length=AXES),
+    ] = Field(
+        default_factory=dict,
+        description="two law axes, axis -> label -> overrides: the laws are their product, "
+        "labelled '<label 1>+<label 2>' (instead of laws)",
+    )
+    order: Annotated[list[Axis], Field(min_length=3, max_length=3)] = Field(
+        default_factory=lambda: list(ORDER),
+        description="the run order, outermost first (what --limit and a resume run first)",
+    )
+    open_loop: Annotated[str, Strict(), Field(min_length=1, max_length=100)] | None = Field(
+        default=None,
+        description="the law the report's ratios divide by (default the law 'open_loop')",
     )
     vary: Annotated[dict[str, Vary], Field(max_length=50)] = Field(default_factory=dict)
     samples: Annotated[StrictInt, Field(ge=1, le=MAX_RUNS)] = Field(
@@ -142,11 +96,22 @@ class Study(_Strict):
 
     @model_validator(mode="after")
     def _labels(self) -> Study:
-        for label in self.laws:
+        if bool(self.laws) == bool(self.cross):
+            raise ValueError("give exactly one of 'laws' (1-20 laws) and 'cross' (two law axes)")
+        if self.cross and len(self.cross) != AXES:
+            raise ValueError(f"cross has axes {list(self.cross)}: give exactly {AXES}")
+        for label in [*self.laws, *self.cross, *(k for v in self.cross.values() for k in v)]:
             if not label.replace("_", "").replace("-", "").isalnum():
                 raise ValueError(f"law label {label!r}: letters, digits, '_' and '-' only")
         if len(set(self.plants)) != len(self.plants):
             raise ValueError(f"plants {self.plants}: each at most once")
+        if sorted(self.order) != sorted(ORDER):
+            raise ValueError(f"order = {self.order}: each of {list(ORDER)} once")
+        laws = law_table(self)  # a key both axes set fails here, in the file's message
+        if self.open_loop is not None and self.open_loop not in laws:
+            raise ValueError(
+                f"open_loop = {self.open_loop!r}: not a law of the study ({list(laws)})"
+            )
         return self
 
 
@@ -162,6 +127,7 @@ class Run:
 
     @property
     def run_id(self) -> str:
+        """The run's id: ``<index>-<law>-<plant>`` (its folder and table key)."""
         return f"{self.index:06d}-{self.law}-{self.plant}"
 
 
@@ -188,6 +154,28 @@ class StudyPlan:
         return self.scenarios[run.law].with_overrides(
             over, source=f"{self.source}: run {run.run_id}"
         )
+
+
+def law_table(study: Study) -> dict[str, dict[str, Any]]:
+    """The study's laws, label -> overrides: ``laws`` as given, or the product of the two
+    ``cross`` axes (label ``"<a>+<b>"``, the overrides of both; a key in both is an error).
+
+    Raises:
+        ValueError: The two axes' laws set the same key.
+    """
+    if not study.cross:
+        return dict(study.laws)
+    (ax_a, laws_a), (ax_b, laws_b) = study.cross.items()
+    out: dict[str, dict[str, Any]] = {}
+    for (a, over_a), (b, over_b) in itertools.product(laws_a.items(), laws_b.items()):
+        both = sorted(set(over_a) & set(over_b))
+        if both:
+            raise ValueError(
+                f"cross.{ax_a}.{a} and cross.{ax_b}.{b} both set {both}: an axis's laws must "
+                "set keys of their own"
+            )
+        out[f"{a}+{b}"] = {**over_a, **over_b}
+    return out
 
 
 def noise_seed(seed: int, sample: int) -> int:
@@ -227,17 +215,18 @@ def load_study(path: str | Path) -> StudyPlan:
         base = load_scenario(rel if rel.is_file() else resolve_scenario(base_arg))
     except NhmmError as err:
         raise ScenarioError(f"{p}: key 'base' = {base_arg!r}: {err}") from None
+    laws = law_table(study)
     grid = math.prod(len(v.values) for v in study.vary.values() if v.values is not None)
-    total = grid * study.samples * len(study.laws) * len(study.plants)
+    total = grid * study.samples * len(laws) * len(study.plants)
     if total > MAX_RUNS:
         raise ScenarioError(
             f"{p}: key 'samples' = {study.samples}: {total} runs planned (grid {grid} × samples "
-            f"× {len(study.laws)} laws × {len(study.plants)} plants); a study is at most "
+            f"× {len(laws)} laws × {len(study.plants)} plants); a study is at most "
             f"{MAX_RUNS}"
         )
     sets = parameter_sets(study)
     scenarios, python_laws = {}, {}
-    for label, given in study.laws.items():
+    for label, given in laws.items():
         over, python_laws[label] = split_laws(given, str(p), label)
         scenarios[label] = base.with_overrides(over, source=f"{p}: key 'laws.{label}'")
     if sets:  # the first parameter set on each law: a bad key or value fails here, named
@@ -246,12 +235,21 @@ def load_study(path: str | Path) -> StudyPlan:
                 sc.with_overrides(sets[0])
             except ScenarioError as err:
                 raise ScenarioError(f"{p}: key 'vary' on law '{label}': {err}") from None
+    return StudyPlan(study, p, base, scenarios, plan_runs(study, sets, list(laws)), python_laws)
+
+
+def plan_runs(study: Study, sets: list[dict[str, Any]], laws: list[str]) -> list[Run]:
+    """Every run, in the study's ``order`` (outermost first); indices in that order."""
+    axes: dict[str, list[Any]] = {
+        "sample": list(range(len(sets))),
+        "law": laws,
+        "plant": list(study.plants),
+    }
     runs: list[Run] = []
-    for s, params in enumerate(sets):
-        for label in study.laws:
-            for plant in study.plants:
-                runs.append(Run(len(runs), s, label, plant, params))
-    return StudyPlan(study, p, base, scenarios, runs, python_laws)
+    for combo in itertools.product(*(axes[k] for k in study.order)):
+        at = dict(zip(study.order, combo, strict=True))
+        runs.append(Run(len(runs), at["sample"], at["law"], at["plant"], sets[at["sample"]]))
+    return runs
 
 
 LAW_KEYS = {"platform_law": "platform.controller", "arm_law": "arm.controller"}
@@ -290,4 +288,13 @@ def split_laws(
     return over, python
 
 
-__all__ = ["Run", "Study", "StudyPlan", "Vary", "load_study", "noise_seed", "parameter_sets"]
+__all__ = [
+    "Run",
+    "Study",
+    "StudyPlan",
+    "Vary",
+    "law_table",
+    "load_study",
+    "noise_seed",
+    "parameter_sets",
+]

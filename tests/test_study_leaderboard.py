@@ -1,0 +1,192 @@
+"""The controller studies (studies/controllers_*.toml), the study keys they use (``order``,
+``cross``, ``open_loop``), their leaderboards and coupling tables, and their determinism
+over the number of workers."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from nhmm.errors import ScenarioError
+from nhmm.study import coupling, leaderboard
+from nhmm.study.execute import WALL_COLUMNS, execute
+from nhmm.study.spec import load_study
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "s.toml"
+    p.write_text(text)
+    return p
+
+
+HEAD = 'version = 1\nname = "t"\nbase = "paper_7_2_platform_astolfi"\nplants = ["kinematic"]\n'
+
+
+def test_controller_studies_use_the_bundled_starts_and_pairs():
+    """The comparison runs on the same seeded starts / pairs as starts_7_2 / arm_targets_7_1."""
+    for mine, theirs in (
+        ("controllers_platform", "starts_7_2"),
+        ("controllers_arm", "arm_targets_7_1"),
+    ):
+        a, b = load_study(STUDIES / f"{mine}.toml"), load_study(STUDIES / f"{theirs}.toml")
+        sets_a = {r.sample: r.params for r in a.runs}
+        sets_b = {r.sample: r.params for r in b.runs}
+        assert sets_a == sets_b
+    plat = load_study(STUDIES / "controllers_platform.toml")
+    assert len(plat.runs) == 7 * 2 * 100
+    # order plant, law, sample: the first 700 runs are the kinematic plant's
+    assert {r.plant for r in plat.runs[:700]} == {"kinematic"}
+    assert plat.runs[699].law == "zhang_hirschorn"
+
+
+def test_coupling_study_is_the_product_of_the_law_axes():
+    plan = load_study(STUDIES / "controllers_coupling.toml")
+    labels = list(plan.scenarios)
+    assert len(labels) == 7 * 10 and labels[0] == "astolfi+ncs_polynomial"
+    sc = plan.scenario_of(plan.runs[labels.index("homogeneous+sampled_steering")])
+    assert sc.platform.controller.kind == "homogeneous"
+    assert sc.arm.controller.kind == "sampled_steering"
+    assert sc.duration == 60.0 and sc.window.start_s == 50.0
+
+
+def test_default_order_is_unchanged():
+    """Studies without ``order`` keep their run ids (a resume of an older folder still works)."""
+    plan = load_study(STUDIES / "starts_7_2.toml")
+    assert [(r.sample, r.law, r.plant) for r in plan.runs[:4]] == [
+        (0, "zhang_hirschorn", "kinematic"),
+        (0, "zhang_hirschorn", "mujoco"),
+        (0, "astolfi", "kinematic"),
+        (0, "astolfi", "mujoco"),
+    ]
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        ('order = ["plant", "law", "law"]\n[laws.a]\n', ["order", "each of"]),
+        ('order = ["plant", "law"]\n[laws.a]\n', ["order"]),
+        ('open_loop = "b"\n[laws.a]\n', ["open_loop", "'b'", "not a law"]),
+        ("[laws.a]\n[cross.x.b]\n[cross.y.c]\n", ["exactly one of 'laws'"]),
+        ("[cross.x.b]\n", ["exactly 2"]),
+        (
+            "[cross.x.b]\nduration = 2.0\n[cross.y.c]\nduration = 3.0\n",
+            ["cross.x.b", "cross.y.c", "duration"],
+        ),
+        ('[cross.x.b]\n[cross."y+".c]\n', ["'y+'", "letters"]),
+    ],
+)
+def test_bad_keys_are_named(tmp_path, extra, words):
+    with pytest.raises(ScenarioError) as err:
+        load_study(_write(tmp_path, HEAD + extra))
+    for w in words:
+        assert w in str(err.value)
+    assert "s.toml" in str(err.value)
+
+
+def _row(law, sample, plant="kinematic", **summary):
+    row = {"law": law, "plant": plant, "sample": sample, "index": sample, "failed": False}
+    row.update({f"summary.{k}": v for k, v in summary.items()})
+    return row
+
+
+def test_leaderboard_figures():
+    """Reached fraction, never-settled as +inf, the per-sample ratio to the open loop."""
+    key = "platform_position_m"
+    rows = [
+        _row(
+            "fb",
+            0,
+            **{
+                f"window.{key}.max": 1e-4,
+                f"settle_time_s.{key}": 5.0,
+                "reached.platform.reached": True,
+                "governor.slowdown": 1.2,
+            },
+        ),
+        _row(
+            "fb",
+            1,
+            **{
+                f"window.{key}.max": 4e-3,
+                f"settle_time_s.{key}": None,
+                "reached.platform.reached": False,
+                "governor.slowdown": 1.5,
+            },
+        ),
+        _row("ol", 0, **{f"window.{key}.max": 1e-2}),
+        _row("ol", 1, **{f"window.{key}.max": 2e-2}),
+        {**_row("fb", 2), "failed": True},
+    ]
+    planned = {("fb", "kinematic"): 4, ("ol", "kinematic"): 4}
+    board = leaderboard.leaderboard(rows, planned, "platform", "ol")["kinematic"]
+    fb = board[0]
+    assert (fb["finished"], fb["failed"], fb["planned"]) == (3, 1, 4)
+    assert fb["reached"] == 0.5
+    assert fb["settle_s"]["worst"] == math.inf and fb["settle_s"]["median"] == math.inf
+    assert fb["ratio"]["median"] == pytest.approx((1e-4 / 1e-2 + 4e-3 / 2e-2) / 2)
+    assert fb["ratio"]["worst"] == pytest.approx(0.2)
+    assert fb["slowdown"]["worst"] == 1.5
+    assert board[1]["ratio"]["median"] is None  # the open loop has no ratio to itself
+    md = leaderboard.markdown({"kinematic": board}, "platform", "ol")
+    assert "(5 of 8 runs)" in md and "| 3 of 4 (1 failed) | 50% | never / never |" in md
+
+
+def test_coupling_effects():
+    """The reference row (first platform law) and column (first arm law) are 1; others the ratio."""
+
+    def r(law, arm, plat):
+        return _row(
+            law, 0, **{"window.arm_max_joint_rad.max": arm, "window.platform_position_m.max": plat}
+        )
+
+    laws = ["p0+a0", "p0+a1", "p1+a0", "p1+a1"]
+    rows = [
+        r("p0+a0", 1e-3, 1e-4),
+        r("p0+a1", 2e-3, 3e-4),
+        r("p1+a0", 4e-3, 1e-5),
+        r("p1+a1", 1e-3, 5e-5),
+    ]
+    t = coupling.coupling_table(rows, laws, "kinematic")
+    p = t["pairs"]
+    assert p["p0+a1"]["arm_effect"] == 1.0 and p["p1+a0"]["platform_effect"] == 1.0
+    assert p["p1+a0"]["arm_effect"] == pytest.approx(4.0)
+    assert p["p1+a1"]["arm_effect"] == pytest.approx(0.5)
+    assert p["p0+a1"]["platform_effect"] == pytest.approx(3.0)
+    assert p["p1+a1"]["platform_effect"] == pytest.approx(5.0)
+    assert t["spread"]["arm_over_platform_laws"]["a0"] == pytest.approx(4.0)
+    assert "4 of 4 pairs" in coupling.markdown(t)
+
+
+def _short(plan, seconds):
+    """The plan's kinematic runs of sample 0, every law, ``seconds`` long (window: the last
+    half): each law's code path, cheaply."""
+    over = {"duration": seconds, "window.start_s": seconds / 2}
+    scenarios = {k: sc.with_overrides(over) for k, sc in plan.scenarios.items()}
+    runs = [r for r in plan.runs if r.sample == 0 and r.plant == "kinematic"]
+    study = plan.study.model_copy(update={"duration": None})
+    return dataclasses.replace(plan, study=study, scenarios=scenarios, runs=runs)
+
+
+# Zhang-Hirschorn warns that its gain condition fails beyond M = 1.249 (the study runs it
+# anyway, allow_gain_violation): a warning, not an error, as in `nhmm study run`
+@pytest.mark.filterwarnings("ignore::nhmm.errors.NhmmWarning")
+@pytest.mark.parametrize("name", ["controllers_platform", "controllers_arm"])
+def test_same_table_with_one_and_two_workers(tmp_path, name):
+    """Every law of the study, one start each: the table but its wall columns is the same
+    for 1 and 2 workers (a run depends on its scenario only, never on its worker)."""
+    plan = _short(load_study(STUDIES / f"{name}.toml"), 0.3)
+    tables = []
+    for w in (1, 2):
+        execute(plan, tmp_path / f"w{w}", workers=w, progress=False)
+        t = pq.read_table(tmp_path / f"w{w}" / "results.parquet")
+        tables.append(t.drop([c for c in WALL_COLUMNS if c in t.column_names]).to_pylist())
+    assert len(tables[0]) == len(plan.scenarios)
+    assert json.dumps(tables[0], sort_keys=True) == json.dumps(tables[1], sort_keys=True)
+    assert not [(r["law"], r["message"]) for r in tables[0] if r["failed"]]
