@@ -94,6 +94,7 @@ nav:
       - The MuJoCo models: design/models.md
       - Holding the arm: arm_hold.md
       - Stabilizers of the literature: literature.md
+      - Leaderboards: leaderboards.md
   - The paper's errata and choices: errata.md
   - Performance: performance.md
   - GPU feasibility: gpu.md

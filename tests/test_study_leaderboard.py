@@ -190,3 +190,34 @@ def test_same_table_with_one_and_two_workers(tmp_path, name):
     assert len(tables[0]) == len(plan.scenarios)
     assert json.dumps(tables[0], sort_keys=True) == json.dumps(tables[1], sort_keys=True)
     assert not [(r["law"], r["message"]) for r in tables[0] if r["failed"]]
+
+
+@pytest.mark.filterwarnings("ignore::nhmm.errors.NhmmWarning")
+def test_report_and_page_of_a_partial_study(tmp_path):
+    """A study under way: the report and the docs page say n of N, and draw the median
+    start's paths once they are recorded."""
+    from nhmm.study.docs_page import write_page
+
+    plan = _short(load_study(STUDIES / "controllers_platform.toml"), 0.3)
+    plan = dataclasses.replace(plan, runs=plan.runs[:3])  # astolfi, sinusoidal, samson
+    out = tmp_path / "out"
+    execute(plan, out, workers=1, progress=False, limit=2)
+    page = write_page([out], tmp_path / "docs" / "leaderboards.md")
+    text = page.read_text()
+    assert "**2 of 3 runs finished**" in text
+    assert "#### kinematic (2 of 3 runs)" in text
+    assert "| samson | kinematic | 0 | 1 |" in text  # the cost table lists the unfinished cell
+    assert (tmp_path / "docs" / "img" / "leaderboards" / "controllers_platform").is_dir()
+
+
+def test_median_start_is_the_median_task():
+    """The paths figure's start: as many of the 100 ring starts lie nearer the target as
+    farther (49 and 50: the lower median of an even count)."""
+    from nhmm.study.paths import median_sample
+
+    plan = load_study(STUDIES / "controllers_platform.toml")
+    listing = {"runs": [{"sample": r.sample, "params": r.params} for r in plan.runs]}
+    s = median_sample(listing)
+    d = {r.sample: math.hypot(*r.params["platform.start"][:2]) for r in plan.runs}
+    assert sum(v < d[s] for v in d.values()) == 49
+    assert sum(v > d[s] for v in d.values()) == 50

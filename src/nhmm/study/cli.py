@@ -102,10 +102,20 @@ def cmd_study_status(args: argparse.Namespace) -> int:
 
 def cmd_study_report(args: argparse.Namespace) -> int:
     """``nhmm study report``: write a study folder's report; returns the exit code."""
+    from nhmm.study.paths import record_paths
     from nhmm.study.report import report
 
-    for p in report(Path(args.dir), style=args.style):
-        print(f"  {p}")
+    dirs = [Path(d) for d in args.dir]
+    for d in dirs:
+        if args.record_paths:
+            for p in record_paths(d):
+                print(f"  path: {p}")
+        for p in report(d, style=args.style):
+            print(f"  {p}")
+    if args.docs:
+        from nhmm.study.docs_page import INTRO, write_page
+
+        print(f"  page: {write_page(dirs, Path(args.docs), INTRO)}")
     return 0
 
 
@@ -151,5 +161,13 @@ def add_study_commands(command: Any) -> None:
     st.add_argument("dir", metavar="DIR", help="the study folder")
     st.add_argument("--json", action="store_true", help="print JSON")
     rep = child("report", cmd_study_report, "figures and a Markdown table of a study folder")
-    rep.add_argument("dir", metavar="DIR", help="the study folder")
+    rep.add_argument("dir", metavar="DIR", nargs="+", help="the study folder(s)")
+    rep.add_argument(
+        "--record-paths",
+        action="store_true",
+        help="first simulate the median start's finished runs again, for the paths figure",
+    )
+    rep.add_argument(
+        "--docs", metavar="PAGE", help="also write the leaderboards page of the folders (Markdown)"
+    )
     add_style_argument(rep)

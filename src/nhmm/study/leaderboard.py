@@ -128,7 +128,9 @@ def leaderboard(
             "final": _stats([_num(r.get(f"summary.errors.{key}")) for r in ok]),
             "window": _stats([_num(r.get(f"summary.window.{key}.max")) for r in ok]),
             "window_span": _span(ok, key),
-            "turns": _stats([_num(r.get("summary.turns.total")) for r in ok]),
+            "turns": _stats(  # the platform's (an arm study's platform follows its circle)
+                [_num(r.get("summary.turns.total")) for r in ok if part == "platform"]
+            ),
             "path_m": _stats([_num(r.get("summary.path_length_m")) for r in ok]),
             "torque_nm": _stats([_largest(r, "summary.torque.max_abs.") for r in ok]),
             "friction_use": _stats([_largest(r, "summary.slip.", "_friction_use_max") for r in ok]),
@@ -245,11 +247,14 @@ def write(
     for plant in board:
         mine = {g: rs for g, rs in groups_of(rows).items() if g[1] == plant}
         n = sum(len(v) for v in mine.values())
+        if not n:  # nothing finished on this plant yet: no figure
+            continue
+        of_plant = sum(v for (_, p), v in planned.items() if p == plant)
         for col, what, stem in (
             (f"summary.settle_time_s.{key}", "time to 1e-3", "time_ecdf"),
             (f"summary.window.{key}.max", "window max", "window_ecdf"),
         ):
-            title = f"{plan['name']} on {plant}: {what} ({n} of {sum(planned.values())} runs)"
+            title = f"{plan['name']} on {plant}: {what} ({n} of {of_plant} runs)"
             fig = ecdf_figure(mine, col, col.removeprefix("summary."), title, style)
             written += save_styled(fig, dest / f"{stem}_{plant}", style)
     fig = paths_figure(out, part, style)

@@ -1,0 +1,164 @@
+"""The leaderboards docs page, made from study folders in one command
+(``nhmm study report DIR... --docs docs/leaderboards.md``): per study its report
+(:func:`nhmm.study.report.report`), its leaderboards or coupling tables, its figures
+(copied next to the page), how far it is ("n of N runs"), what its runs cost here and
+under what load, and the projected wall time of the rest.
+
+Cost: each finished row's ``wall_s`` (one run, one worker). A law × plant with no finished
+row takes its cost from the folder's ``cost.jsonl`` (one probe run per law and plant:
+lines of ``{"law", "plant", "wall_s"}``) if there is one. Load: the folder's ``load.log``
+(lines ``<time> <1, 5, 15 min load averages> …``, written while the study ran).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import statistics
+from pathlib import Path
+from typing import Any
+
+from nhmm.study.results import Results, read_plan
+
+INTRO = """\
+The literature's stabilizers for chained systems (docs/literature.md) and the paper's
+laws, side by side on the kinematic plant and on the mujoco plant (rolling by contact),
+from the seeded starts of the paper's bundled studies: the 7.2 platform from the 100 ring
+starts of `starts_7_2` (`studies/controllers_platform.toml`), the 7.1 arm from the 24
+start/target pairs of `arm_targets_7_1` (`studies/controllers_arm.toml`), and the coupling
+of the two parts' laws on the full robot (`studies/controllers_coupling.toml`). Each study
+file's comment says why each law runs as long as it does and which window its errors are
+quoted over.
+
+Run and regenerate (one worker, as measured here; `--limit N` runs the first N of the
+study's run order, a second call resumes):
+
+```sh
+nice -n 10 nhmm study run controllers_platform --workers 1   # then controllers_arm, ...
+nhmm study report recordings/study_controllers_platform recordings/study_controllers_arm \\
+    recordings/study_controllers_coupling --record-paths --docs docs/leaderboards.md
+```
+
+A study under way is reported on the runs it has: every table says "n of N". **None of
+the three studies has completed on this machine**; the tables below are partial.
+
+"""
+
+
+def _costs(out: Path, rows: list[dict[str, Any]]) -> dict[tuple[str, str], tuple[float, str]]:
+    """Per law × plant: the median wall time of one run [s] and where it comes from."""
+    walls: dict[tuple[str, str], list[float]] = {}
+    for r in rows:
+        if isinstance(r.get("wall_s"), int | float):
+            walls.setdefault((r["law"], r["plant"]), []).append(float(r["wall_s"]))
+    out_costs = {g: (statistics.median(v), f"{len(v)} runs") for g, v in walls.items()}
+    probe = out / "cost.jsonl"
+    if probe.is_file():
+        for line in probe.read_text().splitlines():
+            d = json.loads(line)
+            out_costs.setdefault((d["law"], d["plant"]), (float(d["wall_s"]), "1 probe"))
+    return out_costs
+
+
+def _load(out: Path) -> str:
+    """The 1-minute load averages logged while the study ran: min, median, max."""
+    log = out / "load.log"
+    if not log.is_file():
+        return "not logged"
+    vals = []
+    for line in log.read_text().splitlines():
+        parts = line.split()
+        if len(parts) >= 4 and ":" in parts[0] and not parts[0].startswith(("start", "end")):
+            try:
+                vals.append(float(parts[1]))
+            except ValueError:
+                continue
+    if not vals:
+        return "not logged"
+    return (
+        f"1-min load average {min(vals):.1f} … {max(vals):.1f} (median "
+        f"{statistics.median(vals):.1f}) over {len(vals)} samples, 2 cores"
+    )
+
+
+def study_section(out: Path, img: Path, page: Path) -> str:
+    """One study's section of the page; its figures are copied into ``img``."""
+    from nhmm.study.report import report
+
+    written = report(out)
+    plan = read_plan(out)
+    rows = Results(out).rows()
+    planned: dict[tuple[str, str], int] = {}
+    for r in plan["runs"]:
+        planned[(r["law"], r["plant"])] = planned.get((r["law"], r["plant"]), 0) + 1
+    done: dict[tuple[str, str], int] = {}
+    for r in rows:
+        done[(r["law"], r["plant"])] = done.get((r["law"], r["plant"]), 0) + 1
+    costs = _costs(out, rows)
+    name = plan["name"]
+    lines = [
+        f"## {name}",
+        "",
+        f"**{len(rows)} of {len(plan['runs'])} runs finished** (folder `{out}`; the study "
+        f"file as run is its `study.toml`). Load while it ran: {_load(out)}.",
+        "",
+        "Cost per run on this machine (one worker, `nice -n 10`, the load above) and the "
+        "projected wall time of the runs not yet made:",
+        "",
+        "| law | plant | finished | planned | wall per run [s] (median, from) | rest [h] |",
+        "|---|---|---|---|---|---|",
+    ]
+    total_rest, unknown = 0.0, 0
+    for (law, plant), n in planned.items():
+        have = done.get((law, plant), 0)
+        cost = costs.get((law, plant))
+        rest = None if cost is None else (n - have) * cost[0] / 3600
+        total_rest += rest or 0.0
+        unknown += rest is None and n > have
+        c = "—" if cost is None else f"{cost[0]:.0f} ({cost[1]})"
+        r_txt = "—" if rest is None else f"{rest:.2f}"
+        lines.append(f"| {law} | {plant} | {have} | {n} | {c} | {r_txt} |")
+    spent = sum(float(r["wall_s"]) for r in rows if isinstance(r.get("wall_s"), int | float))
+    lines += [
+        "",
+        f"Runs made: {spent / 3600:.2f} h of run time. The rest: **{total_rest:.1f} h** on one "
+        f"worker at this load"
+        + (f" (and {unknown} cells with no cost measured)" if unknown else "")
+        + ".",
+        "",
+    ]
+    md = (out / "report" / "report.md").read_text()
+    for head in ("## Leaderboard per plant", "## Coupling on"):
+        if head in md:
+            section = md[md.index(head) :].replace("\n### ", "\n#### ")
+            lines.append(section.replace("## ", "### ", 1))
+            break
+    dest = img / name
+    shutil.rmtree(dest, ignore_errors=True)  # figures of an earlier state of the study
+    dest.mkdir(parents=True)
+    for f in written:
+        if f.suffix == ".png" and f.stem.split("_")[0] in ("time", "window", "paths"):
+            shutil.copyfile(f, dest / f.name)
+            rel = (dest / f.name).relative_to(page.parent)
+            lines += ["", f"![{name}: {f.stem}]({rel.as_posix()})"]
+    return "\n".join(lines) + "\n"
+
+
+def write_page(folders: list[Path], page: Path, intro: str = "") -> Path:
+    """Write the page from the study folders (in order); returns its path."""
+    img = page.parent / "img" / "leaderboards"
+    parts = [
+        "# Leaderboards: the literature's stabilizers on the physics plant",
+        "",
+        "<!-- generated by: nhmm study report "
+        + " ".join(str(f) for f in folders)
+        + f" --docs {page} (do not edit by hand) -->",
+        "",
+        intro,
+    ]
+    parts += [study_section(f, img, page) for f in folders]
+    page.write_text("\n".join(parts))
+    return page
+
+
+__all__ = ["study_section", "write_page"]
