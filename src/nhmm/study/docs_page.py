@@ -60,6 +60,32 @@ def _costs(out: Path, rows: list[dict[str, Any]]) -> dict[tuple[str, str], tuple
     return out_costs
 
 
+def _probes(out: Path, rank_by: str) -> list[str]:
+    """The probe runs of ``cost.jsonl`` as a table: what each law did on sample 0."""
+    probe = out / "cost.jsonl"
+    if not probe.is_file():
+        return []
+    lines = [
+        'Probe runs (sample 0 of every law and plant, the cost column\'s "1 probe"; '
+        "`recordings/cost/`): what each did.",
+        "",
+        f"| law | plant | simulated [s] | wall [s] | `{rank_by}` | slowdown | status |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for line in probe.read_text().splitlines():
+        d = json.loads(line)
+        v = d.get(f"summary.{rank_by}")
+        w = f"{v:.3g}" if isinstance(v, int | float) else "—"
+        slow = d.get("summary.governor.slowdown")
+        s = "—" if slow is None else f"{slow:.3g}"
+        status = (d["message"] or d["status"])[:160].replace("|", "/")
+        lines.append(
+            f"| {d['law']} | {d['plant']} | {d.get('summary.duration_s', '—')} "
+            f"| {d['wall_s']:.0f} | {w} | {s} | {status} |"
+        )
+    return [*lines, ""]
+
+
 def _load(out: Path) -> str:
     """The 1-minute load averages logged while the study ran: min, median, max."""
     log = out / "load.log"
@@ -127,6 +153,7 @@ def study_section(out: Path, img: Path, page: Path) -> str:
         + ".",
         "",
     ]
+    lines += _probes(out, plan["rank_by"])
     md = (out / "report" / "report.md").read_text()
     for head in ("## Leaderboard per plant", "## Coupling on"):
         if head in md:

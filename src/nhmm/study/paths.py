@@ -38,15 +38,16 @@ def median_sample(plan: dict[str, Any]) -> int:
 
 
 def record_paths(out: Path) -> list[Path]:
-    """Simulate the median start's runs that the table has finished and whose path is not
-    saved yet; returns the files written (``paths/<run_id>.npz``)."""
+    """Simulate the median start's runs that the table has completed (a failed run has no
+    whole path) and whose path is not saved yet; returns the files written
+    (``paths/<run_id>.npz``)."""
     from nhmm.run import simulate
     from nhmm.study.results import Results, read_plan
     from nhmm.study.spec import load_study
 
     plan = read_plan(out)
     s = median_sample(plan)
-    done = Results(out).done()
+    done = {r["run_id"] for r in Results(out).rows() if not r["failed"]}  # completed runs
     study = load_study(out / "study.toml")
     dest = out / "paths"
     dest.mkdir(exist_ok=True)
