@@ -49,7 +49,8 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
     Returns:
         ``platform_laws``, ``arm_laws`` (in order), ``pairs``: ``"p+a"`` -> ``arm``,
         ``platform`` (window max), ``arm_effect``, ``platform_effect`` (the ratios of the
-        module docstring; None where a run is missing), and ``spread``.
+        module docstring; None where a run is missing or failed), ``spread``, and
+        ``failed``: label -> the message of each run that did not complete.
     """
     p_laws = list(dict.fromkeys(law.split(SEPARATOR)[0] for law in laws))
     a_laws = list(dict.fromkeys(law.split(SEPARATOR)[1] for law in laws))
@@ -77,6 +78,7 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
 
     return {
         "plant": plant,
+        "failed": {k: str(r.get("message", ""))[:200] for k, r in by.items() if r.get("failed")},
         "platform_laws": p_laws,
         "arm_laws": a_laws,
         "pairs": pairs,
@@ -120,6 +122,10 @@ def markdown(table: dict[str, Any]) -> str:
         for p in p_laws:
             cells = [_g(pairs[f"{p}+{a}"][key]) for a in a_laws]
             lines.append(f"| {p} | " + " | ".join(cells) + " |")
+        lines.append("")
+    if table["failed"]:
+        lines += ["Runs that did not complete (no window: — above):", ""]
+        lines += [f"- `{k}`: {msg}" for k, msg in table["failed"].items()]
         lines.append("")
     sp = table["spread"]
     lines += [

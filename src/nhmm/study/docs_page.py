@@ -40,7 +40,20 @@ nhmm study report recordings/study_controllers_platform recordings/study_control
 ```
 
 A study under way is reported on the runs it has: every table says "n of N". **None of
-the three studies has completed on this machine**; the tables below are partial.
+the three studies has completed on this machine**; the tables below are partial, and each
+study's cost table projects the rest at the load it was measured under (five agents on 2
+cores: the wall times are several times an idle machine's).
+
+Known limits of these tables:
+
+* **Path length** is "—": the run summary has no `path_length_m` yet (the leaderboard
+  reads it once `nhmm.metrics.summarize` writes it).
+* **Sinusoidal steering on mujoco**: its window (the last 5 s of a 20 s run, from 15 s)
+  begins before the governed plan ends (the plan's 12 s of law clock end at about 15.1 s
+  of plant time, slowed 1.26×), so its window max includes the plan's last motion; its
+  final error is the figure to compare.
+* A run that does not complete (tipped over, left its chart, diverged) is counted in
+  "failed" and has no figures; the coupling section lists each one's message.
 
 """
 
