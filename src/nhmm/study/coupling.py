@@ -78,7 +78,11 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
 
     return {
         "plant": plant,
-        "failed": {k: str(r.get("message", ""))[:200] for k, r in by.items() if r.get("failed")},
+        "failed": {
+            k: str(r.get("message") or r.get("status"))[:200]
+            for k, r in by.items()
+            if r.get("failed")
+        },
         "platform_laws": p_laws,
         "arm_laws": a_laws,
         "pairs": pairs,

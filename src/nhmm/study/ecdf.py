@@ -46,8 +46,10 @@ def ecdf_figure(
     rank_by: str,
     title: str,
     style: FigureStyle = SCREEN,
+    unit: str | None = None,
 ) -> Any:
-    """The ECDF of ``key`` per law × plant on a log x axis (:func:`ecdf_steps`)."""
+    """The ECDF of ``key`` per law × plant on a log x axis (:func:`ecdf_steps`); the x label
+    is ``rank_by`` with ``unit`` (default: from its suffix, :func:`unit_of`)."""
     with drawing(style):
         fig, axes, legend_ax = panels_and_legend(
             style, 1, panel_aspect=0.55, legend_rows=len(groups)
@@ -63,7 +65,7 @@ def ecdf_figure(
                     x, y = ecdf_steps(v, len(groups[(law, plant)]), lo, hi)
                     ax.step(x, y, where="post", label=f"{law} / {plant} ({v.size} runs)")
         ax.set_xscale("log")
-        ax.set_xlabel(f"{rank_by} [{unit_of(rank_by)}]")
+        ax.set_xlabel(f"{rank_by} [{unit or unit_of(rank_by)}]")
         ax.set_ylabel("fraction of runs ≤ x [-]")
         ax.set_ylim(0, 1.02)
         ax.grid(True, which="both", alpha=0.3)

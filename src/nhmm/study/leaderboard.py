@@ -31,6 +31,10 @@ from nhmm.study.pairs import OPEN_LOOP
 PART_KEYS = {"platform": "platform_position_m", "arm": "arm_max_joint_rad"}
 """The error key a part's leaderboard ranks (summary ``errors`` / ``window``)."""
 UNITS = {"platform": "m", "arm": "rad"}
+ROUND_OFF = 1e-12
+"""Errors [m, rad] at or below which two runs are both at double round-off (coordinates of
+order 1 carry ~1e-16 each, grown ~1e3-fold over 1e4-1e6 steps): their ratio says nothing
+and is left out."""
 
 
 def part_of(rank_by: str) -> str:
@@ -88,7 +92,7 @@ def open_loop_ratios(
         if r["law"] != law or r["plant"] != plant or r["failed"]:
             continue
         a, b = _num(r.get(col)), ref.get(int(r["sample"]))
-        if a is not None and b:
+        if a is not None and b and max(a, b) > ROUND_OFF:
             out[int(r["sample"])] = a / b
     return out
 
@@ -202,7 +206,8 @@ def markdown(board: dict[str, list[dict[str, Any]]], part: str, open_loop: str |
         "end); friction use: the largest share of the friction cone a wheel or gear contact "
         "used (1: slides); slowdown: the governor's (plant time over law time; — "
         f"ungoverned); / {open_loop or 'open loop'}: the law's window max over the open "
-        "loop's on the same sample. Path length: — where the summary has no "
+        "loop's on the same sample (left out where both are at round-off, <= 1e-12). "
+        "Path length: — where the summary has no "
         "`path_length_m`.",
     ]
     return "\n".join(lines) + "\n"
@@ -250,12 +255,13 @@ def write(
         if not n:  # nothing finished on this plant yet: no figure
             continue
         of_plant = sum(v for (_, p), v in planned.items() if p == plant)
-        for col, what, stem in (
-            (f"summary.settle_time_s.{key}", "time to 1e-3", "time_ecdf"),
-            (f"summary.window.{key}.max", "window max", "window_ecdf"),
+        for col, what, stem, unit in (
+            (f"summary.settle_time_s.{key}", "time to 1e-3", "time_ecdf", "s"),
+            (f"summary.window.{key}.max", "window max", "window_ecdf", UNITS[part]),
         ):
             title = f"{plan['name']} on {plant}: {what} ({n} of {of_plant} runs)"
-            fig = ecdf_figure(mine, col, col.removeprefix("summary."), title, style)
+            label = col.removeprefix("summary.")
+            fig = ecdf_figure(mine, col, label, title, style, unit)
             written += save_styled(fig, dest / f"{stem}_{plant}", style)
     fig = paths_figure(out, part, style)
     if fig is not None:
