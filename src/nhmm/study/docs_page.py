@@ -51,7 +51,11 @@ Known limits of these tables:
 * **Sinusoidal steering on mujoco**: its window (the last 5 s of a 20 s run, from 15 s)
   begins before the governed plan ends (the plan's 12 s of law clock end at about 15.1 s
   of plant time, slowed 1.26×), so its window max includes the plan's last motion; its
-  final error is the figure to compare.
+  final error is the figure to compare. **On the arm** its window (10–20 s) begins before
+  its plan's end at T = 12 s: the arm sinusoidal's window max (up to 1.3 rad) is the plan
+  still moving, not a hold error; its final error is the figure to compare. (The study
+  files keep these windows so that the partial results here stay resumable; a full run
+  should first set `window.start_s` to 17 s (platform) and 12 s (arm) for sinusoidal.)
 * A run that does not complete (tipped over, left its chart, diverged) is counted in
   "failed" and has no figures; the coupling section lists each one's message.
 
