@@ -27,7 +27,8 @@ class BatchResult:
 
 def _rhs(q: np.ndarray, law: AstolfiLaw, chart: PlatformChart) -> np.ndarray:
     """q̇ (N, 3) of N platforms q (N, 3) under Astolfi's law through the chained chart:
-    the single-run chart and law, evaluated on arrays (``xp=numpy``)."""
+    the single-run chart and law, evaluated on arrays (``xp=numpy``).
+    """
     qt = q.T
     z = chart.to_chained(qt, xp=np)
     zeta = chart.zeta_from_chained(z, law.inputs(z))

@@ -12,7 +12,8 @@ def package_data(name: str, marker: str = "") -> Path:
 
     In an installed wheel it sits inside the package (``importlib.resources``); in a
     source checkout (editable install) at the repository's top level. ``marker`` is a
-    file that must exist in it."""
+    file that must exist in it.
+    """
     from importlib.resources import files
 
     here = Path(str(files("nhmm")))

@@ -63,7 +63,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def parse_sets(items: list[str] | None) -> dict[str, Any]:
     """``--set KEY=VALUE`` items as overrides; VALUE is read as a TOML value (a number,
-    true/false, a quoted string, an array), or taken as a plain string if it is none."""
+    true/false, a quoted string, an array), or taken as a plain string if it is none.
+    """
     import tomllib
 
     out: dict[str, Any] = {}

@@ -44,7 +44,8 @@ class Run:
 
 def tag_duplicates(runs: list[Run]) -> None:
     """Runs of the same scenario on the same plant (e.g. other settings) get their folder
-    name as a tag, so that the table and the legends tell them apart."""
+    name as a tag, so that the table and the legends tell them apart.
+    """
     seen: dict[tuple[str, str], int] = {}
     for r in runs:
         key = (r.summary["name"], r.summary["plant"])
@@ -227,7 +228,8 @@ def short_status(status: str) -> str:
 def format_table(rows: list[dict[str, Any]], width: int = TABLE_WIDTH) -> str:
     """The table as text of at most ``width`` columns: the columns of
     :data:`TERMINAL_COLUMNS` that hold a value, from the first, while they fit; a last
-    line names how many columns were left for compare.json."""
+    line names how many columns were left for compare.json.
+    """
     if not rows:
         return ""
 

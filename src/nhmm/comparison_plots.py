@@ -47,7 +47,8 @@ LOG_FLOOR = 1e-16
 
 def rolling_band(t: np.ndarray, err: np.ndarray, width_s: float = BAND_S) -> tuple[Any, Any]:
     """The min and max of ``err`` over a centred window of ``width_s`` around each sample
-    (shape (N,) each; the window is cut at the ends of the log)."""
+    (shape (N,) each; the window is cut at the ends of the log).
+    """
     from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
     dt = float(np.median(np.diff(t))) if len(t) > 1 else width_s
@@ -68,7 +69,8 @@ def _log_err(r: Run, key: str) -> np.ndarray:
 
 def _same_curves(runs: list[Run], key: str) -> list[list[Run]]:
     """The runs that have error ``key``, grouped where their curves coincide
-    (:data:`SAME_CURVE_LOG10`)."""
+    (:data:`SAME_CURVE_LOG10`).
+    """
     groups: list[list[Run]] = []
     for r in runs:
         if f"error_{key}" not in r.arrays:
@@ -87,7 +89,8 @@ def _same_curves(runs: list[Run], key: str) -> list[list[Run]]:
 
 def _window_note(run: Run, key: str, unit: str) -> tuple[str, float | None]:
     """A run's hold-window figures for ``key`` (summary.json ``window``) as legend text,
-    and where the window starts [s]; empty and None for a run without them."""
+    and where the window starts [s]; empty and None for a run without them.
+    """
     w = run.summary.get("window", {}).get(key)
     if not w or w.get("max") is None:
         return "", None
@@ -101,7 +104,8 @@ def _window_note(run: Run, key: str, unit: str) -> tuple[str, float | None]:
 
 def _curve_label(group: list[Run], key: str, ylabel: str, style: FigureStyle) -> str:
     """The legend text of one curve: the runs it stands for and its window figures,
-    wrapped so that a line fits the figure's width."""
+    wrapped so that a line fits the figure's width.
+    """
     unit = ylabel[ylabel.rindex("[") + 1 : -1]
     exact = all(
         np.array_equal(group[0].arrays[f"error_{key}"], g.arrays[f"error_{key}"]) for g in group
@@ -130,7 +134,8 @@ def event_rugs(
     group: list[Run], part: str, style: FigureStyle = SCREEN
 ) -> list[tuple[list[float], bool, str]]:
     """The events of ``part``'s law in each run of one curve (summary.json ``events``, e.g.
-    when each correction started): (instants [s], one-off, legend text) per run and kind."""
+    when each correction started): (instants [s], one-off, legend text) per run and kind.
+    """
     from nhmm.control.base import EVENT_NAMES
 
     out = []
@@ -148,7 +153,8 @@ def error_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[st
     """Per part present, the figure of its errors over time (not written): each distinct
     curve once, a shaded min–max band over :data:`BAND_S`, the hold window's figures in
     the legend and its start marked, the laws' events as ticks (:func:`event_rugs`, on the
-    part's first panel). Returns (file stem, figure) pairs."""
+    part's first panel). Returns (file stem, figure) pairs.
+    """
     import matplotlib.pyplot as plt
 
     out = []
@@ -225,7 +231,8 @@ def _line(ax: Any, r: Run, x: np.ndarray, y: np.ndarray, label: str | None) -> N
 
 def run_figures(runs: list[Run], style: FigureStyle = SCREEN) -> list[tuple[str, Any]]:
     """Per scenario: the joints (Fig 4/5 style; a kinematic run dotted black), the x-y
-    paths (Fig 6/7) and a governed run's λ(t). Returns (file stem, figure) pairs."""
+    paths (Fig 6/7) and a governed run's λ(t). Returns (file stem, figure) pairs.
+    """
     out: list[tuple[str, Any]] = []
     by_name: dict[str, list[Run]] = {}
     for r in runs:

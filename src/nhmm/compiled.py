@@ -29,7 +29,8 @@ def wanted(choice: bool | None = None) -> bool:
 
 def load(name: str, choice: bool | None = None) -> ModuleType | None:
     """The kernel module ``name`` (compiled, or loaded from numba's cache), or None for the
-    reference path (not wanted, or it cannot load: then a warning, once per process)."""
+    reference path (not wanted, or it cannot load: then a warning, once per process).
+    """
     if not wanted(choice):
         return None
     if name not in _LOADED:

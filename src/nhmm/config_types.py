@@ -40,7 +40,8 @@ class LawConfig(StrictModel):
 
     Subclass it for a registered law (:func:`nhmm.law`) and declare the law's keys as
     pydantic fields with their ranges and ``description``s; ``kind`` is the registered
-    name (checked by the registry)."""
+    name (checked by the registry).
+    """
 
     kind: str = Field(description="the registered law's name (nhmm list --laws)")
 

@@ -63,7 +63,8 @@ def part_setup(sc: Scenario, part: str, plant: str | None = None) -> PartSetup:
 def build_part(sc: Scenario, part: str, plant: str | None = None, law: Any = None) -> Any:
     """The law of ``part`` (:class:`Hold` if the scenario lacks the part): ``law`` if given
     (a callable ``f(t, x)``, an ``nhmm.ChainedLaw``, an ``nhmm.QLaw`` or a part
-    controller), else the registered law the part's ``controller`` table names."""
+    controller), else the registered law the part's ``controller`` table names.
+    """
     section = sc.platform if part == "platform" else sc.arm
     if section is None:
         if law is not None:
@@ -122,7 +123,8 @@ def governor_enabled(sc: Scenario, plant: str, time_reference: bool | None = Non
     under the exact linearization unless the platform's law follows a reference in time
     (circle tracking; ``time_reference``, default from the scenario's law) and
     ``governor.arm_alone`` is false. With such a platform the arm alone is governed
-    (:func:`governed`)."""
+    (:func:`governed`).
+    """
     g = sc.governor
     if g.lambda_fixed is not None:
         return False
@@ -152,7 +154,8 @@ def governed(
 ) -> RobotController:
     """``inner`` on the governor's clock where ``[governor]`` asks it; else ``inner``. With a
     platform that follows a reference in time (circle tracking) the arm alone is on the
-    clock: the platform keeps the run's time (:mod:`nhmm.control.governor`)."""
+    clock: the platform keeps the run's time (:mod:`nhmm.control.governor`).
+    """
     g = sc.governor
     circle = _time_reference(sc) if time_reference is None else time_reference
     # a reference in time keeps the run's clock: only the arm is re-timed
@@ -167,7 +170,8 @@ def governed(
 
 def laws_from_options(platform: str | None, arm: str | None) -> dict[str, Any]:
     """``nhmm run --platform-law / --arm-law module:name`` as simulate's laws; the module is
-    looked for on the path and in the current directory (as ``python -m`` would)."""
+    looked for on the path and in the current directory (as ``python -m`` would).
+    """
     import os
     import sys
 

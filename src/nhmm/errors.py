@@ -21,7 +21,8 @@ class ScenarioError(NhmmError, ValueError):
 
 class SimulationError(NhmmError, RuntimeError):
     """A run's state went bad: MuJoCo flagged a non-finite or huge qpos, qvel, qacc or ctrl
-    (the message names which), or the logged state turned non-finite."""
+    (the message names which), or the logged state turned non-finite.
+    """
 
 
 class NhmmWarning(UserWarning):

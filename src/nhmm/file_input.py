@@ -35,7 +35,8 @@ MAX_DEPTH = 6
 class NestedErrors(ValueError):
     """The errors of a table validated by a model chosen at run time (e.g. a law's config
     picked by ``kind``), raised by the validator that chose it; :func:`format_errors`
-    reports them under the table's key."""
+    reports them under the table's key.
+    """
 
     def __init__(self, model: type[BaseModel], err: ValidationError, what: str) -> None:
         super().__init__(f"{what}: {err.error_count()} problem(s)")
@@ -162,7 +163,8 @@ def read_regular_file(path: str | Path, what: str, max_bytes: int) -> bytes:
     that does not exist, is not a regular file, cannot be read or is over ``max_bytes``.
 
     The file is opened without blocking and checked on the open descriptor, so a FIFO
-    put in its place between a check and the read is refused too."""
+    put in its place between a check and the read is refused too.
+    """
     p = Path(path)
     try:
         fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
@@ -187,7 +189,8 @@ def read_regular_file(path: str | Path, what: str, max_bytes: int) -> bytes:
 
 def read_toml(path: str | Path, what: str = "scenario") -> dict[str, Any]:
     """Read a TOML file of nhmm's (a scenario, a study): at most :data:`MAX_FILE_BYTES`,
-    UTF-8, valid TOML; errors name the file. ``what`` names the kind in messages."""
+    UTF-8, valid TOML; errors name the file. ``what`` names the kind in messages.
+    """
     p = Path(path)
     raw = read_regular_file(p, what, MAX_FILE_BYTES)
     try:

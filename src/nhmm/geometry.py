@@ -46,7 +46,8 @@ class PoseFrame:
     def relative(self, q: Any) -> tuple[Any, Any, Any]:
         """Pose ``q`` = (x, y, θ) in this frame: (x_r, y_r, θ − θ_frame), θ not wrapped.
 
-        ``q``'s entries may be arrays (q[0] all x's, ...) for batches."""
+        ``q``'s entries may be arrays (q[0] all x's, ...) for batches.
+        """
         xt, yt, tht = self.pose
         dx, dy = q[0] - xt, q[1] - yt
         ct, st = self.c, self.s

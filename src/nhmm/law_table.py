@@ -42,7 +42,8 @@ def table() -> str:
 
 def print_laws() -> int:
     """``nhmm list --laws``: every registered law (built-in and plug-ins) with its part,
-    source and keys, and its one-line summary."""
+    source and keys, and its one-line summary.
+    """
     for e in entries():
         print(f"{e.kind:22s} {e.part:9s} {e.source}")
         print(f"    keys: {', '.join(e.keys()) or '(none)'}")

@@ -33,7 +33,8 @@ TURN_MERGE_S = 0.05
 
 def reversals(t: np.ndarray, x: np.ndarray, tol: float = TURN_PATH_TOL) -> np.ndarray:
     """Times of the extrema at which ``x`` reverses by more than ``tol`` each way (a
-    zig-zag filter: a move of less than ``tol`` against the current direction is not one)."""
+    zig-zag filter: a move of less than ``tol`` against the current direction is not one).
+    """
     out: list[float] = []
     vals = x.tolist()
     times = t.tolist()
@@ -67,7 +68,8 @@ def count_turns(
     """The paper's smoothness measure: reversals of x, of y, and distinct turning instants.
 
     The paper counts sign changes of ẋ and ẏ; a reversal of x by more than ``tol`` each
-    way is the same on a path that moves, and ignores a contact's creep (:data:`TURN_PATH_TOL`)."""
+    way is the same on a path that moves, and ignores a contact's creep (:data:`TURN_PATH_TOL`).
+    """
     tx = reversals(t, x, tol)
     ty = reversals(t, y, tol)
     allt = np.sort(np.concatenate([tx, ty]))
@@ -168,7 +170,8 @@ def summarize(res: RunResult) -> dict[str, Any]:
 def path_deviation(path: np.ndarray, reference: np.ndarray) -> float:
     """Largest distance [m] from a point of ``path`` (N, 2) to the polyline ``reference``
     (M, 2): how far the run strays from the reference's path, whatever the timing (a
-    governed run traces its kinematic twin's path on another clock)."""
+    governed run traces its kinematic twin's path on another clock).
+    """
     from scipy.spatial import cKDTree
 
     ref = np.asarray(reference, dtype=float)
@@ -203,7 +206,8 @@ def drift(
     (platform) how far the run's path strays from the twin's (:func:`path_deviation`), and
     ``window``: the distance to the twin per error key over the summary's windows
     (:func:`nhmm.windows.drift_series`, :func:`window_stats`), from ``start_s`` per error
-    key (default: the starts :func:`summarize` gives)."""
+    key (default: the starts :func:`summarize` gives).
+    """
     sc = res.scenario
     out: dict[str, Any] = {}
     a, b = res.q[-1], kin.q[-1]
@@ -233,7 +237,8 @@ def governor_summary(
     sc: Scenario, gov: GovernedController, t_end: float, log: np.ndarray
 ) -> dict[str, Any]:
     """summary.json ``governor``: the mode, the smallest λ, the law's clock at the end and how
-    much longer than its kinematic twin the run took to get as far (``lag_s`` = t − s)."""
+    much longer than its kinematic twin the run took to get as far (``lag_s`` = t − s).
+    """
     s_end = float(log[-1, 1])
     out: dict[str, Any] = {
         "mode": "limits" if gov.limits is not None else "fixed",

@@ -1,14 +1,12 @@
-"""The robot's MuJoCo model: the MJCF parts in ``models/`` composed with dm_control's ``mjcf``.
+"""The robot's MuJoCo model: the MJCF parts in ``models/``, composed and edited per scenario.
 
-``models/unicycle`` (platform) and ``models/ncs_arm`` (arm) each simulate
-alone; the mobile manipulator attaches the arm at the platform's
-``attachment_site``. The gear-train equalities of the arm carry the ratios
-a2, a3 (polycoef slopes −a2, 1, −a3), set here from the scenario.
-
-The reference, :func:`compose_xml`, has dm_control compose and edit the files into MJCF
-text (about 70 ms). :func:`build_model` parses the nominal composition once per process
-into a :class:`mujoco.MjSpec` and edits a copy of it by the same arithmetic (about 2 ms):
-bit-identical models (``tests/test_model_cache.py``); ``RobotModel.xml``, the reference's
+``models/unicycle`` (platform) and ``models/ncs_arm`` (arm) each simulate alone; the mobile
+manipulator attaches the arm at the platform's ``attachment_site``. The arm's gear-train
+equalities carry the ratios a2, a3 (polycoef slopes −a2, 1, −a3), set from the scenario.
+The reference, :func:`compose_xml`, has dm_control's ``mjcf`` compose and edit the files into
+MJCF text (about 70 ms); :func:`build_model` parses the nominal composition once per process
+into a :class:`mujoco.MjSpec` and edits a copy by the same arithmetic (about 2 ms):
+bit-identical models (``tests/test_model_cache.py``). ``RobotModel.xml``, the reference's
 text, is written when first read (the recorders hash it).
 """
 
@@ -58,7 +56,8 @@ class RobotModel:
     """A compiled model and the name prefix of each part in it.
 
     ``text`` writes the MJCF the model compiles from (:func:`compose_xml`), called once,
-    when :attr:`xml` is first read."""
+    when :attr:`xml` is first read.
+    """
 
     model: mujoco.MjModel
     parts: Parts
@@ -85,14 +84,15 @@ class RobotModel:
 class ModelScales:
     """The simulated robot off the MJCF's nominal values (``[perturbation]``); 1 = nominal.
 
-    ``train_stiffness`` scales the gear trains' stiffness (:func:`_set_trains`);
-    ``link_mass`` the arm links' and ``chassis_mass`` the chassis' mass and inertia together
-    (the same shape, density scaled), ``inertia`` their inertia once more (a different
-    shape: mass further out or in); ``floor_friction`` and ``gear_friction`` set the
-    sliding μ of the wheel–floor and ball–wheel contacts (None: the MJCF's 1.0);
-    ``torque_limit`` scales every motor's range; ``wheel_radius`` the drive wheels' radius
-    (collision and visual), with the casters moved so that they still touch the floor
-    when the wheels do and the chassis' rest height following (it is settled anyway)."""
+    ``train_stiffness`` scales the gear trains' stiffness (:func:`_set_trains`); ``link_mass``
+    the arm links' and ``chassis_mass`` the chassis' mass and inertia together (the same shape,
+    density scaled), ``inertia`` their inertia once more (a different shape: mass further out
+    or in); ``floor_friction`` and ``gear_friction`` set the sliding μ of the wheel–floor and
+    ball–wheel contacts (None: the MJCF's 1.0); ``torque_limit`` scales every motor's range;
+    ``wheel_radius`` the drive wheels' radius (collision and visual), with the casters moved so
+    that they still touch the floor when the wheels do and the chassis' rest height following
+    (it is settled anyway).
+    """
 
     train_stiffness: float = 1.0
     link_mass: float = 1.0
@@ -171,7 +171,8 @@ def _slopes(ratios: GearRatios) -> dict[str, float]:
 def _set_trains(arm: object, ratios: GearRatios, stiffness: float) -> None:
     """The trains' ratios (polycoef slopes) and stiffness: MuJoCo's reference acceleration of a
     soft constraint is −b v − k r with k = 1/(d_max² τ² ζ²), b = 2/(d_max τ) (solref = (τ, ζ)),
-    so τ / sqrt(s) with ζ kept scales k by s (and b by sqrt(s): the damping ratio stays)."""
+    so τ / sqrt(s) with ζ kept scales k by s (and b by sqrt(s): the damping ratio stays).
+    """
     for name, slope in _slopes(ratios).items():
         eq = arm.find("equality", name)  # type: ignore[attr-defined]
         eq.polycoef = [0.0, slope, 0.0, 0.0, 0.0]
@@ -202,8 +203,7 @@ def _compose(parts: Parts, ratios: GearRatios, sc: ModelScales) -> Any:
 
 
 def compose_xml(parts: Parts, ratios: GearRatios, scales: ModelScales | None = None) -> str:
-    """The reference: the MJCF text, written by dm_control, of the given parts with gear
-    ratios a2, a3, off the MJCF's nominal values by ``scales`` (None: nominal)."""
+    """The reference: dm_control's MJCF text of ``parts`` at ``ratios``, ``scales`` applied."""
     root = _compose(parts, ratios, scales or ModelScales())
     if root.get_assets():
         raise NhmmError(f"{models_dir()}: the models carry asset files; text cannot hold them")
@@ -224,7 +224,8 @@ def _edit_spec(
     spec: mujoco.MjSpec, parts: Parts, prefix: str, r: GearRatios, sc: ModelScales
 ) -> None:
     """:func:`_set_trains` and :func:`_apply_scales` on a spec: the same values by the same
-    arithmetic (the spec holds every attribute resolved, its default class's included)."""
+    arithmetic (the spec holds every attribute resolved, its default class's included).
+    """
     if parts is not Parts.PLATFORM:
         for name, slope in _slopes(r).items():
             eq = spec.equality(prefix + name)

@@ -56,7 +56,8 @@ class NativeRun:
 
     def advance(self, until: int | None = None, threads: int = 1) -> None:
         """Run every robot on to control step ``until`` (default: its end), on ``threads``
-        threads, each a share of the robots (:meth:`.NativeGroup.advance`)."""
+        threads, each a share of the robots (:meth:`.NativeGroup.advance`).
+        """
         self.group.advance(until, threads)
 
     def results(self, wall: float) -> list[RunResult]:

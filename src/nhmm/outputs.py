@@ -52,7 +52,8 @@ def save_arrays(path: Path, res: RunResult) -> None:
     """The run's logged arrays (for ``nhmm compare`` and your own analysis), written atomically:
     ``t``, ``q`` (columns named by ``q_names``), ``zeta``, ``zeta_ref``, ``zeta_ref_dot``
     (``zeta_names``), ``torque`` (``torque_names``), ``error_<name>`` per part, and for a
-    governed run ``governor_lambda`` and ``governor_clock_s``."""
+    governed run ``governor_lambda`` and ``governor_clock_s``.
+    """
     tmp = path.with_name(path.name + ".tmp.npz")
     arrays: dict[str, np.ndarray] = {
         "t": res.t,

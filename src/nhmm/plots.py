@@ -1,6 +1,7 @@
 """PNG plots of a run in the style of the paper's Figs 4–7 (headless, Agg), and the two
 figure styles every figure of nhmm is drawn in: ``screen`` (PNG) and ``paper`` (vector PDF
-and SVG, one journal column wide, fonts embedded)."""
+and SVG, one journal column wide, fonts embedded).
+"""
 
 from __future__ import annotations
 
@@ -163,7 +164,8 @@ def panels_and_legend(
 def legend_in(legend_ax: Any, axes: Sequence[Any], ncol: int = 1) -> None:
     """The legend of every labelled artist of ``axes``, drawn in ``legend_ax``: one entry
     per label (a curve drawn in several panels is named once); artists whose label starts
-    with "_" have none."""
+    with "_" have none.
+    """
     handles: list[Any] = []
     labels: list[str] = []
     for ax in axes:
@@ -180,7 +182,8 @@ def legend_in(legend_ax: Any, axes: Sequence[Any], ncol: int = 1) -> None:
 def save_styled(fig: plt.Figure, stem: Path, style: FigureStyle) -> list[Path]:
     """Write a figure in each of the style's formats (``stem`` plus the suffix) and close
     it; returns the files. The figure keeps its size (no tight bounding box), so a paper
-    figure is exactly one column wide."""
+    figure is exactly one column wide.
+    """
     out = []
     with plt.rc_context(cast(Any, style.rc)):
         for suffix in style.formats:

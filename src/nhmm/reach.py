@@ -20,7 +20,8 @@ REACH_TOLERANCE = {
 def reached(errors: dict[str, float]) -> dict[str, dict[str, Any]]:
     """Per part: whether its final errors are within :data:`REACH_TOLERANCE`, and the tolerances.
 
-    A non-finite error never counts as reached."""
+    A non-finite error never counts as reached.
+    """
     out: dict[str, dict[str, Any]] = {}
     for part in ("platform", "arm"):
         keys = [k for k in errors if k.startswith(part)]
@@ -35,7 +36,8 @@ def reached(errors: dict[str, float]) -> dict[str, dict[str, Any]]:
 def status(outcome: str, errors: dict[str, float]) -> str:
     """A run's status from how it ended (``"ok"``: it went its duration) and its final
     errors: the outcome of a run that stopped early; for a completed run ``"ok"``, or
-    ``"target not reached: <key> = <final> > <tolerance>; …"`` for each error missed."""
+    ``"target not reached: <key> = <final> > <tolerance>; …"`` for each error missed.
+    """
     if outcome != "ok":
         return outcome
     missed = [

@@ -56,7 +56,8 @@ class RunResult:
     @property
     def status(self) -> str:
         """summary.json's ``status``: the outcome, or, for a completed run whose parts did
-        not all reach their targets, ``"target not reached: <key> = <final> > <tol>; …"``."""
+        not all reach their targets, ``"target not reached: <key> = <final> > <tol>; …"``.
+        """
         return run_status(self.outcome, self.final_errors if self.completed else {})
 
     @status.setter
@@ -68,7 +69,8 @@ class RunResult:
     def final_errors(self) -> dict[str, float]:
         """The errors to the targets at the last logged instant, by summary.json's
         ``errors`` keys (``platform_position_m`` [m], ``platform_heading_rad``,
-        ``arm_max_joint_rad`` [rad]) of the parts the scenario has; empty with no log."""
+        ``arm_max_joint_rad`` [rad]) of the parts the scenario has; empty with no log.
+        """
         if len(self.t) == 0:
             return {}
         from nhmm.controllers import build_platform
@@ -83,14 +85,16 @@ class RunResult:
     def reached(self) -> dict[str, dict[str, Any]]:
         """Per part (``"platform"``, ``"arm"``): ``{"reached": bool, "tolerance": {key:
         tol}}``, summary.json's ``reached`` (:func:`nhmm.reach.reached` of
-        :attr:`final_errors`)."""
+        :attr:`final_errors`).
+        """
         return reached(self.final_errors)
 
     def arrays_by_name(self) -> dict[str, np.ndarray]:
         """The logged arrays by name, each shape (N,): ``t``; q as ``x``, ``y``, ``theta``,
         ``theta1`` .. ``rho`` (:data:`nhmm.state.Q_NAMES`); ζ as ``v`` .. ``eta2``; ζr as
         ``v_ref`` ..; ζ̇r as ``v_ref_dot`` ..; torques as ``torque.<actuator>`` [N m]; a
-        governed run's λ and law clock as ``governor.lambda``, ``governor.clock_s`` [s]."""
+        governed run's λ and law clock as ``governor.lambda``, ``governor.clock_s`` [s].
+        """
         out = {"t": self.t}
         out.update({n: self.q[:, i] for i, n in enumerate(Q_NAMES)})
         for arr, suffix in (
@@ -118,7 +122,8 @@ class RunResult:
 
     def to_pandas(self) -> Any:
         """The logged arrays as a ``pandas.DataFrame`` indexed by ``t`` [s] (columns as
-        :meth:`arrays_by_name`). Needs pandas: ``pip install 'nhmm[pandas]'``."""
+        :meth:`arrays_by_name`). Needs pandas: ``pip install 'nhmm[pandas]'``.
+        """
         try:
             import pandas as pd
         except ImportError:

@@ -3,7 +3,8 @@
 One loop (:func:`simulate`) for every plant: it hands the plant stretches of control
 steps (:meth:`nhmm.plants.base.Plant.run_steps`: the Python loop by default, one compiled
 call per stretch where the mujoco plant can) and the log they go to
-(:class:`nhmm.run_log.RunLogger`), between progress updates and Ctrl-C checks."""
+(:class:`nhmm.run_log.RunLogger`), between progress updates and Ctrl-C checks.
+"""
 
 from __future__ import annotations
 

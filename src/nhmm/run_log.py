@@ -98,7 +98,8 @@ class RunLogger:
         recorded ones among them to the recordings: with ``recorded`` = (qpos, slip
         sample) of every :attr:`record_every`-th row, to be drawn on the writers' thread
         (:meth:`.RecordingSession.write_logged`), else, per frame, the last row from the
-        live plant."""
+        live plant.
+        """
         session = self.session
         last = rows - 1
         if session is None or last < 0:

@@ -1,7 +1,8 @@
 """What a run will do before it steps, and how it starts and ends: its step and log step
 (checked against the laws and the plant), its start, the state checks at each logged
 instant, and the status of a run that stopped. :func:`nhmm.run.simulate` and the
-batched runs (:mod:`nhmm.run_batch`) share them."""
+batched runs (:mod:`nhmm.run_batch`) share them.
+"""
 
 from __future__ import annotations
 
@@ -78,7 +79,8 @@ def check_state(t: float, q: np.ndarray, zeta: np.ndarray, has_arm: bool) -> Non
     """Stop a run whose state is non-finite, or whose arm left its chart (θ1, θ2 ∉ (−π/2, π/2)).
 
     Every plant is checked the same way at each logged instant, so a mujoco arm that falls
-    over stops the run as the kinematic plant's chart does (not status "ok")."""
+    over stops the run as the kinematic plant's chart does (not status "ok").
+    """
     values = q.tolist() + zeta.tolist()  # a dozen numbers: plain floats beat numpy here
     if not all(map(math.isfinite, values)):
         bad = [n for n, v in zip(Q_NAMES + ZETA_NAMES, values, strict=True) if not math.isfinite(v)]
@@ -91,7 +93,8 @@ def plan_steps(
     sc: Scenario, controller: RobotController, plant_name: str, duration: float | None
 ) -> tuple[float, int, int, int]:
     """(step, log every so many steps, steps, logged instants) of a run; refuses a
-    duration, step or log step the run cannot take."""
+    duration, step or log step the run cannot take.
+    """
     T = sc.duration if duration is None else duration
     if not (T > 0 and math.isfinite(T)):
         raise ScenarioError(f"duration {T!r}: must be a finite number > 0")
@@ -120,7 +123,8 @@ def start(
     sc: Scenario, plant_name: str, controller: RobotController, the_plant: Plant, dt: float
 ) -> None:
     """Put the plant at the scenario's start (at the reference velocity where
-    ``dynamics.start_at_reference``; a governed run at its largest λ(0))."""
+    ``dynamics.start_at_reference``; a governed run at its largest λ(0)).
+    """
     q0 = initial_q(sc)
     zeta0 = None
     try:
@@ -154,7 +158,8 @@ def run_clock_events(
 ) -> dict[str, dict[str, list[float]]]:
     """The laws' events (:meth:`RobotController.events`) on the run's clock [s], rounded to
     1e-9 s: a governed run's laws see the clock s (``clock_s``, shape (N,), logged at the
-    instants ``t``), mapped back to t by interpolating that log (s is nondecreasing)."""
+    instants ``t``), mapped back to t by interpolating that log (s is nondecreasing).
+    """
 
     def on_run(ts: list[float]) -> list[float]:
         if clock_s is not None and len(t):

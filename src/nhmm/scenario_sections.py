@@ -41,7 +41,8 @@ class IntegrationConfig(_Strict):
 class ServoConfig(_Strict):
     """PI velocity servo of the mujoco plant: τ = kp e + ki ∫e, e the motor-rate error.
 
-    Defaults from :class:`nhmm.plants.mujoco.settings.ServoGains`."""
+    Defaults from :class:`nhmm.plants.mujoco.settings.ServoGains`.
+    """
 
     wheel_kp: GAIN = Field(default=ServoGains.wheel_kp, description="[N m s/rad]")
     wheel_ki: GAIN = Field(default=ServoGains.wheel_ki, description="[N m/rad]")
@@ -88,7 +89,8 @@ class PerturbationConfig(_Strict):
     trains, exact constraints, unclipped torques and integrates the continuous loop). The
     exact-linearization controller uses the plant's own M and G (it is computed from the
     simulated model), so these keys perturb the kinematic laws' model and the physics, not
-    the torque law's."""
+    the torque law's.
+    """
 
     a2: Annotated[StrictNum, Rng(1e-3, 1e3)] | None = Field(
         default=None, description="the plant's gear ratio to joint 2 [-]; default robot.a2"
@@ -152,7 +154,8 @@ class DynamicsConfig(_Strict):
 
 class GovernorConfig(_Strict):
     """The governor between the kinematic law and the exact linearization
-    (nhmm.control.governor): the command λ(t)·ζr on the law's clock s, ṡ = λ."""
+    (nhmm.control.governor): the command λ(t)·ζr on the law's clock s, ṡ = λ.
+    """
 
     enabled: StrictBool | None = Field(
         default=None,

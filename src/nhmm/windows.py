@@ -138,7 +138,8 @@ def drift_series(res: RunResult, kin: RunResult) -> dict[str, np.ndarray]:
     platform position distance [m] and |heading difference| [rad], arm max |Δθ_i| [rad].
 
     Both logs have the same instants (the same duration and ``log_dt``); where they
-    differ in length the common prefix is used."""
+    differ in length the common prefix is used.
+    """
     n = min(len(res.t), len(kin.t))
     a, b = res.q[:n], kin.q[:n]
     out: dict[str, np.ndarray] = {}

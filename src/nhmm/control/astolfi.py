@@ -142,7 +142,8 @@ def default_deadband(
 
     δ = max((ε s/ξ_tol)^(1/(n−2)), max_i (ε s (n−2) |p_i| / u_tol)^(1/(i−2))), the second
     over i = 3..n (p given): outside it every ξ_i carries noise below ξ_tol and u2 below
-    u_tol."""
+    u_tol.
+    """
     delta = (EPS * scale / xi_tol) ** (1.0 / (n - 2))
     if p is not None:
         for i in range(3, n + 1):  # p[i - 2] multiplies x_i / x1^(i-2)

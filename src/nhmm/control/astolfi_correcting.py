@@ -95,7 +95,8 @@ class AstolfiCorrecting(PartController):
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Switch into the corrections on entry into S; then the corrector's. True when ζr's
-        law changed."""
+        law changed.
+        """
         if self.switched_at is not None:
             if t < self.switched_at + BRAKE_S * (1.0 - 1e-9):
                 return False
@@ -122,7 +123,8 @@ class AstolfiCorrecting(PartController):
 
     def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
         """ζr at (t, q): Astolfi's times the brake's factor (1 before the switch) until the
-        corrector starts, then the corrector's."""
+        corrector starts, then the corrector's.
+        """
         brake = self._brake(t)
         if brake is None:
             return self.corrector.zeta_ref(t, q)
@@ -133,7 +135,8 @@ class AstolfiCorrecting(PartController):
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         """(ζr, ζ̇r) at (t, q), ζ̇r along ``zeta``: the brake's factor s and its rate ṡ
-        applied to Astolfi's (product rule) until the corrector starts, then the corrector's."""
+        applied to Astolfi's (product rule) until the corrector starts, then the corrector's.
+        """
         brake = self._brake(t)
         if brake is None:
             return self.corrector.reference(t, q, zeta)

@@ -91,7 +91,8 @@ class RestartingAstolfi(PartController):
 
         Looks every :data:`CHECK_EVERY_S` of simulated time: in the band the law is at rest
         (u = 0) and the move's exit may overshoot by that long at its constant rate, and
-        the restarted law starts from wherever x1 then is."""
+        the restarted law starts from wherever x1 then is.
+        """
         if self._started and t < self._next_check:
             return False
         self._next_check = t + CHECK_EVERY_S
@@ -123,7 +124,8 @@ class RestartingAstolfi(PartController):
         """Clock time [s] to the next jump of ζr this law can predict, for the governor: the
         check at which a move out of the band starts (x1 reaches the band as
         x1 e^{−k t}, while ξ is not within it) or ends (x1 moves at ±k |restart_x1|).
-        inf when no restart is due."""
+        inf when no restart is due.
+        """
         if not self._started:
             return math.inf
         x = self.chart.to_chained(q)

@@ -36,13 +36,15 @@ class PartController:
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         """(ζr, ζ̇r); ζ̇r along the actual part velocities ``zeta`` (ζr itself if None). ζ̇r
-        must be affine in ``zeta`` (∂ζr/∂t + ∂ζr/∂q G ζ): the governor splits it."""
+        must be affine in ``zeta`` (∂ζr/∂t + ∂ζr/∂q G ζ): the governor splits it.
+        """
         raise NotImplementedError(f"{type(self).__name__} must define reference(t, q, zeta)")
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Before each step, with the measured part configuration: re-plan or switch mode
         from measurements; True when ζr changed. The run loop calls it only for a law that
-        :attr:`replans`."""
+        :attr:`replans`.
+        """
         return False
 
     @property
@@ -52,7 +54,8 @@ class PartController:
 
     def time_to_jump(self, t: float, q: Vec) -> float:
         """Clock time [s] to the next jump of ζr the law can predict, for the governor to
-        brake ahead of it; inf when none."""
+        brake ahead of it; inf when none.
+        """
         return math.inf
 
     def compiled(self) -> tuple[int, np.ndarray] | None:
@@ -63,7 +66,8 @@ class PartController:
         """The instants [s, on the clock :meth:`at_step` is given] of the law's discrete
         events so far, by name ending in ``_s`` (e.g. ``correction_start_s``; the names of
         the bundled laws are :data:`EVENT_NAMES`); empty for a law without events. A run
-        writes them to summary.json's ``events`` and ``nhmm compare`` marks them."""
+        writes them to summary.json's ``events`` and ``nhmm compare`` marks them.
+        """
         return {}
 
 
@@ -83,7 +87,8 @@ def part_events(part: Any) -> dict[str, list[float]]:
 
 def part_replans(part: Any) -> bool:
     """:attr:`PartController.replans` of ``part``, also for a law object that does not
-    subclass :class:`PartController` (then: whether it has ``at_step``)."""
+    subclass :class:`PartController` (then: whether it has ``at_step``).
+    """
     if isinstance(part, PartController):
         return part.replans
     return hasattr(part, "at_step")
@@ -113,7 +118,8 @@ def inputs_reference(
 ) -> tuple[tuple[float, float], tuple[float, float]]:
     """(ζr, ζ̇r) that realize chained inputs w (and their rate ẇ) at the measured q; ζ̇r along
     the actual part velocities ``zeta`` (ζr itself if None). For laws that give w as a
-    function of time (open-loop segments)."""
+    function of time (open-loop segments).
+    """
     zr = chart.zeta_from_inputs(q, w)
     za = zr if zeta is None else zeta
     return zr, chart.zeta_from_inputs_dot(q, chart.qdot(q, za), w, wdot)
@@ -175,7 +181,8 @@ class RobotController:
 
     def at_step(self, t: float, q: Vec) -> None:
         """Before each step, with the measured configuration: lets parts that re-plan from
-        measurements (``at_step(t, q_part) -> bool``) do so; forgets the memo if one did."""
+        measurements (``at_step(t, q_part) -> bool``) do so; forgets the memo if one did.
+        """
         changed = False
         for hook, sl in self._hooks:
             if hook(t, q[sl]):
@@ -185,7 +192,8 @@ class RobotController:
 
     def events(self) -> dict[str, dict[str, list[float]]]:
         """Per part that has any (``"platform"``, ``"arm"``), its law's
-        :meth:`PartController.events`."""
+        :meth:`PartController.events`.
+        """
         out = {name: part_events(p) for name, p in (("platform", self.platform), ("arm", self.arm))}
         return {name: ev for name, ev in out.items() if ev}
 
@@ -237,7 +245,8 @@ class RobotController:
         """The parts' (law number, numbers) for :mod:`nhmm.control.kernels`, if both laws
         can be compiled, neither re-plans, and the kernels load; else None. Only for this
         class itself: a subclass (the governor's re-timed controller) changes what the
-        parts' laws give."""
+        parts' laws give.
+        """
         from nhmm.compiled import load
 
         if type(self) is not RobotController:

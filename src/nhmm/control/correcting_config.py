@@ -2,7 +2,8 @@
 
 ``ncs_correcting`` and ``astolfi_correcting``: the laws are :mod:`nhmm.control.ncs_correcting` and
 :mod:`nhmm.control.astolfi_correcting`; their shared correction keys are
-:class:`CorrectionKeys`. (Kept apart from those modules only for their length.)"""
+:class:`CorrectionKeys`. (Kept apart from those modules only for their length.)
+"""
 
 from __future__ import annotations
 

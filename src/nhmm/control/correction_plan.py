@@ -1,7 +1,8 @@
 r"""A correction plan of the arm's chained system (ż1 = u1, ż2 = u2, ż3 = z2 u1, ż4 = z3 u1):
 segments that each move one input on a quintic clock, landing exactly on an aim in
 (z2, z3, z4). The derivation (Δ = e4/(z3 + e3/2), w = e3/Δ, the pre-move d0) is in
-:mod:`nhmm.control.ncs_correcting`, which re-plans them from the measured state."""
+:mod:`nhmm.control.ncs_correcting`, which re-plans them from the measured state.
+"""
 
 from __future__ import annotations
 
@@ -61,7 +62,8 @@ def correction(
 
     Each of its segments lasts T / (number of segments), or longer where that would move
     a chained input faster than ``rate_max`` (peak 15|Δ|/(8 T_seg)): large corrections
-    (after a first law that left the arm far off) are slowed, small ones are not."""
+    (after a first law that left the arm far off) are slowed, small ones are not.
+    """
     z2, z3, z4 = float(z[1]), float(z[2]), float(z[3])
     best: tuple[float, float, float, float] | None = None
     mags: list[float] = (

@@ -35,7 +35,8 @@ def two_numbers(v: Any, what: str) -> tuple[Any, Any]:
 @dataclass
 class Derivative:
     """d/dτ g(t + τ, y + τ ẏ) at τ = 0 of a law g, by complex step or central differences
-    (module doc); the method is settled at the first call."""
+    (module doc); the method is settled at the first call.
+    """
 
     g: Callable[[Any, Any], Any]
     name: str
@@ -70,7 +71,8 @@ class Derivative:
     ) -> bool:
         """Whether the complex step ran and agrees with central differences within their
         own error (estimated from two steps) plus :data:`AGREE` relative: catches a law
-        that drops the imaginary part silently (abs, a cast to float)."""
+        that drops the imaginary part silently (abs, a cast to float).
+        """
         if out is None:
             return False
         ref, err = self.central(t, y, ydot)
@@ -96,7 +98,8 @@ class Derivative:
         """4th-order central differences and an estimate of their error (the step halved).
 
         The step τ moves each coordinate by at most :data:`FD_REL` of its own size (at
-        least 1e-6 of the largest), and t by at most FD_REL s."""
+        least 1e-6 of the largest), and t by at most FD_REL s.
+        """
         y = np.asarray(y, dtype=float)
         v = np.asarray(ydot, dtype=float)
         size = np.maximum(np.abs(y), 1e-6 * max(float(np.max(np.abs(y))), 1.0))

@@ -51,7 +51,8 @@ def actuator_moments(m: mujoco.MjModel, d: mujoco.MjData, actuators: list[int]) 
     """B, shape (nv, k): the generalized force per unit control of each motor.
 
     For motors on joints (the models' only kind) B is constant: compute it once (it runs
-    the position stage on ``d``)."""
+    the position stage on ``d``).
+    """
     mujoco.mj_fwdPosition(m, d)
     return _moments(m, d, actuators)
 

@@ -1,18 +1,17 @@
 r"""The governor: the command λ(t)·ζr(s, q) on the law's own clock s, with ṡ = λ.
 
-**Re-timing.** Let ζr(s, q) be a kinematic law with its own clock s (a feedback law
-ignores s; a plan is a function of it) on the driftless system q̇ = G(q) ζ. The governed
-command is
+**Re-timing.** Let ζr(s, q) be a kinematic law with its own clock s (a feedback law ignores s;
+a plan is a function of it) on the driftless system q̇ = G(q) ζ. The governed command is
 
 .. math:: \zeta_g(t, q) = \lambda(t)\, \zeta_r(s(t), q),\qquad \dot s = \lambda,\qquad
           0 < \lambda \le 1 .
 
 On the kinematic plant (ζ = ζ_g) the closed loop is q̇ = λ G(q) ζr(s, q). With s as the
-independent variable, dq/ds = q̇ / ṡ = G(q) ζr(s, q): the λ = 1 closed loop. So
-q(t) = q̂(s(t)) with q̂ the ungoverned solution: **the same path, traversed at
-ds/dt = λ**, for a time-invariant feedback law and for a plan alike (the plan runs on s).
-Only the clock changes; the run reaches q̂(s) at the time t(s) = ∫ ds / λ. Turn counts
-(reversals of x(t) = x̂(s(t))) are unchanged too, since λ > 0.
+independent variable, dq/ds = q̇ / ṡ = G(q) ζr(s, q): the λ = 1 closed loop. So q(t) = q̂(s(t))
+with q̂ the ungoverned solution: **the same path, traversed at ds/dt = λ**, for a
+time-invariant feedback law and for a plan alike (the plan runs on s). Only the clock changes;
+the run reaches q̂(s) at the time t(s) = ∫ ds / λ. Turn counts (reversals of x(t) = x̂(s(t)))
+are unchanged too, since λ > 0.
 
 **Its derivative** along the actual motion ζ, which the exact linearization needs:
 
@@ -22,37 +21,35 @@ Only the clock changes; the run reaches q̂(s) at the time t(s) = ∫ ds / λ. T
 with ∂_sζr = ``reference(s, q, 0)[1]`` and ∂_qζr Gζ = ``reference(s, q, ζ)[1]`` minus that
 (every law's ζ̇r is affine in the ζ it is given: ∂_sζr + ∂_qζr G ζ).
 
-**The choice of λ̇.** λ is continuous and piecewise linear: over the control step from
-t_k, λ(t) = λ_k + λ̇_k (t − t_k), s(t) = s_k + λ_k (t − t_k) + ½ λ̇_k (t − t_k)². At t_k
-λ_k is given, and the exact linearization's torque is *affine in λ̇*:
-τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ = (B*)⁻¹ Q* ζr. The plant checks its limits along that line —
-|τ_i| ≤ margin · range, ‖f_t‖ ≤ margin · μ f_n at each wheel and gear contact, the
-forces by exact solves (:mod:`nhmm.plants.mujoco.governor.traction`; they are not affine in τ) —
-and takes the feasible λ̇ nearest its target (:mod:`nhmm.plants.mujoco.governor.governing`):
-growth at ρ (``rate``) while holding λ keeps a cruise fraction of the margins, else
-holding, and braking ahead of a known jump; within [(λ_min − λ_k)/dt, ρ]. When no λ̇ is
-feasible it takes the one that violates the limits least. :func:`choose_rate` is the
-scalar search it uses (exact for a convex excess).
+**The choice of λ̇.** λ is continuous and piecewise linear: over the control step from t_k,
+λ(t) = λ_k + λ̇_k (t − t_k), s(t) = s_k + λ_k (t − t_k) + ½ λ̇_k (t − t_k)². At t_k λ_k is
+given, and the exact linearization's torque is *affine in λ̇*: τ(λ̇) = τ₀ + λ̇ τ₁ with τ₁ =
+(B*)⁻¹ Q* ζr. The plant checks its limits along that line — |τ_i| ≤ margin · range, ‖f_t‖ ≤
+margin · μ f_n at each wheel and gear contact, the forces by exact solves
+(:mod:`nhmm.plants.mujoco.governor.traction`; they are not affine in τ) — and takes the
+feasible λ̇ nearest its target (:mod:`nhmm.plants.mujoco.governor.governing`): growth at ρ
+(``rate``) while holding λ keeps a cruise fraction of the margins, else holding, and braking
+ahead of a known jump; within [(λ_min − λ_k)/dt, ρ]. When no λ̇ is feasible it takes the one
+that violates the limits least. :func:`choose_rate` is the scalar search it uses (exact for a
+convex excess).
 
-**Known jumps.** A law whose ζr jumps at a place it can predict (Zhang–Hirschorn's band
-edge) says how much clock time is left before it (``time_to_jump``, σ). λ is kept at or
-below sqrt(2 β σ) + λ_min, the largest λ that a braking rate β brings to λ_min by the
-jump, so the jump of ζ_g = λ ζr there is small. At the jump λ may drop once more, to the
-λ whose command λ ζr⁺ is nearest the robot's motion ζ in the kinetic metric Q* (a jump of
-λ is still a re-timing: s stays continuous). The cap is a target, not a bound: the plant
-brakes toward it only as hard as its limits allow, and the re-projection takes up what
-is left at the jump. β is what the plant can brake at, β̂: while the cap can bind
-(sqrt(2 ``brake`` σ) < 1), the plant tries λ̇ = −β̂ against its limits each step and adapts
-β̂ (×1.05 when it fits, ×0.8 when not, within [``brake``/100, ``brake``]); the cap uses
-β = β̂ / 2.
+**Known jumps.** A law whose ζr jumps at a place it can predict (Zhang–Hirschorn's band edge)
+says how much clock time is left before it (``time_to_jump``, σ). λ is kept at or below
+sqrt(2 β σ) + λ_min, the largest λ that a braking rate β brings to λ_min by the jump, so the
+jump of ζ_g = λ ζr there is small. At the jump λ may drop once more, to the λ whose command λ
+ζr⁺ is nearest the robot's motion ζ in the kinetic metric Q* (a jump of λ is still a re-timing:
+s stays continuous). The cap is a target, not a bound: the plant brakes toward it only as hard
+as its limits allow, and the re-projection takes up what is left at the jump. β is what the
+plant can brake at, β̂: while the cap can bind (sqrt(2 ``brake`` σ) < 1), the plant tries λ̇ =
+−β̂ against its limits each step and adapts β̂ (×1.05 when it fits, ×0.8 when not, within
+[``brake``/100, ``brake``]); the cap uses β = β̂ / 2.
 
-**One part on the clock.** A law that follows a reference in time (the circle tracking
-platform of 7.1) must keep the run's time t. ``parts`` names the parts on the clock s;
-the others keep their own command ζf(t, q) and its derivative ζ̇f. Since G is
-block-diagonal, each part's path is then its own: the governed part's q̂(s(t)) and the
-other's ungoverned q(t). The command is ζ_g = ζf + λ ζr (each on its own rows), still
-affine in λ̇ at t_k: τ₁ = (B*)⁻¹ Q* ζr with ζr zero on the rows of the fixed part
-(:meth:`GovernedController.line`).
+**One part on the clock.** A law that follows a reference in time (the circle tracking platform
+of 7.1) must keep the run's time t. ``parts`` names the parts on the clock s; the others keep
+their own command ζf(t, q) and its derivative ζ̇f. Since G is block-diagonal, each part's path
+is then its own: the governed part's q̂(s(t)) and the other's ungoverned q(t). The command is
+ζ_g = ζf + λ ζr (each on its own rows), still affine in λ̇ at t_k: τ₁ = (B*)⁻¹ Q* ζr with ζr
+zero on the rows of the fixed part (:meth:`GovernedController.line`).
 """
 
 from __future__ import annotations
@@ -154,7 +151,8 @@ class GovernedController(RobotController):
 
     def terms(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(ζr, ∂_sζr, ∂_sζr + ∂_qζr G ζ) at (s(t), q), each shape (4,) (module doc), of the
-        parts on the clock (zero on the rows of the others: :meth:`fixed`)."""
+        parts on the clock (zero on the rows of the others: :meth:`fixed`).
+        """
         s, _ = self.clock.at(t)
         if not self.all_parts:
             m = clock_mask(self.parts)
@@ -171,7 +169,8 @@ class GovernedController(RobotController):
 
     def fixed(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray]:
         """(ζf, ζ̇f): the command and its derivative along ζ of the parts *not* on the clock,
-        at the run's time t (zero on the rows of the parts on it), each shape (4,)."""
+        at the run's time t (zero on the rows of the parts on it), each shape (4,).
+        """
         if self.all_parts:
             return np.zeros(NZETA), np.zeros(NZETA)
         m = 1.0 - clock_mask(self.parts)
@@ -183,7 +182,8 @@ class GovernedController(RobotController):
     def line(self, t: float, q: Vec, zeta: Vec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(ζr, ζ_g, ζ̇_g at λ̇ = 0): ζr of the parts on the clock (the direction λ̇ adds to
         ζ̇_g), the command ζf + λ ζr and its derivative ζ̇f + λ(λ ∂_sζr + ∂_qζr G ζ) along
-        ζ; each shape (4,) (module doc)."""
+        ζ; each shape (4,) (module doc).
+        """
         zr, ds, full = self.terms(t, q, zeta)
         zf, zfd = self.fixed(t, q, zeta)
         lam = self.clock.at(t)[1]
@@ -191,8 +191,7 @@ class GovernedController(RobotController):
 
     @property
     def _time_invariant(self) -> bool:
-        """The laws on the clock depend on q only (``time_invariant``): ∂_sζr = 0 without
-        asking."""
+        """The laws on the clock depend on q only (``time_invariant``): ∂_sζr = 0."""
         parts = (("platform", self.platform), ("arm", self.arm))
         return all(part_time_invariant(p) for name, p in parts if name in self.parts)
 
@@ -227,9 +226,9 @@ class GovernedController(RobotController):
 
     # ----- the plant's side ------------------------------------------------------------------
     def time_to_jump(self, t: float, q: Vec) -> float:
-        """Clock time σ to the next jump of ζr a law on the clock predicts
-        (``time_to_jump(s, q_part)``); inf when none does (a part off the clock is not
-        braked for: λ does not scale its command)."""
+        """Clock time σ to the next jump of ζr a law on the clock predicts; inf when none
+        does (a part off the clock is not braked for: λ does not scale its command).
+        """
         key = (t, np.asarray(q, dtype=float).tobytes())
         if self._jump_memo[0] == key:
             return float(self._jump_memo[1])  # type: ignore[arg-type]
@@ -245,7 +244,8 @@ class GovernedController(RobotController):
         """[lo, hi] of λ̇ for the control step of ``dt`` from t (λ stays in [λ_min, 1] and
         grows at most at ρ), and the largest λ̇ that keeps λ at or below
         sqrt(2 β σ) + λ_min ahead of a known jump (inf when none is known). That last one
-        is a target, not a bound: the plant brakes toward it as hard as its limits allow."""
+        is a target, not a bound: the plant brakes toward it as hard as its limits allow.
+        """
         lim = self.limits
         assert lim is not None
         _, lam = self.clock.at(t)
@@ -261,7 +261,8 @@ class GovernedController(RobotController):
 
     def reproject(self, t: float, zr: np.ndarray, zeta: np.ndarray, Q: np.ndarray) -> None:
         """After a jump of ζr: lower λ to the λ whose command is nearest the actual motion
-        in the kinetic metric Q*, (ζr·Q*ζ)/(ζr·Q*ζr), if that is lower (module doc)."""
+        in the kinetic metric Q*, (ζr·Q*ζ)/(ζr·Q*ζr), if that is lower (module doc).
+        """
         assert self.limits is not None
         self.jump_due[0] = False
         qz = Q @ zr

@@ -56,7 +56,8 @@ def homogeneous_norm(x: Vec, r: Vec, *, grad: bool = True) -> tuple[float, np.nd
 
     Scalar arithmetic (n is small: this is several times faster than numpy here). ∇ρ is 0
     at x = 0 (ρ is not differentiable there; the law does not need it), and empty when
-    ``grad`` is False."""
+    ``grad`` is False.
+    """
     xs = [float(v) for v in x]
     rs = [int(v) for v in r]
     m = max(abs(v) ** (1.0 / w) for v, w in zip(xs, rs, strict=True))

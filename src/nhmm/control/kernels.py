@@ -149,7 +149,8 @@ def ncs_arm(t, p, zr, zrd):  # pragma: no cover - compiled
 @_jit
 def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover - compiled
     """One part's compiled law ``kind`` (parameters ``p``): its (ζr, ζ̇r) into ``zr``,
-    ``zrd``; returns OK, or nonzero if the state is off the part's chart."""
+    ``zrd``; returns OK, or nonzero if the state is off the part's chart.
+    """
     if kind == CIRCLE:
         circle(t, q, zeta, has_zeta, p, zr, zrd)
         return OK
@@ -163,7 +164,8 @@ def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover 
 @_jit
 def robot_reference(kp, pp, ka, pa, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover
     """(ζr, ζ̇r) of the robot (4,) into zr, zrd: the platform's law ``kp`` (params ``pp``) on
-    q[0:3], ζ[0:2], the arm's ``ka`` on q[3:8], ζ[2:4]; OK or CHART."""
+    q[0:3], ζ[0:2], the arm's ``ka`` on q[3:8], ζ[2:4]; OK or CHART.
+    """
     r = part_reference(kp, pp, t, q[0:3], zeta[0:2], has_zeta, zr[0:2], zrd[0:2])
     if r != OK:
         return r
@@ -172,6 +174,7 @@ def robot_reference(kp, pp, ka, pa, t, q, zeta, has_zeta, zr, zrd):  # pragma: n
 
 def warm() -> None:
     """Compile the composite kernel (or load it from numba's cache): a numba that cannot
-    compile here fails at load, not in the middle of a run."""
+    compile here fails at load, not in the middle of a run.
+    """
     z = np.zeros(4)
     robot_reference(HOLD, z, HOLD, z, 0.0, np.zeros(8), z, False, np.zeros(4), np.zeros(4))

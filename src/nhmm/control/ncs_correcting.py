@@ -128,7 +128,8 @@ class Corrector:
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Plan the next correction from the measured q when the last one has ended (or hold
-        within ``tolerance``). True when ζr's law changed."""
+        within ``tolerance``). True when ζr's law changed.
+        """
         if self._corr is not None and t < self._t_corr + self._corr.T * (1.0 - 1e-9):
             return False
         first, self._started = not self._started, True

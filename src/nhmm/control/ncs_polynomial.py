@@ -80,7 +80,8 @@ def steering_matrices(n: int, b0: float, T: float) -> tuple[np.ndarray, np.ndarr
 def quintic(tau: float, scale: float = 1.0) -> tuple[float, float, float]:
     """scale·σ(τ), σ'(τ), σ''(τ) of the quintic clock σ = 10τ³ − 15τ⁴ + 6τ⁵: 0 → 1 on
     [0, 1], at rest (σ' = σ'' = 0) at both ends. The smooth plans (scale = T: the clock in
-    seconds), the correcting plans' segments and the hybrid's brake all run on it."""
+    seconds), the correcting plans' segments and the hybrid's brake all run on it.
+    """
     t2 = tau * tau
     return (
         scale * t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
@@ -140,7 +141,8 @@ class NCSPolynomial(PartController):
 
     def compiled(self) -> tuple[int, np.ndarray] | None:
         """The law's number and numbers for :mod:`nhmm.control.kernels` (the arm's plan;
-        None for another chart)."""
+        None for another chart).
+        """
         if type(self) is not NCSPolynomial:  # a subclass may change the law: it is not compiled
             return None
         from nhmm.control.kernels import NCS_ARM

@@ -58,7 +58,8 @@ if TYPE_CHECKING:
 
 class LawHooks:
     """The hooks a user's law may override, with their defaults (``y``: the law's
-    argument, x in chained coordinates or q)."""
+    argument, x in chained coordinates or q).
+    """
 
     time_invariant: bool = False
     """True if the law depends on its state only (∂/∂t = 0: the governor skips it)."""
@@ -68,18 +69,21 @@ class LawHooks:
 
     def at_step(self, t: float, y: np.ndarray) -> bool:
         """Before each step, with the measured state: change mode or re-plan; True when the
-        law changed (the run forgets its memo). Overriding it marks the law as re-planning."""
+        law changed (the run forgets its memo). Overriding it marks the law as re-planning.
+        """
         return False
 
     def time_to_jump(self, t: float, y: np.ndarray) -> float:
         """Clock time [s] to the next jump of the law it can predict (the governor brakes
-        ahead of it); inf when none."""
+        ahead of it); inf when none.
+        """
         return math.inf
 
 
 class ChainedLaw(LawHooks):
     """A law in the part's chained coordinates (module doc); override :meth:`u`, and any
-    hook of :class:`LawHooks` or :meth:`du` the law has."""
+    hook of :class:`LawHooks` or :meth:`du` the law has.
+    """
 
     def u(self, t: float, x: np.ndarray) -> tuple[float, float]:
         """Chained inputs (u1, u2) at the law's clock t [s] and chained state x, shape (n,)."""
@@ -96,7 +100,8 @@ class ChainedLaw(LawHooks):
 
 class QLaw(LawHooks):
     """A law in the part's configuration q (module doc); override :meth:`zeta`, and any
-    hook of :class:`LawHooks` or :meth:`dzeta` the law has."""
+    hook of :class:`LawHooks` or :meth:`dzeta` the law has.
+    """
 
     def zeta(self, t: float, q: np.ndarray) -> tuple[float, float]:
         """The part's reference velocities ζr at the law's clock t [s] and configuration q."""
@@ -147,7 +152,8 @@ def q_law(f: Callable[[Any, Any], Any], *, time_invariant: bool = False) -> QLaw
 
 def chained_law(f: Callable[[Any, Any], Any], *, time_invariant: bool = False) -> ChainedLaw:
     """``f(t, x) -> (u1, u2)`` as a chained law (a plain callable is taken so too; this
-    says ``time_invariant``: u depends on x only)."""
+    says ``time_invariant``: u depends on x only).
+    """
     return FunctionLaw(f, time_invariant)
 
 

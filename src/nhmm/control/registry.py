@@ -227,7 +227,8 @@ def load_builtins() -> None:
 
 def load_plugins() -> None:
     """Import the ``nhmm.laws`` entry points of the installed distributions, once. One
-    that fails is skipped with a :class:`~nhmm.errors.NhmmWarning` naming it."""
+    that fails is skipped with a :class:`~nhmm.errors.NhmmWarning` naming it.
+    """
     load_builtins()
     if _state["plugins"]:
         return

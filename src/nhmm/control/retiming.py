@@ -1,7 +1,8 @@
 """The governor's clock and its search: :class:`Clock` (s(t), λ(t)), :func:`choose_rate`
 (the feasible λ̇ nearest a target), :class:`GovernorLimits` (how λ moves) and each part's
 law on its own clock (:func:`part_references`); the derivation is
-:mod:`nhmm.control.governor`'s."""
+:mod:`nhmm.control.governor`'s.
+"""
 
 from __future__ import annotations
 
@@ -54,7 +55,8 @@ def choose_rate(
     convex ``excess``; if there is none, the λ̇ that minimizes it (module doc). At most
     ``iterations`` golden-section and as many bisection steps.
 
-    ``excess`` is the largest constraint value minus its limit over all limits."""
+    ``excess`` is the largest constraint value minus its limit over all limits.
+    """
     goal = hi if target is None else min(max(target, lo), hi)
     if excess(goal) <= 0.0:
         return goal
@@ -138,7 +140,8 @@ def part_references(
     zeta: Vec | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(ζr, ζ̇r) of the (platform, arm) ``laws``, each at its own clock (s for ``parts``,
-    else t), shape (4,) each; with ``zeta`` None ζ̇r is along the part's own ζr."""
+    else t), shape (4,) each; with ``zeta`` None ζ̇r is along the part's own ζr.
+    """
     zr, zrd = np.empty(NZETA), np.empty(NZETA)
     for name, part, qs, zs in (
         ("platform", laws[0], PLATFORM_Q, PLATFORM_ZETA),

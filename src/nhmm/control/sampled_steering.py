@@ -136,7 +136,8 @@ class SampledSteering(ChainedLaw):
     def at_step(self, t: float, x: Vec) -> bool:
         """Re-plan from the measured x at the first step at or after the next t_k = t0 + kT
         (the schedule stays anchored at t0: on a run whose step does not divide T an update
-        is late by less than a step, and that plan lasts T from when it is made)."""
+        is late by less than a step, and that plan lasts T from when it is made).
+        """
         if self._t_update == math.inf:
             raise ControllerSetupError("sampled_steering: call reset(t0, x0) before at_step")
         if t >= self.next_update - self.config.period * UPDATE_TOL:

@@ -215,7 +215,8 @@ class SinusoidalSteering(ChainedLaw):
 
     def time_to_jump(self, t: float, x: Vec) -> float:
         """Time [s] to the next jump of u: the start or end of a sinusoid stage (u2 = ±b_k
-        there); inf when none is left."""
+        there); inf when none is left.
+        """
         tau = t - self._t0
         for st in self._stages[1:]:
             for edge in (st.t0, st.t0 + self.stage_time):

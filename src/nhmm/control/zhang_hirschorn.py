@@ -135,7 +135,8 @@ class ZhangHirschorn(PartController):
 
     def time_to_jump(self, t: float, q: Vec) -> float:
         """Clock time [s] until ζr jumps at the band edge: (|e| − ε) / k1 outside the band,
-        inf inside (module doc)."""
+        inf inside (module doc).
+        """
         x, y, th = self.relative_pose(q)
         e = wrap_angle(th - tangent_angle(x, y))
         return max(abs(e) - self.epsilon, 0.0) / self.k1 if abs(e) > self.epsilon else math.inf
@@ -213,7 +214,8 @@ def _tangent_rate_per_v_grad(x: float, y: float, th: float) -> tuple[float, floa
 def sampled_band_gain(k1: float, epsilon: float, control_dt: float, Km: float) -> float | None:
     """k_h for a loop sampled every ``control_dt`` behind an exact linearization of gain Km:
     min(k1/ε, 1/(4 control_dt), Km/4) (module doc; Km = inf on the kinematic plant); None
-    when that is the paper's k1/ε (so the law is the paper's once control_dt <= ε/(4 k1))."""
+    when that is the paper's k1/ε (so the law is the paper's once control_dt <= ε/(4 k1)).
+    """
     K = k1 / epsilon
     kh = min(K, 0.25 / control_dt, 0.25 * Km)
     return None if kh >= K else kh

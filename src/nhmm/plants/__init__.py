@@ -155,7 +155,8 @@ __all__ = [
 
 def posing_plant(sc: Scenario) -> Plant:
     """A nominal mujoco plant of the scenario's parts, only to pose bodies from given q
-    (``.pose(q)``, ``.robot``): what the recorders draw a kinematic run with."""
+    (``.pose(q)``, ``.robot``): what the recorders draw a kinematic run with.
+    """
     from nhmm.model import Parts
     from nhmm.plants.mujoco.plant import MujocoPlant
 

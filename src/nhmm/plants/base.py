@@ -43,14 +43,16 @@ class RunLog(Protocol):
 
     def instant(self) -> None:
         """Log the plant's current instant as row :attr:`rows` and check it (raises to stop
-        the run)."""
+        the run).
+        """
 
     def check(self, row: int) -> None:
         """The state check of logged row ``row`` (raises :class:`NhmmError` if bad)."""
 
     def written(self, rows: int, recorded: tuple[np.ndarray, np.ndarray] | None) -> None:
         """The plant wrote the rows before ``rows`` itself (``recorded``: the qpos and slip
-        sample of every :attr:`record_every`-th row, or None)."""
+        sample of every :attr:`record_every`-th row, or None).
+        """
 
 
 class Plant(ABC):
@@ -95,7 +97,8 @@ class Plant(ABC):
     # ----- optional capabilities: defaults for a plant that lacks them ----------------------
     def why_not_native(self, controller: RobotController) -> str | None:
         """Why :meth:`run_steps` cannot run ``controller`` in one compiled call per stretch
-        (a sentence), or None when it can. Default: no plant but the mujoco plant can."""
+        (a sentence), or None when it can. Default: no plant but the mujoco plant can.
+        """
         return f"the {self.name} plant has no native path"
 
     def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
@@ -104,7 +107,8 @@ class Plant(ABC):
 
         Default: the Python loop, :meth:`RobotController.at_step` where a part re-plans,
         :meth:`step`, and :meth:`RunLog.instant` at each logged instant. The mujoco plant
-        runs the stretch in one compiled call where it can (:meth:`why_not_native`)."""
+        runs the stretch in one compiled call where it can (:meth:`why_not_native`).
+        """
         if log.k == 0 and log.rows == 0:
             log.instant()
         replans = controller.replans
@@ -120,7 +124,8 @@ class Plant(ABC):
         """Raise :class:`nhmm.errors.NhmmError` if the plant cannot advance by ``dt`` [s].
 
         Default: any dt (the continuous plants); the mujoco plant needs a whole number of
-        physics steps."""
+        physics steps.
+        """
         return None
 
     def start_governed(
@@ -128,12 +133,14 @@ class Plant(ABC):
     ) -> float:
         """Reset for a run whose governor chooses λ within the plant's limits; returns λ(0).
 
-        Only a plant with motors and contacts to limit has them (the mujoco plant)."""
+        Only a plant with motors and contacts to limit has them (the mujoco plant).
+        """
         raise NhmmError(f"the {self.name} plant has no limits for the governor to keep")
 
     def observe(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray]:
         """What a run logs at an instant: (q, ζ, q_feedback); ζ is None for a plant that
-        realizes ζr exactly (:attr:`zeta_is_reference`). Treat them as read-only."""
+        realizes ζr exactly (:attr:`zeta_is_reference`). Treat them as read-only.
+        """
         return self.q, None if self.zeta_is_reference else self.zeta, self.q_feedback
 
     def torque_values(self) -> np.ndarray:
@@ -142,7 +149,8 @@ class Plant(ABC):
 
     def torques(self) -> dict[str, float]:
         """Motor torques [N m] of the last step by actuator name; {} for a plant without
-        motors (the kinematic plant)."""
+        motors (the kinematic plant).
+        """
         return {}
 
     def slip_summary(self) -> dict[str, float] | None:
@@ -160,11 +168,13 @@ class Plant(ABC):
 
     def mj_state(self) -> tuple[mujoco.MjModel, mujoco.MjData] | None:
         """The MuJoCo model and data that hold the current state (for MuJoCo's viewer);
-        None for a plant that keeps its state elsewhere."""
+        None for a plant that keeps its state elsewhere.
+        """
         return None
 
     def body_poses(self) -> tuple[np.ndarray, np.ndarray] | None:
         """Body poses (xpos (nbody−1, 3), xquat (nbody−1, 4) wxyz, world excluded) of the
         current state, for viewers; None for a plant without bodies (the recorder then
-        poses a model of its own)."""
+        poses a model of its own).
+        """
         return None

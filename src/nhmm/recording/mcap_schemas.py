@@ -130,7 +130,8 @@ def torque_schema(motors: list[str]) -> dict[str, Any]:
 
     An array of named entries, not a field per motor: actuator names hold "/"
     (``ncs_arm/joint1``), which Foxglove's message-path syntax cannot name as a field;
-    a filter can: ``/control/torque.motors[:]{name=="ncs_arm/joint1"}.torque_Nm``."""
+    a filter can: ``/control/torque.motors[:]{name=="ncs_arm/joint1"}.torque_Nm``.
+    """
     return {
         "title": "nhmm.Torque",
         "description": "Motor torques over the last step (none on the kinematic plant).",

@@ -37,7 +37,8 @@ COLOR_NAMES = dict(zip(ZETA_COLORS.values(), ("blue", "orange", "green", "red"),
 
 def zeta_title() -> str:
     """The ζ plot's title, naming its 8 series by colour: a legend of 8 rows would cover
-    a third of the plot, so it has none."""
+    a third of the plot, so it has none.
+    """
     names = {"v": "v [m/s]", "omega": "ω", "eta1": "η1", "eta2": "η2"}
     series = ", ".join(f"{names[k]} {COLOR_NAMES[c]}" for k, c in ZETA_COLORS.items())
     return f"ζ: {series} [rad/s]; wide: actual, pale: reference ζr"

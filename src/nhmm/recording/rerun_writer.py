@@ -75,7 +75,8 @@ class RerunRecorder:
         """Args: path: the ``.rrd`` to write (None: none); live: also stream the run as it
         goes to a Rerun viewer, ``"spawn"`` (start one) or its gRPC URL
         (``rerun+http://127.0.0.1:9876/proxy``); start: the platform's start (x, y) [m];
-        governed: the run has a governor (its λ gets a plot)."""
+        governed: the run has a governor (its λ gets a plot).
+        """
         os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "false")
         import rerun as rr
 
@@ -116,7 +117,8 @@ class RerunRecorder:
     def _log_styles(self) -> None:
         """Series styles, once. ζ is two multi-series entities, ``signals/zeta/actual`` and
         ``signals/zeta/reference`` (v, ω, η1, η2 each): actual wide in full colour, the
-        reference thin and pale in the same hue, so each pair reads at a glance."""
+        reference thin and pale in the same hue, so each pair reads at a glance.
+        """
         rr = self.rr
         full = list(ZETA_COLORS.values())
         pale = [tuple(int(c + (255 - c) * 0.55) for c in rgb) for rgb in full]

@@ -53,7 +53,8 @@ class RecordingSession:
     """The recorders of one run and what they need (geometry, body poses, targets).
 
     The MCAP and Rerun writers run on a thread of their own (:mod:`.writer_thread`); the
-    MuJoCo viewer, which shows the plant's live data, in the run's."""
+    MuJoCo viewer, which shows the plant's live data, in the run's.
+    """
 
     def __init__(
         self,
@@ -191,14 +192,16 @@ class RecordingSession:
     @property
     def from_log(self) -> bool:
         """Whether frames can be drawn from logged rows (:meth:`write_logged`): the file
-        writers are on their thread and no viewer shows the plant's live data."""
+        writers are on their thread and no viewer shows the plant's live data.
+        """
         return bool(self.recorders) and all(isinstance(r, WriterThread) for r in self.recorders)
 
     def write_logged(self, rows: dict[str, np.ndarray]) -> None:
         """The frames of recorded rows of a native run (:mod:`nhmm.native_run`), drawn on
         the writers' thread: ``rows`` holds, per frame, ``t``, ``q``, ``zeta``,
         ``zeta_ref``, ``zeta_ref_dot``, ``torque`` (as logged), ``qpos`` (for the bodies'
-        poses) and ``slip`` (the slip meter's sample, :func:`.compiled_slip.slip_last`)."""
+        poses) and ``slip`` (the slip meter's sample, :func:`.compiled_slip.slip_last`).
+        """
         assert self.from_log and isinstance(self.recorders[0], WriterThread)
         self.recorders[0].write(lambda: self._frames_of(rows))
 

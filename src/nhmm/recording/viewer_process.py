@@ -23,7 +23,8 @@ SPAWNED: list[subprocess.Popen[bytes]] = []
 
 def viewer_command(port: int) -> list[str]:
     """The native Rerun viewer listening on ``port`` (the binary rerun-sdk ships, not the
-    ``rerun`` Python script, which would start it as a child of its own)."""
+    ``rerun`` Python script, which would start it as a child of its own).
+    """
     import rerun_cli
 
     native = Path(rerun_cli.__file__).with_name("rerun")
@@ -33,7 +34,8 @@ def viewer_command(port: int) -> list[str]:
 
 def spawn_viewer(port: int) -> subprocess.Popen[bytes]:
     """Start a Rerun viewer on ``port`` in a process group of its own, stopped (with
-    everything it started) when this process exits (:func:`stop_viewers`)."""
+    everything it started) when this process exits (:func:`stop_viewers`).
+    """
     proc = subprocess.Popen(
         viewer_command(port),
         start_new_session=True,
@@ -62,7 +64,8 @@ def _wait_for_port(port: int, proc: subprocess.Popen[bytes], timeout_s: float = 
 
 def stop_process_group(proc: subprocess.Popen[bytes], timeout_s: float = 2.0) -> None:
     """SIGTERM to ``proc``'s process group (it and its children), SIGKILL after
-    ``timeout_s``; reaps ``proc``."""
+    ``timeout_s``; reaps ``proc``.
+    """
     for sig in (signal.SIGTERM, signal.SIGKILL):
         try:
             os.killpg(proc.pid, sig)

@@ -60,7 +60,8 @@ class WriterThread:
 
     def write(self, job: Job) -> None:
         """Queue a frame, or a function that makes frames here (waits while the queue is
-        full)."""
+        full).
+        """
         self._raise()
         self._q.put(job)
 

@@ -146,9 +146,10 @@ def add_study_commands(command: Any) -> None:
         "--batch",
         metavar="N",
         type=positive_int,
-        default=1,
+        default=None,
         help="runs a worker takes at once, stepped together as one batch of robots on the "
-        "mujoco plant (default 1)",
+        "mujoco plant (default: up to 8, at least four batches per worker; 1 for a small "
+        "study)",
     )
     run.add_argument(
         "--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.1:8786"

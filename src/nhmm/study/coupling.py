@@ -146,7 +146,8 @@ def markdown(table: dict[str, Any]) -> str:
 
 def write(rows: list[dict[str, Any]], plan: dict[str, Any], dest: Path, md: Path) -> list[Path]:
     """Append each plant's coupling section to ``md`` and write ``dest/coupling.json``, when
-    the study's laws are a cross product; returns the files written (none otherwise)."""
+    the study's laws are a cross product; returns the files written (none otherwise).
+    """
     laws = list(dict.fromkeys(r["law"] for r in plan["runs"]))
     if not laws or not all(SEPARATOR in law for law in laws):
         return []

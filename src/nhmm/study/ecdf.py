@@ -1,5 +1,6 @@
 """ECDF figures of a study's results: the empirical CDF of one summary column per group
-(law × plant), failed runs counted in N (the curve stops short of 1 by their fraction)."""
+(law × plant), failed runs counted in N (the curve stops short of 1 by their fraction).
+"""
 
 from __future__ import annotations
 
@@ -49,7 +50,8 @@ def ecdf_figure(
     unit: str | None = None,
 ) -> Any:
     """The ECDF of ``key`` per law × plant on a log x axis (:func:`ecdf_steps`); the x label
-    is ``rank_by`` with ``unit`` (default: from its suffix, :func:`unit_of`)."""
+    is ``rank_by`` with ``unit`` (default: from its suffix, :func:`unit_of`).
+    """
     with drawing(style):
         fig, axes, legend_ax = panels_and_legend(
             style, 1, panel_aspect=0.55, legend_rows=len(groups)

@@ -6,21 +6,20 @@ Layout of a study folder (``--out``)::
     study.toml            the study file, as run
     plan.json             every run: index, id, sample, law, plant, parameters
     results/part-*.parquet  finished runs, one file per flush, every 32 merged into one
-                          (written to a temporary name, then renamed: a part on disk
-                          is always whole; :mod:`nhmm.study.results`)
+                          (written to a temporary name, then renamed: a part on disk is
+                          always whole; :mod:`nhmm.study.results`)
     results.parquet       all rows in run order (rewritten when a run of the study ends)
     recordings/<run_id>/  the worst runs by ``rank_by``, if ``record_worst`` asks
 
-Ctrl-C (SIGINT, to the process or its group) stops the study at once: the workers are
-ended (a run under way is dropped, to be run on resume), the finished rows are written,
-results.parquet is rewritten whole, and :class:`StudyInterrupted` says how many of the
-asked runs are saved (``nhmm study run`` prints it and exits 130).
+Ctrl-C (SIGINT, to the process or its group) stops the study at once: the workers are ended (a
+run under way is dropped, to be run on resume), the finished rows are written, results.parquet
+is rewritten whole, and :class:`StudyInterrupted` says how many of the asked runs are saved
+(``nhmm study run`` prints it and exits 130).
 
-Resuming (``nhmm study run`` again on the same folder) reads the parts, skips the
-runs they hold and runs the rest: a row is never lost (a part is renamed into place
-whole) nor duplicated (a finished run id is never run again). A run that fails
-(diverged, left its chart, a parameter the plant refuses) is a row with its status
-and message; the study goes on.
+Resuming (``nhmm study run`` again on the same folder) reads the parts, skips the runs they
+hold and runs the rest: a row is never lost (a part is renamed into place whole) nor duplicated
+(a finished run id is never run again). A run that fails (diverged, left its chart, a refused
+parameter) is a row with its status and message; the study goes on.
 """
 
 from __future__ import annotations
@@ -64,13 +63,15 @@ def _interrupted_row(row: dict[str, Any]) -> bool:
 
 def _ignore_sigint() -> None:
     """Pool workers leave Ctrl-C to the parent, which ends them (a group's SIGINT would
-    otherwise cut their runs short into rows that are not results)."""
+    otherwise cut their runs short into rows that are not results).
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def prepare(plan: StudyPlan, out: Path) -> None:
     """Write study.toml and plan.json into a new study folder; refuse a folder of another
-    study (a different plan) so a resume never mixes two."""
+    study (a different plan) so a resume never mixes two.
+    """
     out.mkdir(parents=True, exist_ok=True)
     listing = [
         {
@@ -123,7 +124,8 @@ def execute(
     return counts. ``scheduler``: a Dask scheduler address (``tcp://…``) or an existing
     ``distributed.Client``; default a local process pool of ``workers`` processes.
     ``batch``: runs each local worker (or Dask task) takes at once, as one batch of robots
-    (:func:`run_batch_jobs`; 1: one run at a time; None: :func:`auto_batch`)."""
+    (:func:`run_batch_jobs`; 1: one run at a time; None: :func:`auto_batch`).
+    """
     out = Path(out)
     prepare(plan, out)
     results = Results(out)
@@ -189,9 +191,9 @@ way per worker, and a batch's rows reach the table together."""
 
 
 def auto_batch(runs: int, workers: int) -> int:
-    """The batch size of a study of ``runs`` runs on ``workers`` workers when none is asked:
-    at least four batches per worker (so that the last ones balance), at most
-    :data:`AUTO_BATCH_MAX` runs each; 1 for a small study."""
+    """The batch size of ``runs`` runs on ``workers`` workers when none is asked: at least
+    four batches per worker (the last ones balance), at most :data:`AUTO_BATCH_MAX` each.
+    """
     return max(1, min(AUTO_BATCH_MAX, runs // (4 * max(1, workers))))
 
 
@@ -209,7 +211,8 @@ def _engine(
     plan: StudyPlan, todo: list[Run], workers: int | None, scheduler: Any, batch: int = 1
 ) -> Generator[dict[str, Any], None, None]:
     """Rows as runs (or batches of ``batch`` runs) finish: on a Dask cluster, or in a
-    local process pool."""
+    local process pool.
+    """
     if not todo:
         return
     jobs = list(jobs_of(plan, todo))
@@ -251,7 +254,8 @@ def _engine(
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
     """Cancel what has not started and end the worker processes (their runs under way are
-    lost; a resume runs them again)."""
+    lost; a resume runs them again).
+    """
     processes = list((pool._processes or {}).values())  # no public handle on the workers
     pool.shutdown(wait=False, cancel_futures=True)
     for p in processes:
@@ -276,7 +280,8 @@ def worst_runs(plan: StudyPlan, rows: list[dict[str, Any]], n: int) -> list[dict
 
 def record_worst(plan: StudyPlan, out: str | os.PathLike[str]) -> list[Path]:
     """Re-run the ``record_worst`` worst runs with recordings, into recordings/<run_id>/
-    (a run folder with its summary.json already there is kept)."""
+    (a run folder with its summary.json already there is kept).
+    """
     from nhmm.outputs import run_to_folder
 
     out = Path(out)

@@ -1,6 +1,7 @@
 """A study's runs as self-contained jobs (the scenario as data, so a cluster worker needs
 no files), and the results table's row of each: one run (:func:`run_job`) or a batch of
-runs stepped together on the mujoco plant (:func:`run_batch_jobs`)."""
+runs stepped together on the mujoco plant (:func:`run_batch_jobs`).
+"""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from nhmm.study.spec import Run, StudyPlan
 
 def flatten(d: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     """A nested dict as one level with dotted names: scalars as they are, lists as JSON
-    text (one table cell)."""
+    text (one table cell).
+    """
     out: dict[str, Any] = {}
     for k, v in d.items():
         key = f"{prefix}{k}"
@@ -59,7 +61,8 @@ def _row(job: dict[str, Any], res: Any, err: Exception | None, wall_s: float) ->
 
 def run_job(job: dict[str, Any]) -> dict[str, Any]:
     """One run, from a self-contained job (scenario as data: a cluster worker needs no
-    files): the row of the results table. Never raises for a run's own failure."""
+    files): the row of the results table. Never raises for a run's own failure.
+    """
     from nhmm.run import simulate
     from nhmm.scenario import parse_scenario
 
@@ -76,7 +79,8 @@ def run_batch_jobs(jobs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Jobs on the mujoco plant as one batch (:func:`nhmm.run_batch.simulate_batch`): the
     compiled runs stepped together, the others one by one; the same rows as
     :func:`run_job` would give. A job that cannot start sends the batch back to
-    :func:`run_job`, one job at a time (each with its own error)."""
+    :func:`run_job`, one job at a time (each with its own error).
+    """
     from nhmm.run_batch import simulate_batch
     from nhmm.scenario import parse_scenario
 

@@ -232,7 +232,8 @@ def write(
 ) -> list[Path]:
     """Append the leaderboards (:mod:`nhmm.study.leaderboard`) to ``md``; write
     ``leaderboard.json``, per plant the ECDFs of the time to 1e-3 and of the window error,
-    and the median start's paths (those saved); returns the files written."""
+    and the median start's paths (those saved); returns the files written.
+    """
     from nhmm.plots import save_styled
     from nhmm.study.ecdf import ecdf_figure, groups_of
     from nhmm.study.paths import paths_figure

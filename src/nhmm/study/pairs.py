@@ -99,7 +99,8 @@ def write(
     rows: list[dict[str, Any]], rank_by: str, dest: Path, md: Path, open_loop: str = OPEN_LOOP
 ) -> list[Path]:
     """Append the section to ``md`` and write ``dest/pairs.json`` when ``rank_by`` is a window
-    figure (``window.<key>.<figure>``); returns the files written (none otherwise)."""
+    figure (``window.<key>.<figure>``); returns the files written (none otherwise).
+    """
     parts = rank_by.split(".")
     if len(parts) != 3 or parts[0] != "window":
         return []

@@ -40,7 +40,8 @@ def median_sample(plan: dict[str, Any]) -> int:
 def record_paths(out: Path) -> list[Path]:
     """Simulate the median start's runs that the table has completed (a failed run has no
     whole path) and whose path is not saved yet; returns the files written
-    (``paths/<run_id>.npz``)."""
+    (``paths/<run_id>.npz``).
+    """
     from nhmm.run import simulate
     from nhmm.study.results import Results, read_plan
     from nhmm.study.spec import load_study
@@ -64,7 +65,8 @@ def record_paths(out: Path) -> list[Path]:
 
 def paths_figure(out: Path, part: str, style: Any) -> Any | None:
     """The median start's paths, one panel per plant (platform: x–y; arm: the largest joint
-    error |θ_i − θ*_i| against time, log scale); None when no path is saved."""
+    error |θ_i − θ*_i| against time, log scale); None when no path is saved.
+    """
     from nhmm.plots import drawing
     from nhmm.study.results import read_plan
 

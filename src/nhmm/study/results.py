@@ -23,7 +23,8 @@ def _union_table(rows: list[dict[str, Any]]) -> Any:
     """A pyarrow Table of rows whose keys differ (plants report different summaries).
 
     The columns are the union, in first-seen order; a row without one holds null there
-    (``Table.from_pylist`` alone takes the first row's keys and drops the rest)."""
+    (``Table.from_pylist`` alone takes the first row's keys and drops the rest).
+    """
     import pyarrow as pa
 
     columns: dict[str, None] = {}
@@ -74,7 +75,8 @@ class Results:
 
     def append(self, rows: list[dict[str, Any]]) -> None:
         """Write rows as one new part (:meth:`_write`); every :data:`COMPACT_AT` of them,
-        merge them (:meth:`compact`)."""
+        merge them (:meth:`compact`).
+        """
         if not rows:
             return
         self._small.append(self._write(rows))

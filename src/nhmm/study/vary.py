@@ -1,5 +1,6 @@
 """How a study varies one scenario parameter (``[vary."<key>"]``): a grid axis, or a draw
-from a distribution (see ``studies/README.md``)."""
+from a distribution (see ``studies/README.md``).
+"""
 
 from __future__ import annotations
 

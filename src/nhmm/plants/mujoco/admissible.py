@@ -36,12 +36,14 @@ class AdmissibleVelocities:
 
     def rolling_radius(self, d: mujoco.MjData) -> float:
         """Platform wheel radius at the contact point: MuJoCo puts the point mid-penetration,
-        so with the axle at height z the wheel rolls on (r + z) / 2."""
+        so with the axle at height z the wheel rolls on (r + z) / 2.
+        """
         return 0.5 * (self.n.wheel_radius + float(d.qpos[self.n.root_q + 2]))
 
     def gear_factors(self, d: mujoco.MjData) -> list[float]:
         """(c_in, f_cos, f_sin) of gear 1, then of gear 2, from the contact radii R − pen/2
-        of their three contacts (pen from the slide positions)."""
+        of their three contacts (pen from the slide positions).
+        """
         n = self.n
         half_pen = 0.5 * (d.qpos[n.slide_q] - n.slide_gap)
         rb = (n.ball_radius - half_pen).tolist()
@@ -62,7 +64,8 @@ class AdmissibleVelocities:
         self, d: mujoco.MjData, zeta: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
         """G (nv, 4) at the state of ``d`` (after ``mj_kinematics``: the chassis' xmat), and
-        Ġζ (nv,) along q̇ = G ζ (zeros if ``zeta`` is None)."""
+        Ġζ (nv,) along q̇ = G ζ (zeros if ``zeta`` is None).
+        """
         m, n = self.model, self.n
         G = np.zeros((m.nv, NZETA))
         gdz = np.zeros(m.nv)

@@ -72,14 +72,16 @@ class Configuration:
     @property
     def settled(self) -> dict[str, float]:
         """Chassis height ``z`` [m] and ``pitch`` [rad], slide positions ``slide<i>_<wheel>``
-        [m], at rest."""
+        [m], at rest.
+        """
         return dict(self._settled)
 
     def _settle(self, d: mujoco.MjData) -> dict[str, float]:
         """Static equilibrium of the preloads and of the chassis on the floor, at home.
 
         0.3 s of steps with q̇ reset to zero each step: the slides and the chassis height
-        settle under their forces while nothing is allowed to move off home."""
+        settle under their forces while nothing is allowed to move off home.
+        """
         m, n = self.model, self.n
         mujoco.mj_resetData(m, d)
         for _ in range(int(0.3 / m.opt.timestep)):
@@ -109,7 +111,8 @@ class Configuration:
 
     def write_qpos(self, d: mujoco.MjData, q: np.ndarray) -> None:
         """Set qpos to configuration q (shape (8,)): every gear wheel agreeing with it, slides
-        and chassis height at their settled values. Refuses q outside the arm's chart."""
+        and chassis height at their settled values. Refuses q outside the arm's chart.
+        """
         n = self.n
         if n.has_platform:
             d.qpos[n.root_q : n.root_q + 3] = [q[Q.X], q[Q.Y], self._settled["z"]]
@@ -148,7 +151,8 @@ class Configuration:
         """What the kinematic controller is given: q, with θ2, θ3 read at the joints
         (``arm_feedback = "joints"``) or at the gear wheels that drive them through the
         trains, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
-        (``"gear_wheels"``; they differ by the trains' deflection)."""
+        (``"gear_wheels"``; they differ by the trains' deflection).
+        """
         q = self.read_q(d)
         if arm_feedback == "gear_wheels" and self.n.has_arm:
             n = self.n

@@ -40,7 +40,8 @@ def unstable_count(d: mujoco.MjData) -> int:
 
 def diverged(d: mujoco.MjData, t0: float, counted: int) -> SimulationError:
     """The error for a step from ``t0`` after which ``d`` holds more warnings than ``counted``
-    (or whose clock went back): it names what MuJoCo found non-finite or huge."""
+    (or whose clock went back): it names what MuJoCo found non-finite or huge.
+    """
     found = [
         f"{_WHICH[w]} (warning index {d.warning[w].lastinfo})"
         for w in UNSTABLE
@@ -55,7 +56,8 @@ def diverged(d: mujoco.MjData, t0: float, counted: int) -> SimulationError:
 
 def stop_diverged(d: mujoco.MjData, t0: float, counted: int) -> NoReturn:
     """Raise :func:`diverged`'s error for the step from ``t0``, the data's clock put back at
-    ``t0`` (MuJoCo may have reset the data)."""
+    ``t0`` (MuJoCo may have reset the data).
+    """
     err = diverged(d, t0, counted)
     d.time = t0
     raise err
@@ -70,7 +72,8 @@ COS_TIP = math.cos(TIP_OVER_RAD)
 def check_upright(d: mujoco.MjData, chassis: int) -> None:
     """Stop a run whose platform tipped over: the chassis' z axis more than
     :data:`TIP_OVER_RAD` from the vertical (the platform's chart assumes it upright; a
-    flipped chassis reads as θ + π and −v, and the run would go on from there)."""
+    flipped chassis reads as θ + π and −v, and the run would go on from there).
+    """
     cos_tilt = float(d.xmat[chassis, 8])
     if cos_tilt < COS_TIP:
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, cos_tilt))))

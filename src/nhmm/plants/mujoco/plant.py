@@ -194,10 +194,10 @@ class MujocoPlant(Plant):
 
     @property
     def q_feedback(self) -> np.ndarray:
-        """What the kinematic controller is given: q, θ2, θ3 read at the joints (``"joints"``)
-        or at the gear wheels, θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel)
-        (``"gear_wheels"``: off by the trains' deflection); through the encoders
-        (:mod:`.sensing`)."""
+        """What the kinematic controller is given, through the encoders (:mod:`.sensing`): q,
+        θ2, θ3 read at the joints (``"joints"``) or at the gear wheels (``"gear_wheels"``: off
+        by the trains' deflection), θ2 = −a2 · (gear 1 sin-wheel), θ3 = −a3 · (gear 2 sin-wheel).
+        """
         q = self.configuration.q_feedback(self.data, self.arm_feedback)
         return self.sensing.read(self.t, q, self.index.has_arm)
 
@@ -238,14 +238,14 @@ class MujocoPlant(Plant):
         """One MuJoCo step: J̇q̇ compensation and ``control`` (which sets ``ctrl``) between
         mj_step1 and mj_step2; then, if ``measure``, the slip metrics of the step.
 
-        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a bad
-        value (read on measured and controlled steps, the clock on every step), or after
-        which the platform tipped over (measured steps), raises :class:`SimulationError`."""
+        A step in which MuJoCo reset a diverged state (its clock went back) or flagged a bad value
+        (read on measured and controlled steps, the clock on every step), or after which the
+        platform tipped over (measured steps), raises :class:`SimulationError`.
+        """
         self.stepper.advance(self, control, measure)
 
     def step(self, controller: RobotController, dt: float) -> None:
-        """One control step of ``dt``: k = dt / h physics steps with the command held; the
-        slip metrics are sampled on the first of them (so at the control rate)."""
+        """One control step: k = dt / h physics steps, the command held, slip sampled on one."""
         k = self.substeps(dt)
         if self.dynamic is None:
             zr = controller.zeta_ref(self.t, self.q_feedback)
@@ -272,8 +272,7 @@ class MujocoPlant(Plant):
         return self.step_kernels.why_not_native(self, controller)
 
     def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
-        """:meth:`Plant.run_steps`: in one compiled call where the run can
-        (:func:`.native.group.run_natively`), else the Python loop."""
+        """:meth:`Plant.run_steps`: natively where it can (:func:`.native.group.run_natively`)."""
         if self.why_not_native(controller) is None:
             return run_natively(self, controller, n, log, dt)
         return super().run_steps(controller, dt, n, log)

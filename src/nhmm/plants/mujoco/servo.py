@@ -48,7 +48,8 @@ class Motors:
 
     def rates(self, zeta: np.ndarray, rolling_radius: float | None) -> np.ndarray:
         """Joint rates of the motors (left, right wheel, joint 1, gear 1 input) for ζ;
-        ``rolling_radius`` [m] of the wheels is needed when the model has the platform."""
+        ``rolling_radius`` [m] of the wheels is needed when the model has the platform.
+        """
         n = self.n
         out: list[float] = []
         if n.has_platform:

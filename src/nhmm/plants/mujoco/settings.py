@@ -18,7 +18,8 @@ MIN_TIMESTEP = 1e-5
 def apply_timestep(model: Any, timestep: float | None, train_stiffness: float = 1.0) -> None:
     """Set ``model``'s physics step (None: keep the model's), refusing a step outside
     [:data:`MIN_TIMESTEP`, :data:`MAX_TIMESTEP`] or one that the gear trains' solref time
-    constant (``[perturbation] train_stiffness`` shortens it) spans fewer than twice."""
+    constant (``[perturbation] train_stiffness`` shortens it) spans fewer than twice.
+    """
     from nhmm.errors import NhmmError
 
     if timestep is not None:
@@ -68,7 +69,8 @@ class ServoGains:
 
 def substeps(h: float, dt: float) -> int:
     """Physics steps of ``h`` [s] per control step ``dt`` [s]; refuses a dt that is no
-    whole multiple of h (:class:`nhmm.errors.NhmmError`)."""
+    whole multiple of h (:class:`nhmm.errors.NhmmError`).
+    """
     from nhmm.errors import NhmmError
 
     k = round(dt / h)

@@ -100,7 +100,8 @@ class SlipMeter:
         both. Per wheel: lateral and longitudinal slip of the floor contact and its
         friction-cone use |f_t| / (μ f_n) (1: it slides); per gear contact: tangential
         slip and cone use; the gear trains' deflection (equality violation, rad); and the
-        constraint residual ‖J q̇‖ over all equality and rolling-contact rows."""
+        constraint residual ‖J q̇‖ over all equality and rolling-contact rows.
+        """
         n, slip = self.n, self
         last = slip.last
         vel, force = d.efc_vel, d.efc_force
@@ -143,7 +144,8 @@ class SlipMeter:
         self, d: mujoco.MjData, c: Contacts
     ) -> list[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
         """(label, contact indices, efc rows (k, 3), friction μ) of the wheel and the gear
-        contacts; rebuilt only when the contact set or its efc layout changed."""
+        contacts; rebuilt only when the contact set or its efc layout changed.
+        """
         key = (c.geom.tobytes(), c.adr.tobytes())
         if key != self._key:
             part = np.where(c.ok, self.n.part[c.geom].max(axis=1), 0)

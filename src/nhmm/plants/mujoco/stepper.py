@@ -107,7 +107,8 @@ class Stepper(Protocol):
     def advance(self, plant: StepPlant, control: Callable[[], None] | None, measure: bool) -> None:
         """One physics step: ``mj_step1``, the J̇q̇ compensation and ``control`` (which sets
         ``ctrl``), ``mj_step2``, the divergence checks and, if ``measure``, the slip metrics
-        (:meth:`.plant.MujocoPlant.advance` says which raise)."""
+        (:meth:`.plant.MujocoPlant.advance` says which raise).
+        """
         ...
 
     def starred_terms(self, plant: StepPlant, zeta: np.ndarray) -> Starred:

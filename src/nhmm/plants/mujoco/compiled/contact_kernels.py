@@ -48,7 +48,8 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 @_jit
 def rolling_rows(ncon, geom, adr, dim, mask, rows, key):  # pragma: no cover - compiled
     """The efc rows (adr + 1, adr + 2) of the usable contacts on a rolling body into
-    ``rows`` and their geom pairs into ``key``; returns their count."""
+    ``rows`` and their geom pairs into ``key``; returns their count.
+    """
     k = 0
     for i in range(ncon):
         a = adr[i]
@@ -68,7 +69,8 @@ def compensate(
     r"""Subtract (J_t − J_t^{prev}) q̇ / h from the rolling rows' ``aref`` (module doc).
 
     ``state_i[0]`` holds the previous step's row count, −1 for none; ``prev_key`` and
-    ``prevJ`` its contact geoms and rows (updated here)."""
+    ``prevJ`` its contact geoms and rows (updated here).
+    """
     k = rolling_rows(ncon, geom, adr, dim, mask, rows, key)
     nr = 2 * k
     same = state_i[0] == k
@@ -124,7 +126,8 @@ def measure_slip(
     """Accumulate one step's slip metrics into ``acc`` (the ``S_*`` / ``L_*`` slots), as
     :meth:`.mujoco.slip.SlipMeter.measure` does. Returns, for the plant's
     checks, the count of MuJoCo's warnings ``warn[unstable]`` (its diverged-state ones) and
-    the cosine of the chassis' tilt."""
+    the cosine of the chassis' tilt.
+    """
     res_sq = 0.0
     seen = 0
     if ne > 0:

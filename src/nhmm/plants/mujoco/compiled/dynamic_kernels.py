@@ -1,6 +1,7 @@
 r"""The exact linearization's arithmetic as numba kernels (the compiled path, :mod:`.kernels`
 re-exports them): the starred terms of eq. 7 over G's active columns, and the torque with
-its 4×4 solve, as :mod:`nhmm.control.dynamic` does it with NumPy."""
+its 4×4 solve, as :mod:`nhmm.control.dynamic` does it with NumPy.
+"""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 def starred(M, bias, gdz, passive, G, act, B, Q, Bs, CD, tmp):  # pragma: no cover
     """Q* = GᵀMG, B* = GᵀB, C*ζ + D* = Gᵀ(M Ġζ + b − passive) over the active columns
     ``act`` of G, with M from ``mj_fullM`` (armature included) and b = ``qfrc_bias`` (what
-    ``mj_rne`` with q̈ = Ġζ returns, less its M Ġζ); tmp is scratch (k, nv)."""
+    ``mj_rne`` with q̈ = Ġζ returns, less its M Ġζ); tmp is scratch (k, nv).
+    """
     nv, k = M.shape[0], act.shape[0]
     nz = np.empty(nv, dtype=np.int64)
     for a in range(k):  # G is sparse: a column touches a handful of dofs
@@ -88,7 +90,8 @@ def solve(A, b, x):  # pragma: no cover - compiled
 @_jit
 def exact_torque(Q, Bs, CD, z, zr, zrd, Km, act, tau, rhs):  # pragma: no cover - compiled
     """τ = (B*)⁻¹ (Q*(ζ̇r − Km (ζ − ζr)) + C*ζ + D*) over the active components; False if
-    B* is singular or τ is not finite."""
+    B* is singular or τ is not finite.
+    """
     k = act.shape[0]
     for a in range(k):
         acc = 0.0

@@ -72,7 +72,8 @@ def _quat2mat(qpos, a, R):  # pragma: no cover - compiled
 def read_qz(qpos, qvel, par, gear_wheels, q, z):  # pragma: no cover - compiled
     """Read q (8,) (θ2, θ3 at the gear wheels if ``gear_wheels``) and ζ (4,) from qpos, qvel
     as :class:`.mujoco.configuration.Configuration`, with the model's ``par``
-    (:data:`.arguments.PARAMS`, shape (1,)); returns θ."""
+    (:data:`.arguments.PARAMS`, shape (1,)); returns θ.
+    """
     p = par[0]
     q[:] = 0.0
     z[:] = 0.0
@@ -108,7 +109,8 @@ def admissible(qpos, qvel, xmat, par, q, z, zg, G, gdz, R):  # pragma: no cover 
     ``z`` itself for the ζ just read); R is scratch (2, 3, 3). The arguments are the
     fields of the same names of :class:`.arguments.MjViews` and
     :class:`.arguments.Workspace` (passed one by one: from Python each array costs
-    ≈ 0.07 µs, and this kernel needs 10 of their 20)."""
+    ≈ 0.07 µs, and this kernel needs 10 of their 20).
+    """
     p = par[0]
     G[:, :] = 0.0
     gdz[:] = 0.0
@@ -224,5 +226,6 @@ def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
 
 def warm() -> None:
     """Compile one kernel (or load it from numba's cache): a numba that cannot compile here
-    fails at load, not in the middle of a run."""
+    fails at load, not in the middle of a run.
+    """
     solve(np.eye(2), np.ones(2), np.zeros(2))

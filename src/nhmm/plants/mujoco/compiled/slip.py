@@ -1,5 +1,6 @@
 """:class:`.mujoco.slip.SlipMeter`'s compiled twin, measured by
-:func:`.contact_kernels.measure_slip` (the compiled path, :mod:`.step_kernels`)."""
+:func:`.contact_kernels.measure_slip` (the compiled path, :mod:`.step_kernels`).
+"""
 
 from __future__ import annotations
 
@@ -17,7 +18,8 @@ UNSTABLE_IDX = np.array(UNSTABLE, dtype=np.int64)
 
 class CompiledSlipMeter:
     """:class:`.mujoco.slip.SlipMeter` measured by :func:`.kernels.measure_slip` (the same
-    ``summary()``, ``last`` and ``rows``; the accumulators live in one array)."""
+    ``summary()``, ``last`` and ``rows``; the accumulators live in one array).
+    """
 
     def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray) -> None:
         self.n, self.elliptic, self.k = n, elliptic, ck
@@ -33,7 +35,8 @@ class CompiledSlipMeter:
 
     def measure(self, d: mujoco.MjData, c: Contacts | None = None) -> tuple[int, float]:
         """Accumulate the step just taken; returns (MuJoCo's diverged-state warnings so
-        far, cos of the chassis' tilt) for the plant's checks."""
+        far, cos of the chassis' tilt) for the plant's checks.
+        """
         con = d.contact
         return self.k.measure_slip(
             d.ncon, con.geom, con.efc_address, con.dim, con.friction, con.frame, self.part,
@@ -79,7 +82,8 @@ LAST_LEN = ck.S_LEN - ck.L_LAT
 
 def slip_last(tail: np.ndarray) -> dict[str, float]:
     """:attr:`.mujoco.slip.SlipMeter.last` from the tail ``acc[L_LAT:]`` of the accumulators (the
-    keys in the order the reference meter makes them)."""
+    keys in the order the reference meter makes them).
+    """
     a = {name: float(tail[i - ck.L_LAT]) for i, name in _LAST}
     seen = int(tail[ck.S_SEEN - ck.L_LAT])
     out: dict[str, float] = {}

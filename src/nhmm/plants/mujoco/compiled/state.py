@@ -1,5 +1,6 @@
 """The compiled path's reads of the state: the configuration whose reads of q and ζ are
-one kernel call (:func:`.kernels.read_qz`, over the model's :data:`.arguments.PARAMS`)."""
+one kernel call (:func:`.kernels.read_qz`, over the model's :data:`.arguments.PARAMS`).
+"""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from nhmm.plants.mujoco.configuration import Configuration
 
 class FastConfiguration(Configuration):
     """:class:`.mujoco.configuration.Configuration` whose reads of q and ζ are one kernel call
-    (:func:`.kernels.read_qz`); writing and settling are the reference's."""
+    (:func:`.kernels.read_qz`); writing and settling are the reference's.
+    """
 
     def bind(self, k: ModuleType, par: np.ndarray) -> FastConfiguration:
         """Read through kernel module ``k`` with the model's parameters ``par`` (shape (1,))."""

@@ -116,7 +116,8 @@ class StepKernels:
 
     def advance(self, plant: StepPlant, control: Callable[[], None] | None, measure: bool) -> None:
         """:meth:`.plant.MujocoPlant.advance` on the compiled path (the same steps and checks; the
-        warnings and the tilt are read by the slip kernel on measured steps)."""
+        warnings and the tilt are read by the slip kernel on measured steps).
+        """
         m, d = self.model, plant.data
         t0 = d.time
         mujoco.mj_step1(m, d)
@@ -145,7 +146,8 @@ class StepKernels:
         in its place costs 1.15x to 1.21x per control step (7.1 NCS, medians of 30
         interleaved pairs of 100 steps, two runs of ``benchmarks/fourth_variant.py`` on
         2026-12-17), and because ``tests/test_compiled.py`` holds the native path to it
-        bit for bit (the C-API layer apart from the kernels)."""
+        bit for bit (the C-API layer apart from the kernels).
+        """
         native = self.native
         if native is not None:
             native.restart(0, plant.unstable)
@@ -183,14 +185,16 @@ class StepKernels:
 
     def read(self, d: mujoco.MjData, zeta: np.ndarray | None = None) -> None:
         """q, ζ (the controller's), G and Ġζ along ``zeta`` (default the ζ read) into
-        ``ws.q``, ``ws.z``, ``ws.G``, ``ws.gdz`` (:func:`.kernels.admissible`)."""
+        ``ws.q``, ``ws.z``, ``ws.G``, ``ws.gdz`` (:func:`.kernels.admissible`).
+        """
         mj, ws = self.mj, self.ws
         zg = ws.z if zeta is None else np.asarray(zeta, dtype=float)
         self.k.admissible(mj.qpos, mj.qvel, mj.xmat, self.par, ws.q, ws.z, zg, ws.G, ws.gdz, ws.R)
 
     def starred(self, d: mujoco.MjData) -> None:
         """The starred terms at the state of ``d`` (after mj_step1) along the ζ of the last
-        :meth:`read`, into ``ws.Q``, ``ws.Bs``, ``ws.CD``."""
+        :meth:`read`, into ``ws.Q``, ``ws.Bs``, ``ws.CD``.
+        """
         ws, mj, mo = self.ws, self.mj, self.motors
         mujoco.mj_fullM(self.model, d, ws.M)
         self.k.starred(
@@ -207,7 +211,8 @@ class StepKernels:
     def control(self, plant: StepPlant, controller: RobotController) -> np.ndarray:
         """The exact-linearization torque of one control step (the plant's reference
         ``torque`` without a governor): read, the law at the controller's q, the starred
-        terms, the solve."""
+        terms, the solve.
+        """
         d, ws = plant.data, self.ws
         self.read(d)
         q = plant.sensing.read(float(d.time), ws.q, plant.index.has_arm)
@@ -230,7 +235,8 @@ class StepKernels:
     ) -> Callable[[], None]:
         """The control of one step that is not :meth:`fused`: a governed one as the
         reference (on the compiled starred terms), else the compiled arithmetic around the
-        Python law (:meth:`control`)."""
+        Python law (:meth:`control`).
+        """
         if gov is not None:
             return lambda: reference_torque(plant, controller, gov, dt)
 
@@ -242,7 +248,8 @@ class StepKernels:
 
     def fused(self, plant: StepPlant, controller: RobotController) -> bool:
         """Whether a control step can run as one :func:`.kernels.control` call: exact
-        sensing, no delay, and both laws compiled (:meth:`RobotController.compiled_laws`)."""
+        sensing, no delay, and both laws compiled (:meth:`RobotController.compiled_laws`).
+        """
         if self._fused_for is not controller:  # looked up once per controller
             self._fused_for = controller
             laws = controller.compiled_laws()
@@ -266,7 +273,8 @@ class StepKernels:
 
     def fused_control(self, plant: StepPlant, controller: RobotController) -> None:
         """One control step's torque into ``ctrl`` (after mj_step1); a law off its chart or
-        a singular torque is left to the reference code to report."""
+        a singular torque is left to the reference code to report.
+        """
         d = plant.data
         mujoco.mj_fullM(self.model, d, self.ws.M)
         assert plant.dynamic is not None

@@ -1,6 +1,7 @@
 """The mujoco plant's side of the governor (:mod:`nhmm.control.governor`): at each control
 step, the λ̇ whose exact-linearization torque keeps the motors and the contacts inside
-their margins (:mod:`.traction`), and the start λ(0)."""
+their margins (:mod:`.traction`), and the start λ(0).
+"""
 
 from __future__ import annotations
 
@@ -52,7 +53,8 @@ class Governing:
     ) -> tuple[float, float, float, float]:
         """λ̇'s bounds [lo, hi], the λ̇ that holds λ (0, clipped; the chord made exact
         there) and the braking target ahead of a known jump
-        (:meth:`GovernedController.rate_bounds`)."""
+        (:meth:`GovernedController.rate_bounds`).
+        """
         lo, hi, brake = gov.rate_bounds(self.p.t, self._ahead(gov, q, z, zr), dt)
         hold = min(max(0.0, lo), hi)
         if hold != 0.0:
@@ -72,7 +74,8 @@ class Governing:
         (the forces are far from affine in τ); when holding does not fit either, by a
         golden-section search of the exact excess within :data:`SEARCH_SPAN` of them. With
         λ = 1 and the last step well inside the limits (:meth:`_cruising`) nothing is
-        solved: λ̇ = 0, the ungoverned law."""
+        solved: λ̇ = 0, the ungoverned law.
+        """
         if gov.jump_due[0]:  # the law jumped during the last step: meet the robot there
             zr = gov.terms(self.p.t, q, z)[0]
             act = self.p.active
@@ -130,7 +133,8 @@ class Governing:
     @staticmethod
     def _start_zeta(gov: GovernedController, q0: np.ndarray, zeta0_ref: np.ndarray) -> np.ndarray:
         """ζ(0) at the clock's λ(0): λ(0) ζr(0) on the parts on the clock, the others' own
-        command ζf(0) (``zeta0_ref``: ζr(0) at λ = 1)."""
+        command ζf(0) (``zeta0_ref``: ζr(0) at λ = 1).
+        """
         if gov.all_parts:
             return gov.clock.lam0 * zeta0_ref
         return np.asarray(gov.zeta_ref(0.0, q0))
@@ -139,7 +143,8 @@ class Governing:
         """λ is 1 (it cannot grow), no jump is near, and the contacts used at most the cruise
         margin in the last measured step: then λ̇ = 0 without solving (the forces move
         little in a control step away from a jump; a step that breaks this is seen in the
-        next measurement, and the full search runs from there)."""
+        next measurement, and the full search runs from there).
+        """
         if gov.clock.at(self.p.t)[1] < 1.0 or gov.jump_due[0] or gov.brake_matters(self.p.t, q):
             return False
         last = self.p.slip.last
@@ -153,7 +158,8 @@ class Governing:
     ) -> np.ndarray:
         """Where the robot will be once its lag behind the command has decayed: the
         exact linearization's error e = ζ − ζ_g decays as e^{−Km t}, which moves q by
-        G(q) e / Km more. A jump ahead is timed from there."""
+        G(q) e / Km more. A jump ahead is timed from there.
+        """
         assert self.p.dynamic is not None
         # the command ζf + λ ζr
         zg = gov.fixed(self.p.t, q, z)[0] + gov.clock.at(self.p.t)[1] * zr
@@ -164,7 +170,8 @@ class Governing:
         self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """ζr at (s(t), q), and τ₀, τ₁ of the control step: τ(λ̇) = τ₀ + λ̇ τ₁
-        (:mod:`nhmm.control.governor`)."""
+        (:mod:`nhmm.control.governor`).
+        """
         assert self.p.dynamic is not None
         a = self.p.active
         zr, cmd, cmd_dot = gov.line(self.p.t, q, z)
@@ -201,7 +208,8 @@ class Governing:
 
         A run that starts at the law's own reference may start faster than the floor can
         brake it to the law's path: no later λ̇ could help (it would need λ > 1), so the
-        governor chooses the start. Returns λ(0)."""
+        governor chooses the start. Returns λ(0).
+        """
         assert gov.limits is not None
 
         def fits(lam0: float) -> bool:

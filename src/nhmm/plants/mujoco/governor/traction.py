@@ -39,7 +39,8 @@ from nhmm.plants.mujoco.slip import SlipMeter
 @dataclass(frozen=True)
 class Margins:
     """The governor's margins: |τ_i| ≤ ``torque`` × range, ‖f_t‖ ≤ ``friction`` × μ f_n;
-    λ grows only while holding it (λ̇ = 0) keeps ``cruise`` × those margins."""
+    λ grows only while holding it (λ̇ = 0) keeps ``cruise`` × those margins.
+    """
 
     torque: float = 0.95
     friction: float = 0.8
@@ -91,7 +92,8 @@ class TractionLimits:
 
     def begin(self, d: mujoco.MjData, c: Contacts, tau0: np.ndarray, tau1: np.ndarray) -> bool:
         """Start a control step's prediction along τ₀ + λ̇ τ₁: solve the forces at λ̇ = 0.
-        False when the model has no wheel or gear contact now (or cones are not elliptic)."""
+        False when the model has no wheel or gear contact now (or cones are not elliptic).
+        """
         self._tau = (tau0, tau1)
         rows = self.meter.rows(d, c)
         self._active = bool(rows) and self.elliptic
@@ -112,7 +114,8 @@ class TractionLimits:
     def chord(self, lam_dot: float) -> np.ndarray:
         """Solve the forces at ``lam_dot`` and take the chord from λ̇ = 0 to there as the
         forces' line (exact at both ends; the forces are not affine in τ: the normal forces
-        of the elliptic cones couple to the friction they carry). Returns those forces."""
+        of the elliptic cones couple to the friction they carry). Returns those forces.
+        """
         tau0, tau1 = self._tau
         if not self._active:
             return np.zeros((0, 3))
@@ -127,7 +130,8 @@ class TractionLimits:
 
     def excess(self, scale: float = 1.0) -> Callable[[float], float]:
         """The function λ̇ ↦ largest scaled excess over the limits (module doc), with the
-        margins × ``scale``, along the step's torque line and the current force chord."""
+        margins × ``scale``, along the step's torque line and the current force chord.
+        """
         tau0, tau1 = self._tau
         lim_t = scale * self.margins.torque * self.range
         mf = scale * self.margins.friction

@@ -92,7 +92,8 @@ class NativeGroup:
     @staticmethod
     def key(plant: Plant, dt: float) -> tuple[int | float, ...]:
         """What the robots of one group share: the model's structure, the control step
-        [s] and its physics steps (``plant`` runs natively: :meth:`Plant.why_not_native`)."""
+        [s] and its physics steps (``plant`` runs natively: :meth:`Plant.why_not_native`).
+        """
         p = cast(StepPlant, plant)
         m = p.model
         return (m.nq, m.nv, m.nu, m.nbody, m.ngeom, dt, p.substeps(dt))
@@ -104,7 +105,8 @@ class NativeGroup:
 
     def advance(self, until: int | None = None, threads: int = 1) -> None:
         """Run every robot on to control step ``until`` (default: its last), on ``threads``
-        threads, each a share of the robots."""
+        threads, each a share of the robots.
+        """
         stop = self.steps if until is None else np.minimum(self.steps, until)
         ids = np.arange(len(self.plants), dtype=np.int64)
 
@@ -146,7 +148,8 @@ def run_natively(
     """:meth:`~nhmm.plants.base.Plant.run_steps` of one plant on the native path: ``n``
     control steps in one compiled call, the logged rows written into ``log``'s arrays
     (the start's too, on the run's first call), then ``log.written``; a failure raises
-    the error the Python loop raises, at the same step (``log.k``)."""
+    the error the Python loop raises, at the same step (``log.k``).
+    """
     cached = plant.native_run
     if cached is None or cached[0] is not log:
         logs = cast(Logs, tuple(a[:, None] for a in (

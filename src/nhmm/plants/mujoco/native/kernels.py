@@ -86,7 +86,8 @@ def _compensate(d, o, r, nd, geom, adr, dim, frame, friction):  # pragma: no cov
 def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     """One control step of k physics steps of robot b, record ``r`` of the table
     (:data:`.layout.ROBOT`), with MuJoCo's layout ``o`` (:data:`.layout.LAYOUT`) and the
-    model's sizes ``nd`` (:data:`.layout.SIZES`); returns its status (this module's doc)."""
+    model's sizes ``nd`` (:data:`.layout.SIZES`); returns its status (this module's doc).
+    """
     m, d, cap = r.m, r.d, nd.cap
     geom = np.empty((cap, 2), dtype=np.int32)
     adr = np.empty(cap, dtype=np.int32)
@@ -148,7 +149,8 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
 def control_steps(ids, layout, robots, sizes, k, status, t0s):  # pragma: no cover
     """One control step of k physics steps for each robot in ``ids`` (records of
     ``robots``, :data:`.layout.ROBOT`; ``layout`` and ``sizes`` one record each); its
-    status into ``status[b]``, the start of its last physics step into ``t0s[b]``."""
+    status into ``status[b]``, the start of its last physics step into ``t0s[b]``.
+    """
     o, nd = layout[0], sizes[0]
     for b in ids:
         status[b] = robot_step(o, robots[b], nd, k, t0s, b)

@@ -1,7 +1,8 @@
 # mypy: disable-error-code="call-arg, var-annotated"
 """Whole runs in compiled code: robots run on, control step after control step, with their
 logged instants (:func:`run_robots`), over :func:`.kernels.robot_step`. The module
-the native path loads (:mod:`.steps`): it re-exports the step kernel and its statuses."""
+the native path loads (:mod:`.steps`): it re-exports the step kernel and its statuses.
+"""
 
 from __future__ import annotations
 
@@ -35,7 +36,8 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
     """What a run logs of the robot of table record ``r``: its time, q, ζ, the law's
     (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False if the law's
-    state is off the arm's chart (ζr, ζ̇r are then not written)."""
+    state is off the arm's chart (ζr, ζ̇r are then not written).
+    """
     d = r.d
     qpos, qvel = _field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv)
     par = params(r)
@@ -89,7 +91,8 @@ def run_robots(
     from; ``rec[0]`` = 0: none); a robot stops at its first failed
     step or log (``status[b]``: the step's codes, or :data:`LOG_CHART` /
     :data:`LOG_STATE` for its log). Robot after robot, each for its whole stretch (its data
-    stays in the cache, as MuJoCo's rollout)."""
+    stays in the cache, as MuJoCo's rollout).
+    """
     qfb = np.empty(8)
     zfb = np.empty(4)
     o, nd = layout[0], sizes[0]
@@ -113,7 +116,8 @@ def run_robots(
 @_jit
 def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cover - compiled
     """Log robot b at row r; its status: OK, LOG_CHART (not logged) or LOG_STATE (logged,
-    as :func:`nhmm.run.simulate` logs the row before it checks it)."""
+    as :func:`nhmm.run.simulate` logs the row before it checks it).
+    """
     lt, lq, lz, lzr, lzrd, ltau = logs
     every, rec_qpos, rec_slip = rec
     if not observe_one(

@@ -5,7 +5,8 @@ Addresses turned into pointers and arrays, MuJoCo's functions called by address,
 reads of ``mjData`` and its contacts at the offsets of :mod:`.capi`, and a robot's
 record of the table (:data:`.layout.ROBOT`) turned into the named tuples of
 :mod:`.compiled.arguments`. Addresses are uint64 throughout (numba turns uint64 mixed
-with int64 into a float)."""
+with int64 into a float).
+"""
 
 from __future__ import annotations
 

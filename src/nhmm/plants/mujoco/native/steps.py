@@ -45,7 +45,8 @@ def _addr(a: np.ndarray, dtype: np.dtype) -> int:
 class NativeSteps:
     """Control steps of B robots through :mod:`.kernels` (module doc).
 
-    Build with :meth:`of`, which returns None where the native path cannot load."""
+    Build with :meth:`of`, which returns None where the native path cannot load.
+    """
 
     ONE = np.zeros(1, dtype=np.int64)
     """The ids of a single robot's table."""
@@ -77,7 +78,8 @@ class NativeSteps:
     @classmethod
     def of(cls, plants: list[StepPlant]) -> NativeSteps | None:
         """The native steps of these plants (each already ``fused`` for its controller, all
-        of one model structure), or None where the layout or the kernels cannot load."""
+        of one model structure), or None where the layout or the kernels cannot load.
+        """
         lay = capi.layout()
         k = load(KERNELS)
         if lay is None or k is None:
@@ -120,12 +122,14 @@ class NativeSteps:
 
     def restart(self, i: int, unstable: int) -> None:
         """Robot i starts afresh with MuJoCo's ``unstable`` diverged-state warnings (its
-        plant's :attr:`~.plant.MujocoPlant.unstable`: a step that adds one stops it)."""
+        plant's :attr:`~.plant.MujocoPlant.unstable`: a step that adds one stops it).
+        """
         self.robots[i]["unstable0"] = unstable
 
     def step(self, ids: np.ndarray, k: int) -> None:
         """One control step of k physics steps for the robots ``ids`` (their statuses in
-        :attr:`status`)."""
+        :attr:`status`).
+        """
         self.k.control_steps(ids, self.layout, self.robots, self.sizes, k, self.status, self.t0s)
 
     def run(
@@ -142,7 +146,8 @@ class NativeSteps:
     ) -> None:
         """Run the robots ``ids`` on to control step ``until[b]``, logging into ``logs`` =
         (t, q, ζ, ζr, ζ̇r, τ), each (rows, B, ...), and every ``rec[0]``-th row the qpos and
-        slip sample into ``rec[1:]`` (:func:`.loop.run_robots`)."""
+        slip sample into ``rec[1:]`` (:func:`.loop.run_robots`).
+        """
         self.k.run_robots(
             ids, self.layout, self.robots, self.sizes, k_sub, until, log_every,
             logs, rec, arm, self.status, self.t0s, done, logged,

@@ -1,6 +1,7 @@
 """One physics step of the mujoco plant on the reference path (NumPy), the twin of
 :meth:`.compiled.step_kernels.StepKernels.advance`: ``mj_step1``, the J̇q̇ compensation
-(:mod:`.mujoco.rolling`) and the control, ``mj_step2``, then the checks and the slip metrics."""
+(:mod:`.mujoco.rolling`) and the control, ``mj_step2``, then the checks and the slip metrics.
+"""
 
 from __future__ import annotations
 
@@ -55,13 +56,15 @@ class ReferenceStep:
         dt: float,
     ) -> Callable[[], None]:
         """The control of one step: the exact-linearization torque (governed by ``gov``,
-        :mod:`.governor.governing`), held over the control step."""
+        :mod:`.governor.governing`), held over the control step.
+        """
         return lambda: reference_torque(plant, controller, gov, dt)
 
     def advance(self, plant: StepPlant, control: Callable[[], None] | None, measure: bool) -> None:
         """One physics step on the reference path: ``mj_step1``, the J̇q̇ compensation and
         ``control`` (which sets ``ctrl``), ``mj_step2``, then the divergence checks and, if
-        ``measure``, the slip metrics (:meth:`.plant.MujocoPlant.advance` says which raise)."""
+        ``measure``, the slip metrics (:meth:`.plant.MujocoPlant.advance` says which raise).
+        """
         m, d = plant.model, plant.data
         t0 = d.time
         mujoco.mj_step1(m, d)
@@ -86,7 +89,8 @@ def reference_torque(
     plant: StepPlant, controller: RobotController, gov: GovernedController | None, dt: float
 ) -> None:
     """Set ``ctrl`` to the step's torque: read ζ and q, the starred terms, the law's
-    (ζr, ζ̇r) (or the governor's choice, :meth:`.Governing.torque`), the solve."""
+    (ζr, ζ̇r) (or the governor's choice, :meth:`.Governing.torque`), the solve.
+    """
     assert plant.dynamic is not None
     z, q, a = plant.read_zeta(), plant.q_feedback, plant.active
     s = plant.starred(z)
