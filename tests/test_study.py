@@ -237,7 +237,12 @@ def test_report_writes_figures_and_a_table(reference):
     names = {p.name for p in files}
     assert {"errors_ecdf.png", "report.md", "turns.png", "vs_platform_start.png"} <= names
     md = (ref / "report" / "report.md").read_text()
-    assert md.count("| astolfi |") == 4 and "| slow | mujoco | 6 |" in md
+    # the error and turn tables have a row per law and plant; the leaderboard, one table per
+    # plant, a row per law with its "n of N" runs
+    for plant in ("kinematic", "mujoco"):
+        assert md.count(f"| astolfi | {plant} |") == 2
+    assert md.count("| astolfi | 6 of 6 |") == 2 and "| slow | mujoco | 6 |" in md
+    assert "## Leaderboard per plant" in md
 
 
 def test_cli_status_and_limit(tmp_path):
