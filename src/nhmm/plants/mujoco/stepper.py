@@ -19,19 +19,15 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Protocol
 
-import mujoco
 import numpy as np
 
 from nhmm.control.base import RobotController
-from nhmm.control.dynamic import ExactLinearization, Starred
+from nhmm.control.dynamic import Starred
 from nhmm.control.governor import GovernedController
-from nhmm.kinematics.ncs_arm import GearRatios
-from nhmm.plants.mujoco.governor.governing import Governing
+from nhmm.plants.mujoco.governor.governing import GovernedPlant, Governing
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.sensing import Sensing
-from nhmm.plants.mujoco.servo import Motors
 from nhmm.plants.mujoco.slip import SlipMeter
-from nhmm.state import Z
 
 if TYPE_CHECKING:  # the compiled path imports this module
     from nhmm.plants.base import RunLog
@@ -40,31 +36,21 @@ if TYPE_CHECKING:  # the compiled path imports this module
     from nhmm.plants.mujoco.native.group import NativeGroup
 
 
-class StepPlant(Protocol):
-    """The parts of a mujoco plant its steppers read (:class:`.plant.MujocoPlant` has them)."""
+class StepPlant(GovernedPlant, Protocol):
+    """The parts of a mujoco plant its steppers read (:class:`.plant.MujocoPlant` has them).
+
+    Those of :class:`.governing.GovernedPlant` (which the governor reads) and these.
+    """
 
     name: str
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    index: ModelIndex
-    ratios: GearRatios
     arm_feedback: str
     compensate: bool
-    dynamic: ExactLinearization | None
-    active: list[Z]
     B: np.ndarray
-    motors: Motors
     sensing: Sensing
     unstable: int
-    slip: SlipMeter | CompiledSlipMeter
     governing: Governing
     step_kernels: StepKernels | None
     native_run: tuple[RunLog, NativeGroup] | None
-
-    @property
-    def t(self) -> float:
-        """Simulated time [s]."""
-        ...
 
     @property
     def q_feedback(self) -> np.ndarray:
@@ -74,14 +60,6 @@ class StepPlant(Protocol):
     @property
     def zeta(self) -> np.ndarray:
         """ζ (4,) of the current state."""
-        ...
-
-    def read_zeta(self) -> np.ndarray:
-        """ζ (4,) of the current state."""
-        ...
-
-    def starred(self, zeta: np.ndarray) -> Starred:
-        """The starred terms along ``zeta`` at the current state."""
         ...
 
     def G_and_Gdot(self, zeta: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:

@@ -3,55 +3,129 @@ r"""The mujoco plant's contact kernels (numba): the J̇q̇ compensation and the 
 :func:`compensate` repeats :class:`.mujoco.rolling.RollingCompensator`, :func:`measure_slip`
 :meth:`.mujoco.slip.SlipMeter.measure`, over the step's contact and constraint arrays; the rest
 of the compiled path is in :mod:`.kernels` (which re-exports these two).
+
+Their arguments have names as in :mod:`.arguments`: :class:`ContactArrays`,
+:class:`Compensator`, :class:`Constraints` and :class:`SlipSetup` are named tuples (a caller
+from Python hands them over as plain tuples in field order, named on entry), and the slip
+meter's accumulators are one :data:`SLIP` record, passed as a one-element array.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
-# ----- slip accumulators (measure_slip's acc) ------------------------------------------------
-(
-    S_LAT_MAX,
-    S_LAT_SQ,
-    S_LAT_N,
-    S_LON_MAX,
-    S_LON_SQ,
-    S_LON_N,
-    S_GEAR_MAX,
-    S_GEAR_SQ,
-    S_GEAR_N,
-    S_RES_MAX,
-    S_WUSE_MAX,
-    S_GUSE_MAX,
-    S_DEFL_MAX,
-) = range(13)
-(
-    L_LAT,
-    L_LON,
-    L_GEAR,
-    L_RES,
-    L_WUSE,
-    L_GUSE,
-    L_DEFL,
-) = range(13, 20)
-S_SEEN = 20  # bits: 1 wheel rows seen, 2 gear rows, 4 equalities, 8 elliptic use, 16 measured
-S_LEN = 21
+SLIP_STATS = ("lat", "lon", "gear")
+"""The slips kept as (peak, sum of squares, count): lateral, longitudinal, gear."""
+
+LAST = ("last_lat", "last_lon", "last_gear", "last_res", "last_wuse", "last_guse", "last_defl")
+"""The fields of :data:`SLIP` that hold the latest measured step's values."""
+
+SLIP_FIELDS = (
+    *(f"{s}_{part}" for s in SLIP_STATS for part in ("max", "sq", "n")),
+    *(f"{s}_max" for s in ("res", "wuse", "guse", "defl")),
+    *LAST,
+    "seen",  # bits: 1 wheel rows seen, 2 gear rows, 4 equalities, 8 elliptic use, 16 measured
+)
+SLIP = np.dtype([(name, np.float64) for name in SLIP_FIELDS])
+"""The slip meter's accumulators since it was made, and the latest step's values.
+
+``*_max`` are peaks of |v| [m/s] (``res``: the constraint residual's norm, ``wuse`` /
+``guse``: the wheels' / gears' friction use, ``defl``: the trains' deflection [rad]),
+``*_sq`` sums of squares, ``*_n`` counts; all float64, so the record is 21 float64 in this
+order (the native path records its tail from :data:`LAST` on as floats).
+"""
+
+SLIP_LEN = len(SLIP_FIELDS)
+"""The record's float64 entries."""
+LAST_FROM = SLIP_FIELDS.index(LAST[0])
+"""The index of the first :data:`LAST` field among the record's float64 entries."""
 
 WHEEL, GEAR = 1, 2  # as nhmm.plants.mujoco.index
+
+
+class ContactArrays(NamedTuple):
+    """A step's contacts (``mjData.contact``), the first ``ncon`` rows of each array."""
+
+    ncon: int
+    """The number of contacts."""
+    geom: np.ndarray
+    """Their geom pairs, shape (≥ ncon, 2) int32."""
+    adr: np.ndarray
+    """Their first efc rows (``efc_address``), −1 for none, shape (≥ ncon,) int32."""
+    dim: np.ndarray
+    """Their dimensions, shape (≥ ncon,) int32."""
+    friction: np.ndarray
+    """Their friction coefficients (μ in column 0), shape (≥ ncon, ≥ 1)."""
+    frame: np.ndarray
+    """Their frames (normal, then the two tangents), shape (≥ ncon, 9)."""
+
+
+class Compensator(NamedTuple):
+    """The J̇q̇ compensator's geoms and its memory of the previous step's rolling rows."""
+
+    mask: np.ndarray
+    """Per geom: whether it belongs to a rolling body, shape (ngeom,) bool."""
+    state: np.ndarray
+    """The previous step's count of rolling contacts, −1 for none, shape (1,) int64."""
+    rows: np.ndarray
+    """Scratch: this step's rolling efc rows, shape (2 cap,) int32."""
+    key: np.ndarray
+    """Scratch: their geoms, shape (2 cap,) int32."""
+    prev_key: np.ndarray
+    """The previous step's geoms of its rows, shape (2 cap,) int32."""
+    prevJ: np.ndarray
+    """The previous step's rows of J, shape (2 cap, nv)."""
+
+
+class Constraints(NamedTuple):
+    """The constraint arrays the slip meter reads (``mjData.efc_*``) and the equality count."""
+
+    vel: np.ndarray
+    """Constraint velocities, shape (nefc,)."""
+    force: np.ndarray
+    """Constraint forces, shape (nefc,)."""
+    pos: np.ndarray
+    """Constraint positions (violations), shape (nefc,)."""
+    ne: int
+    """The number of equality rows (the trains), first in the efc arrays."""
+
+
+class SlipSetup(NamedTuple):
+    """What the slip meter knows of its model."""
+
+    part: np.ndarray
+    """Per geom: its part (0, :data:`WHEEL` or :data:`GEAR`), shape (ngeom,) int64."""
+    chassis: int
+    """The chassis body (0 without a platform)."""
+    elliptic: bool
+    """The friction cones are elliptic (the friction use is measured)."""
+    unstable: np.ndarray
+    """MuJoCo's diverged-state warnings (their ``mjtWarning`` numbers), int64."""
+
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 
 @_jit
-def rolling_rows(ncon, geom, adr, dim, mask, rows, key):  # pragma: no cover - compiled
-    """The efc rows (adr + 1, adr + 2) of the usable contacts on a rolling body into
-    ``rows`` and their geom pairs into ``key``; returns their count.
+def rolling_rows(con, mask, rows, key):  # pragma: no cover - compiled
+    """The efc rows (adr + 1, adr + 2) of the usable contacts on a rolling body.
+
+    Args:
+        con: The contacts (:class:`ContactArrays`).
+        mask: Per geom: whether it belongs to a rolling body.
+        rows: Their rows out, shape (2 cap,).
+        key: Their geom pairs out, shape (2 cap,).
+
+    Returns:
+        Their count.
     """
+    geom, adr, dim = con.geom, con.adr, con.dim
     k = 0
-    for i in range(ncon):
+    for i in range(con.ncon):
         a = adr[i]
         if dim[i] >= 3 and a >= 0 and (mask[geom[i, 0]] or mask[geom[i, 1]]):
             rows[2 * k] = a + 1
@@ -63,15 +137,22 @@ def rolling_rows(ncon, geom, adr, dim, mask, rows, key):  # pragma: no cover - c
 
 
 @_jit
-def compensate(
-    ncon, geom, adr, dim, mask, efc_J, nv, qvel, aref, inv_h, state_i, rows, key, prev_key, prevJ
-):  # pragma: no cover - compiled
-    r"""Subtract (J_t − J_t^{prev}) q̇ / h from the rolling rows' ``aref`` (module doc).
+def compensate(con, efc_J, qvel, aref, inv_h, comp):  # pragma: no cover - compiled
+    r"""Subtract (J_t − J_t^{prev}) q̇ / h from the rolling rows' ``aref``.
 
-    ``state_i[0]`` holds the previous step's row count, −1 for none; ``prev_key`` and
-    ``prevJ`` its contact geoms and rows (updated here).
+    Args:
+        con: The contacts (:class:`ContactArrays`, a plain tuple from Python).
+        efc_J: The constraint Jacobian, flat (nefc · nv,).
+        qvel: q̇, shape (nv,).
+        aref: The reference accelerations, shape (nefc,) (updated).
+        inv_h: 1 / the physics step [1/s].
+        comp: The compensator's memory (:class:`Compensator`, a plain tuple from Python;
+            updated to this step's rows).
     """
-    k = rolling_rows(ncon, geom, adr, dim, mask, rows, key)
+    con, comp = ContactArrays(*con), Compensator(*comp)
+    rows, key, prev_key, prevJ, state_i = comp.rows, comp.key, comp.prev_key, comp.prevJ, comp.state
+    nv = qvel.shape[0]
+    k = rolling_rows(con, comp.mask, rows, key)
     nr = 2 * k
     same = state_i[0] == k
     if same:
@@ -104,54 +185,60 @@ def _add(step, i, value):  # pragma: no cover - compiled
 
 
 @_jit
-def measure_slip(
-    ncon,
-    geom,
-    adr,
-    dim,
-    friction,
-    frame,
-    part,
-    efc_vel,
-    efc_force,
-    efc_pos,
-    ne,
-    xmat,
-    chassis,
-    elliptic,
-    acc,
-    warn,
-    unstable,
-):  # pragma: no cover - compiled
-    """Accumulate one step's slip metrics into ``acc`` (the ``S_*`` / ``L_*`` slots), as
-    :meth:`.mujoco.slip.SlipMeter.measure` does. Returns, for the plant's
-    checks, the count of MuJoCo's warnings ``warn[unstable]`` (its diverged-state ones) and
-    the cosine of the chassis' tilt.
+def _merge(peak, sq, n, step, j):  # pragma: no cover - compiled
+    """An accumulator's (peak, sum of squares, count) with a step's at step[j : j + 3].
+
+    As ``SlipStats.add``: the step's sum of squares added at once (the reference's rounding).
     """
+    if step[j + 2] > 0:
+        return max(peak, step[j]), sq + step[j + 1], n + step[j + 2]
+    return peak, sq, n
+
+
+@_jit
+def measure_slip(con, efc, xmat, warn, setup, acc):  # pragma: no cover - compiled
+    """Accumulate one step's slip metrics, as :meth:`.mujoco.slip.SlipMeter.measure` does.
+
+    Args:
+        con: The contacts (:class:`ContactArrays`, a plain tuple from Python).
+        efc: The constraint arrays (:class:`Constraints`, a plain tuple from Python).
+        xmat: The bodies' orientations, flat (nbody · 9,).
+        warn: MuJoCo's warning counts (``mjData.warning.number``).
+        setup: The meter's model facts (:class:`SlipSetup`, a plain tuple from Python).
+        acc: The accumulators, a :data:`SLIP` record as an array of shape (1,) (updated).
+
+    Returns:
+        For the plant's checks: the count of MuJoCo's diverged-state warnings
+        ``warn[setup.unstable]`` and the cosine of the chassis' tilt.
+    """
+    con, efc, setup = ContactArrays(*con), Constraints(*efc), SlipSetup(*setup)
+    geom, adr, dim, frame, part = con.geom, con.adr, con.dim, con.frame, setup.part
+    efc_vel, elliptic, chassis = efc.vel, setup.elliptic, setup.chassis
+    a = acc[0]
     res_sq = 0.0
     seen = 0
-    if ne > 0:
+    if efc.ne > 0:
         dev = 0.0
-        for r in range(ne):
+        for r in range(efc.ne):
             res_sq += efc_vel[r] * efc_vel[r]
-            p = abs(efc_pos[r])
+            p = abs(efc.pos[r])
             if p > dev:
                 dev = p
-        acc[S_DEFL_MAX] = max(acc[S_DEFL_MAX], dev)
-        acc[L_DEFL] = dev
+        a.defl_max = max(a.defl_max, dev)
+        a.last_defl = dev
         seen |= 4
     step = np.zeros(9)  # this step's (peak, Σv², n) of lateral, longitudinal, gear slip
     wuse = guse = 0.0
     # the reference visits the wheel contacts, then the gear contacts
     for label in (WHEEL, GEAR):
-        for i in range(ncon):
-            a = adr[i]
-            if not (dim[i] >= 3 and a >= 0):
+        for i in range(con.ncon):
+            ad = adr[i]
+            if not (dim[i] >= 3 and ad >= 0):
                 continue
             lab = max(part[geom[i, 0]], part[geom[i, 1]])
             if lab != label:
                 continue
-            v0, v1, v2 = efc_vel[a], efc_vel[a + 1], efc_vel[a + 2]
+            v0, v1, v2 = efc_vel[ad], efc_vel[ad + 1], efc_vel[ad + 2]
             res_sq += v0 * v0 + v1 * v1 + v2 * v2
             if label == WHEEL:
                 seen |= 1
@@ -167,33 +254,30 @@ def measure_slip(
                 seen |= 2
                 _add(step, 6, math.hypot(v1, v2))
             if elliptic:
-                f0, f1, f2 = efc_force[a], efc_force[a + 1], efc_force[a + 2]
-                use = math.hypot(f1, f2) / max(friction[i, 0] * f0, 1e-300)
+                f0, f1, f2 = efc.force[ad], efc.force[ad + 1], efc.force[ad + 2]
+                use = math.hypot(f1, f2) / max(con.friction[i, 0] * f0, 1e-300)
                 if label == WHEEL:
                     wuse = max(wuse, use)
                 else:
                     guse = max(guse, use)
-    # as SlipStats.add: the step's sum of squares added at once (the reference's rounding)
-    for j, slot in ((0, S_LAT_MAX), (3, S_LON_MAX), (6, S_GEAR_MAX)):
-        if step[j + 2] > 0:
-            acc[slot] = max(acc[slot], step[j])
-            acc[slot + 1] += step[j + 1]
-            acc[slot + 2] += step[j + 2]
+    a.lat_max, a.lat_sq, a.lat_n = _merge(a.lat_max, a.lat_sq, a.lat_n, step, 0)
+    a.lon_max, a.lon_sq, a.lon_n = _merge(a.lon_max, a.lon_sq, a.lon_n, step, 3)
+    a.gear_max, a.gear_sq, a.gear_n = _merge(a.gear_max, a.gear_sq, a.gear_n, step, 6)
     if seen & 1:
-        acc[L_LAT], acc[L_LON] = step[0], step[3]
+        a.last_lat, a.last_lon = step[0], step[3]
         if elliptic:
-            acc[L_WUSE] = wuse
-            acc[S_WUSE_MAX] = max(acc[S_WUSE_MAX], wuse)
+            a.last_wuse = wuse
+            a.wuse_max = max(a.wuse_max, wuse)
     if seen & 2:
-        acc[L_GEAR] = step[6]
+        a.last_gear = step[6]
         if elliptic:
-            acc[L_GUSE] = guse
-            acc[S_GUSE_MAX] = max(acc[S_GUSE_MAX], guse)
+            a.last_guse = guse
+            a.guse_max = max(a.guse_max, guse)
     res = math.sqrt(res_sq)
-    acc[S_RES_MAX] = max(acc[S_RES_MAX], res)
-    acc[L_RES] = res
-    acc[S_SEEN] = float(int(acc[S_SEEN]) | seen | (8 if elliptic else 0) | 16)
+    a.res_max = max(a.res_max, res)
+    a.last_res = res
+    a.seen = float(int(a.seen) | seen | (8 if elliptic else 0) | 16)
     count = 0
-    for w in unstable:
+    for w in setup.unstable:
         count += warn[w]
     return count, xmat[chassis * 9 + 8]

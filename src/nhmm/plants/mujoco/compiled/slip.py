@@ -24,11 +24,14 @@ class CompiledSlipMeter:
     def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray) -> None:
         self.n, self.elliptic, self.k = n, elliptic, ck
         self.acc = acc
-        """The accumulators (``contact_kernels.S_*``); the plant's compiled path owns them
-        (the native path writes them in place), a new meter starts them at zero."""
-        self.acc[:] = 0.0
+        """The accumulators (a :data:`.contact_kernels.SLIP` record, shape (1,)); the plant's
+        compiled path owns them (the native path writes them in place), a new meter starts
+        them at zero."""
+        self.acc[0] = 0.0
         self.part = n.part.astype(np.int64)
         self.chassis = n.chassis if n.has_platform else 0
+        # a plain tuple crosses numba's dispatcher faster than a named one (.arguments)
+        self._setup = tuple(ck.SlipSetup(self.part, self.chassis, elliptic, UNSTABLE_IDX))
         self._ref = SlipMeter(n, elliptic)  # its rows() for the governor's limits
         self.warn = warn
         """The plant's ``d.warning.number`` (a view: MuJoCo's counts as they grow)."""
@@ -39,10 +42,13 @@ class CompiledSlipMeter:
         """
         con = d.contact
         return self.k.measure_slip(
-            d.ncon, con.geom, con.efc_address, con.dim, con.friction, con.frame, self.part,
-            d.efc_vel, d.efc_force, d.efc_pos, d.ne, d.xmat.reshape(-1), self.chassis,
-            self.elliptic, self.acc, self.warn, UNSTABLE_IDX,
-        )  # fmt: skip
+            (d.ncon, con.geom, con.efc_address, con.dim, con.friction, con.frame),
+            (d.efc_vel, d.efc_force, d.efc_pos, d.ne),
+            d.xmat.reshape(-1),
+            self.warn,
+            self._setup,
+            self.acc,
+        )
 
     def rows(
         self, d: mujoco.MjData, c: Contacts
@@ -50,42 +56,46 @@ class CompiledSlipMeter:
         """The contact rows of ``d`` (:meth:`.mujoco.slip.SlipMeter.rows`)."""
         return self._ref.rows(d, c)
 
-    def _rms(self, i: int) -> float:
-        n = self.acc[i + 2]
-        return float((self.acc[i + 1] / n) ** 0.5) if n else 0.0
+    def _rms(self, slip: str) -> float:
+        a = self.acc[0]
+        n = a[f"{slip}_n"]
+        return float((a[f"{slip}_sq"] / n) ** 0.5) if n else 0.0
 
     def summary(self) -> dict[str, float]:
         """The slip metrics since the meter was made (:meth:`.mujoco.slip.SlipMeter.summary`)."""
-        k, a = self.k, self.acc
+        a = self.acc[0]
         return {
-            "platform_lateral_max_mps": float(a[k.S_LAT_MAX]),
-            "platform_lateral_rms_mps": self._rms(k.S_LAT_MAX),
-            "platform_longitudinal_max_mps": float(a[k.S_LON_MAX]),
-            "platform_longitudinal_rms_mps": self._rms(k.S_LON_MAX),
-            "gear_tangential_max_mps": float(a[k.S_GEAR_MAX]),
-            "gear_tangential_rms_mps": self._rms(k.S_GEAR_MAX),
-            "constraint_residual_max": float(a[k.S_RES_MAX]),
-            "wheel_friction_use_max": float(a[k.S_WUSE_MAX]),
-            "gear_friction_use_max": float(a[k.S_GUSE_MAX]),
-            "train_deflection_max_rad": float(a[k.S_DEFL_MAX]),
+            "platform_lateral_max_mps": float(a["lat_max"]),
+            "platform_lateral_rms_mps": self._rms("lat"),
+            "platform_longitudinal_max_mps": float(a["lon_max"]),
+            "platform_longitudinal_rms_mps": self._rms("lon"),
+            "gear_tangential_max_mps": float(a["gear_max"]),
+            "gear_tangential_rms_mps": self._rms("gear"),
+            "constraint_residual_max": float(a["res_max"]),
+            "wheel_friction_use_max": float(a["wuse_max"]),
+            "gear_friction_use_max": float(a["guse_max"]),
+            "train_deflection_max_rad": float(a["defl_max"]),
         }
 
     @property
     def last(self) -> dict[str, float]:
         """The latest step's values, keyed as :attr:`.mujoco.slip.SlipMeter.last`."""
-        return slip_last(self.acc[ck.L_LAT :])
+        return slip_last(self.acc.view(np.float64)[ck.LAST_FROM :])
 
 
-LAST_LEN = ck.S_LEN - ck.L_LAT
-"""The accumulators' tail that holds a step's values and what was seen (``L_*``, ``S_SEEN``)."""
+LAST_LEN = ck.SLIP_LEN - ck.LAST_FROM
+"""The accumulators' tail, as floats, that holds a step's values and what was seen
+(:data:`.contact_kernels.LAST`, then ``seen``)."""
 
 
 def slip_last(tail: np.ndarray) -> dict[str, float]:
-    """:attr:`.mujoco.slip.SlipMeter.last` from the tail ``acc[L_LAT:]`` of the accumulators (the
-    keys in the order the reference meter makes them).
+    """:attr:`.mujoco.slip.SlipMeter.last` from the tail of the accumulators as floats.
+
+    ``tail`` is :data:`LAST_LEN` floats from :data:`.contact_kernels.LAST_FROM` on (the keys
+    come in the order the reference meter makes them).
     """
-    a = {name: float(tail[i - ck.L_LAT]) for i, name in _LAST}
-    seen = int(tail[ck.S_SEEN - ck.L_LAT])
+    a = {name: float(tail[ck.LAST.index(field)]) for field, name in _LAST}
+    seen = int(tail[len(ck.LAST)])
     out: dict[str, float] = {}
     if seen & 4:
         out["train_deflection_rad"] = a["train_deflection_rad"]
@@ -104,11 +114,11 @@ def slip_last(tail: np.ndarray) -> dict[str, float]:
 
 
 _LAST = (
-    (ck.L_LAT, "platform_lateral_mps"),
-    (ck.L_LON, "platform_longitudinal_mps"),
-    (ck.L_GEAR, "gear_tangential_mps"),
-    (ck.L_RES, "constraint_residual"),
-    (ck.L_WUSE, "wheel_friction_use"),
-    (ck.L_GUSE, "gear_friction_use"),
-    (ck.L_DEFL, "train_deflection_rad"),
+    ("last_lat", "platform_lateral_mps"),
+    ("last_lon", "platform_longitudinal_mps"),
+    ("last_gear", "gear_tangential_mps"),
+    ("last_res", "constraint_residual"),
+    ("last_wuse", "wheel_friction_use"),
+    ("last_guse", "gear_friction_use"),
+    ("last_defl", "train_deflection_rad"),
 )

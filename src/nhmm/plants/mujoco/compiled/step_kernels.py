@@ -92,7 +92,7 @@ class StepKernels:
         # plain tuples cross numba's dispatcher faster than named ones (.arguments)
         self._mj, self._ws, self._motors = tuple(self.mj), tuple(self.ws), tuple(self.motors)
         self._laws: tuple[np.ndarray, ...] = ()
-        self.acc = np.zeros(ck.S_LEN)
+        self.acc = np.zeros(1, dtype=ck.SLIP)
         self.part = n.part.astype(np.int64)
         self._fused_for: RobotController | None = None
         self._fused = False
@@ -109,6 +109,8 @@ class StepKernels:
         self.prev_key = np.zeros(2 * ncon, dtype=np.int32)
         self.prevJ = np.zeros((2 * ncon, self.model.nv))
         self.state_i = np.array([-1], dtype=np.int64)
+        # the compensator's memory, a plain tuple for numba's dispatcher (.arguments)
+        self._comp = (self.geom_mask, self.state_i, self.rows, self.key, self.prev_key, self.prevJ)
 
     def reset(self) -> None:
         """Forget the compensator's last rows (as :meth:`RollingCompensator.reset`)."""
@@ -166,21 +168,12 @@ class StepKernels:
             self._grow(2 * ncon)
         con = d.contact
         self.k.compensate(
-            ncon,
-            con.geom,
-            con.efc_address,
-            con.dim,
-            self.geom_mask,
+            (ncon, con.geom, con.efc_address, con.dim, con.friction, con.frame),
             d.efc_J,
-            self.model.nv,
             d.qvel,
             d.efc_aref,
             self.inv_h,
-            self.state_i,
-            self.rows,
-            self.key,
-            self.prev_key,
-            self.prevJ,
+            self._comp,
         )
 
     def read(self, d: mujoco.MjData, zeta: np.ndarray | None = None) -> None:

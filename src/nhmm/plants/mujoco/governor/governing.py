@@ -5,18 +5,24 @@ their margins (:mod:`.traction`), and the start λ(0).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
+import mujoco
 import numpy as np
 
-from nhmm.control.dynamic import Starred
+from nhmm.control.dynamic import ExactLinearization, Starred
 from nhmm.control.governor import GovernedController, choose_rate
+from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
 from nhmm.plants.mujoco.governor.traction import Margins, TractionLimits
+from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts
+from nhmm.plants.mujoco.servo import Motors
+from nhmm.plants.mujoco.slip import SlipMeter
+from nhmm.state import Z
 
-if TYPE_CHECKING:
-    from nhmm.plants.mujoco.plant import MujocoPlant
+if TYPE_CHECKING:  # it imports nothing of this package's governor
+    from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
 
 REFINE = 12
 """Most exact solves of the contact forces when the governor looks for its limit."""
@@ -29,15 +35,49 @@ REFINE_TOL = 1e-3
 the limit."""
 
 
+class GovernedPlant(Protocol):
+    """The parts of a mujoco plant the governor reads (:class:`.stepper.StepPlant` has them).
+
+    Its model, data, indices, gear ratios, motors, exact linearization, active ζ and
+    slip meter, as :class:`.plant.MujocoPlant` names them.
+    """
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    index: ModelIndex
+    ratios: GearRatios
+    motors: Motors
+    dynamic: ExactLinearization | None
+    active: list[Z]
+    slip: SlipMeter | CompiledSlipMeter
+
+    @property
+    def t(self) -> float:
+        """Simulated time [s]."""
+        ...
+
+    def read_zeta(self) -> np.ndarray:
+        """ζ (4,) of the current state."""
+        ...
+
+    def starred(self, zeta: np.ndarray) -> Starred:
+        """The starred terms along ``zeta`` at the current state."""
+        ...
+
+    def reset(self, q0: np.ndarray, zeta0: np.ndarray | None = None) -> None:
+        """Start afresh at q0 (8,) with ζ0 (4,) (default 0)."""
+        ...
+
+
 class Governing:
-    """Chooses λ̇ for a governed controller on a :class:`MujocoPlant` (module doc).
+    """Chooses λ̇ for a governed controller on a mujoco plant (module doc).
 
     Args:
         plant: The plant (its model, data, motors and exact linearization).
         margins: The torque, friction and cruise margins.
     """
 
-    def __init__(self, plant: MujocoPlant, margins: Margins) -> None:
+    def __init__(self, plant: GovernedPlant, margins: Margins) -> None:
         self.p = plant
         self.margins = margins
         self._tr: TractionLimits | None = None

@@ -27,8 +27,15 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from nhmm.plants.mujoco.compiled.contact_kernels import S_LEN as ACC_LEN
-from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip
+from nhmm.plants.mujoco.compiled.contact_kernels import (
+    SLIP,
+    Compensator,
+    Constraints,
+    ContactArrays,
+    SlipSetup,
+    compensate,
+    measure_slip,
+)
 from nhmm.plants.mujoco.compiled.kernels import control
 from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.memory import (
@@ -41,6 +48,7 @@ from nhmm.plants.mujoco.native.memory import (
     _i32p,
     _i64p,
     _u8p,
+    _vp,
     laws,
     mj_views,
     motors,
@@ -62,22 +70,21 @@ def _compensate(d, o, r, nd, geom, adr, dim, frame, friction):  # pragma: no cov
         return False
     _contacts(d, o, ncon, geom, adr, dim, frame, friction)
     nefc = _count(d, o.nefc)
-    compensate(
-        ncon,
-        geom,
-        adr,
-        dim,
+    comp = Compensator(
         numba.carray(_u8p(r.mask), nd.ngeom),
-        _field(d, o.efc_J, nefc * nv),
-        nv,
-        _field(d, o.qvel, nv),
-        _field(d, o.efc_aref, nefc),
-        r.inv_h,
         numba.carray(_i64p(r.state), 1),
         numba.carray(_i32p(r.rows), 2 * cap),
         numba.carray(_i32p(r.key), 2 * cap),
         numba.carray(_i32p(r.prev_key), 2 * cap),
         _f64(r.prevJ, 2 * cap * nv).reshape((2 * cap, nv)),
+    )
+    compensate(
+        ContactArrays(ncon, geom, adr, dim, friction, frame),
+        _field(d, o.efc_J, nefc * nv),
+        _field(d, o.qvel, nv),
+        _field(d, o.efc_aref, nefc),
+        r.inv_h,
+        comp,
     )
     return True
 
@@ -119,24 +126,25 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
             _contacts(d, o, ncon, geom, adr, dim, frame, friction)
             nefc = _count(d, o.nefc)
             warn = numba.carray(_i32p(d + o.warning), nd.nwarn * int(o.w_size) // 4)
-            count, cos_tilt = measure_slip(
-                ncon,
-                geom,
-                adr,
-                dim,
-                friction,
-                frame,
-                numba.carray(_i64p(r.part), nd.ngeom),
+            efc = Constraints(
                 _field(d, o.efc_vel, nefc),
                 _field(d, o.efc_force, nefc),
                 _field(d, o.efc_pos, nefc),
                 _count(d, o.ne),
-                _field(d, o.xmat, nd.nbody * 9),
+            )
+            setup = SlipSetup(
+                numba.carray(_i64p(r.part), nd.ngeom),
                 r.chassis,
                 r.elliptic,
-                _f64(r.acc, ACC_LEN),
-                warn,
                 numba.carray(_i64p(r.unstable), r.n_unstable),
+            )
+            count, cos_tilt = measure_slip(
+                ContactArrays(ncon, geom, adr, dim, friction, frame),
+                efc,
+                _field(d, o.xmat, nd.nbody * 9),
+                warn,
+                setup,
+                numba.carray(_vp(r.acc), 1, SLIP),
             )
             if count > r.unstable0:
                 return DIVERGED

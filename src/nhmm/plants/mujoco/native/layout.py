@@ -44,15 +44,18 @@ LAYOUT = np.dtype(
 
 ROBOT_ARRAYS = (
     ("f8", Workspace._fields),
-    ("f8", ("B", "law_platform", "law_arm", "prevJ", "acc")),
+    ("f8", ("B", "law_platform", "law_arm", "prevJ")),
     ("i8", ("act", "actuators", "law_kinds", "part", "state", "unstable")),
     ("i4", ("rows", "key", "prev_key")),
     ("?", ("mask",)),
 )
-"""The robot's arrays the table holds the addresses of, by element type (``par`` apart)."""
+"""The robot's arrays the table holds the addresses of, by element type.
+
+The records ``par`` and ``acc`` apart.
+"""
 
 ROBOT = np.dtype(
-    [("m", _U64), ("d", _U64), ("par", _U64)]
+    [("m", _U64), ("d", _U64), ("par", _U64), ("acc", _U64)]
     + [(name, _U64) for _, names in ROBOT_ARRAYS for name in names]
     + [
         ("compensate", np.bool_),  # restore the J̇q̇ term of the rolling contacts

@@ -20,6 +20,7 @@ import numpy as np
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
 from nhmm.plants.mujoco.compiled.arguments import PARAMS
+from nhmm.plants.mujoco.compiled.contact_kernels import SLIP
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
 from nhmm.plants.mujoco.native import capi
 from nhmm.plants.mujoco.native.layout import ROBOT, ROBOT_ARRAYS
@@ -104,11 +105,12 @@ class NativeSteps:
             raise ValueError("native path: a batch's robots must share one model structure")
         r = self.robots[i]
         r["m"], r["d"], r["par"] = p.model._address, p.data._address, _addr(f.par, PARAMS)
+        r["acc"] = _addr(f.acc, SLIP)
         arrays = {
             **f.ws._asdict(), **f.motors._asdict(), "law_kinds": f.laws.kinds,
             "law_platform": f.laws.platform, "law_arm": f.laws.arm, "mask": f.geom_mask,
             "part": f.part, "state": f.state_i, "rows": f.rows, "key": f.key,
-            "prev_key": f.prev_key, "prevJ": f.prevJ, "acc": f.acc, "unstable": self.unstable,
+            "prev_key": f.prev_key, "prevJ": f.prevJ, "unstable": self.unstable,
         }  # fmt: skip
         for dtype, names in ROBOT_ARRAYS:
             for name in names:
