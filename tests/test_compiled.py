@@ -236,3 +236,21 @@ def test_a_re_timed_controller_is_not_compiled(monkeypatch):
     assert runs["1"].status == runs["0"].status and runs["1"].completed
     for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque"):
         _close(getattr(runs["1"], field), getattr(runs["0"], field), field)
+
+
+def test_slip_record_is_float64_in_field_order():
+    """The native path reads the slip record (arguments.SLIP) as float64 by position: its
+    recorded tail is the LAST fields, then ``seen`` (native/loop.py, compiled/slip.py), so the
+    record must hold only float64, packed, with LAST and ``seen`` at its end.
+    """
+    from nhmm.plants.mujoco.compiled import arguments as arg
+    from nhmm.plants.mujoco.compiled.slip import LAST_LEN, slip_last
+
+    assert all(arg.SLIP.fields[n][0] == np.float64 for n in arg.SLIP.names)
+    assert arg.SLIP.itemsize == 8 * arg.SLIP_LEN
+    assert arg.SLIP.names[arg.LAST_FROM :] == (*arg.LAST, "seen")
+    acc = np.zeros(1, dtype=arg.SLIP)
+    acc[0]["last_res"], acc[0]["seen"] = 0.25, 16.0  # measured, no contact rows seen
+    tail = acc.view(np.float64)[arg.LAST_FROM :]
+    assert len(tail) == LAST_LEN
+    assert slip_last(tail) == {"constraint_residual": 0.25}

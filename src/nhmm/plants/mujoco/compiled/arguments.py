@@ -5,7 +5,10 @@
 - :class:`MjViews`: the arrays of one robot's ``mjData`` a control step reads and writes;
 - :class:`Workspace`: a robot's scratch and results (q, ζ, G, the starred terms, τ, ...);
 - :class:`Motors`: the active velocities, their actuators and moments;
-- :class:`Laws`: the robot's compiled laws and their parameters.
+- :class:`Laws`: the robot's compiled laws and their parameters;
+- :class:`ContactArrays`, :class:`Compensator`, :class:`Constraints`, :class:`SlipSetup`
+  and the record type :data:`SLIP`: the contact kernels' (:mod:`.contact_kernels`)
+  contacts, J̇q̇ compensator, constraint arrays, slip meter and its accumulators.
 
 Inside compiled code each is a named tuple, built at no cost. A kernel called from
 Python is handed its tuples as plain tuples in field order (``tuple(ws)``, made once)
@@ -156,3 +159,91 @@ def pack(n: ModelIndex, a2: float, a3: float, gear_wheels: bool) -> np.ndarray:
         p["ball_r"], p["gear_r"] = n.ball_radius, n.gear_wheel_radius
         p["slide_gap"] = n.slide_gap
     return par
+
+
+SLIP_STATS = ("lat", "lon", "gear")
+"""The slips kept as (peak, sum of squares, count): lateral, longitudinal, gear."""
+
+LAST = ("last_lat", "last_lon", "last_gear", "last_res", "last_wuse", "last_guse", "last_defl")
+"""The fields of :data:`SLIP` that hold the latest measured step's values."""
+
+SLIP_FIELDS = (
+    *(f"{s}_{part}" for s in SLIP_STATS for part in ("max", "sq", "n")),
+    *(f"{s}_max" for s in ("res", "wuse", "guse", "defl")),
+    *LAST,
+    "seen",  # bits: 1 wheel rows seen, 2 gear rows, 4 equalities, 8 elliptic use, 16 measured
+)
+SLIP = np.dtype([(name, np.float64) for name in SLIP_FIELDS])
+"""The slip meter's accumulators since it was made, and the latest step's values.
+
+``*_max`` are peaks of |v| [m/s] (``res``: the constraint residual's norm, ``wuse`` /
+``guse``: the wheels' / gears' friction use, ``defl``: the trains' deflection [rad]),
+``*_sq`` sums of squares, ``*_n`` counts; all float64, so the record is 21 float64 in this
+order (the native path records its tail from :data:`LAST` on as floats).
+"""
+
+SLIP_LEN = len(SLIP_FIELDS)
+"""The record's float64 entries."""
+LAST_FROM = SLIP_FIELDS.index(LAST[0])
+"""The index of the first :data:`LAST` field among the record's float64 entries."""
+
+
+class ContactArrays(NamedTuple):
+    """A step's contacts (``mjData.contact``), the first ``ncon`` rows of each array."""
+
+    ncon: int
+    """The number of contacts."""
+    geom: np.ndarray
+    """Their geom pairs, shape (≥ ncon, 2) int32."""
+    adr: np.ndarray
+    """Their first efc rows (``efc_address``), −1 for none, shape (≥ ncon,) int32."""
+    dim: np.ndarray
+    """Their dimensions, shape (≥ ncon,) int32."""
+    friction: np.ndarray
+    """Their friction coefficients (μ in column 0), shape (≥ ncon, ≥ 1)."""
+    frame: np.ndarray
+    """Their frames (normal, then the two tangents), shape (≥ ncon, 9)."""
+
+
+class Compensator(NamedTuple):
+    """The J̇q̇ compensator's geoms and its memory of the previous step's rolling rows."""
+
+    mask: np.ndarray
+    """Per geom: whether it belongs to a rolling body, shape (ngeom,) bool."""
+    state: np.ndarray
+    """The previous step's count of rolling contacts, −1 for none, shape (1,) int64."""
+    rows: np.ndarray
+    """Scratch: this step's rolling efc rows, shape (2 cap,) int32."""
+    key: np.ndarray
+    """Scratch: their geoms, shape (2 cap,) int32."""
+    prev_key: np.ndarray
+    """The previous step's geoms of its rows, shape (2 cap,) int32."""
+    prevJ: np.ndarray
+    """The previous step's rows of J, shape (2 cap, nv)."""
+
+
+class Constraints(NamedTuple):
+    """The constraint arrays the slip meter reads (``mjData.efc_*``) and the equality count."""
+
+    vel: np.ndarray
+    """Constraint velocities, shape (nefc,)."""
+    force: np.ndarray
+    """Constraint forces, shape (nefc,)."""
+    pos: np.ndarray
+    """Constraint positions (violations), shape (nefc,)."""
+    ne: int
+    """The number of equality rows (the trains), first in the efc arrays."""
+
+
+class SlipSetup(NamedTuple):
+    """What the slip meter knows of its model."""
+
+    part: np.ndarray
+    """Per geom: its part (0; 1 a wheel, 2 a gear as in :mod:`nhmm.plants.mujoco.index`),
+    shape (ngeom,) int64."""
+    chassis: int
+    """The chassis body (0 without a platform)."""
+    elliptic: bool
+    """The friction cones are elliptic (the friction use is measured)."""
+    unstable: np.ndarray
+    """MuJoCo's diverged-state warnings (their ``mjtWarning`` numbers), int64."""

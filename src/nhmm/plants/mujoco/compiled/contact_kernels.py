@@ -4,108 +4,28 @@ r"""The mujoco plant's contact kernels (numba): the J̇q̇ compensation and the 
 :meth:`.mujoco.slip.SlipMeter.measure`, over the step's contact and constraint arrays; the rest
 of the compiled path is in :mod:`.kernels` (which re-exports these two).
 
-Their arguments have names as in :mod:`.arguments`: :class:`ContactArrays`,
-:class:`Compensator`, :class:`Constraints` and :class:`SlipSetup` are named tuples (a caller
-from Python hands them over as plain tuples in field order, named on entry), and the slip
-meter's accumulators are one :data:`SLIP` record, passed as a one-element array.
+Their arguments have names (:mod:`.arguments`): :class:`.arguments.ContactArrays`,
+:class:`.arguments.Compensator`, :class:`.arguments.Constraints` and
+:class:`.arguments.SlipSetup` are named tuples (a caller from Python hands them over as
+plain tuples in field order, named on entry), and the slip meter's accumulators are one
+:data:`.arguments.SLIP` record, passed as a one-element array.
 """
 
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numba
 import numpy as np
 
-SLIP_STATS = ("lat", "lon", "gear")
-"""The slips kept as (peak, sum of squares, count): lateral, longitudinal, gear."""
-
-LAST = ("last_lat", "last_lon", "last_gear", "last_res", "last_wuse", "last_guse", "last_defl")
-"""The fields of :data:`SLIP` that hold the latest measured step's values."""
-
-SLIP_FIELDS = (
-    *(f"{s}_{part}" for s in SLIP_STATS for part in ("max", "sq", "n")),
-    *(f"{s}_max" for s in ("res", "wuse", "guse", "defl")),
-    *LAST,
-    "seen",  # bits: 1 wheel rows seen, 2 gear rows, 4 equalities, 8 elliptic use, 16 measured
+from nhmm.plants.mujoco.compiled.arguments import (
+    Compensator,
+    Constraints,
+    ContactArrays,
+    SlipSetup,
 )
-SLIP = np.dtype([(name, np.float64) for name in SLIP_FIELDS])
-"""The slip meter's accumulators since it was made, and the latest step's values.
-
-``*_max`` are peaks of |v| [m/s] (``res``: the constraint residual's norm, ``wuse`` /
-``guse``: the wheels' / gears' friction use, ``defl``: the trains' deflection [rad]),
-``*_sq`` sums of squares, ``*_n`` counts; all float64, so the record is 21 float64 in this
-order (the native path records its tail from :data:`LAST` on as floats).
-"""
-
-SLIP_LEN = len(SLIP_FIELDS)
-"""The record's float64 entries."""
-LAST_FROM = SLIP_FIELDS.index(LAST[0])
-"""The index of the first :data:`LAST` field among the record's float64 entries."""
 
 WHEEL, GEAR = 1, 2  # as nhmm.plants.mujoco.index
-
-
-class ContactArrays(NamedTuple):
-    """A step's contacts (``mjData.contact``), the first ``ncon`` rows of each array."""
-
-    ncon: int
-    """The number of contacts."""
-    geom: np.ndarray
-    """Their geom pairs, shape (≥ ncon, 2) int32."""
-    adr: np.ndarray
-    """Their first efc rows (``efc_address``), −1 for none, shape (≥ ncon,) int32."""
-    dim: np.ndarray
-    """Their dimensions, shape (≥ ncon,) int32."""
-    friction: np.ndarray
-    """Their friction coefficients (μ in column 0), shape (≥ ncon, ≥ 1)."""
-    frame: np.ndarray
-    """Their frames (normal, then the two tangents), shape (≥ ncon, 9)."""
-
-
-class Compensator(NamedTuple):
-    """The J̇q̇ compensator's geoms and its memory of the previous step's rolling rows."""
-
-    mask: np.ndarray
-    """Per geom: whether it belongs to a rolling body, shape (ngeom,) bool."""
-    state: np.ndarray
-    """The previous step's count of rolling contacts, −1 for none, shape (1,) int64."""
-    rows: np.ndarray
-    """Scratch: this step's rolling efc rows, shape (2 cap,) int32."""
-    key: np.ndarray
-    """Scratch: their geoms, shape (2 cap,) int32."""
-    prev_key: np.ndarray
-    """The previous step's geoms of its rows, shape (2 cap,) int32."""
-    prevJ: np.ndarray
-    """The previous step's rows of J, shape (2 cap, nv)."""
-
-
-class Constraints(NamedTuple):
-    """The constraint arrays the slip meter reads (``mjData.efc_*``) and the equality count."""
-
-    vel: np.ndarray
-    """Constraint velocities, shape (nefc,)."""
-    force: np.ndarray
-    """Constraint forces, shape (nefc,)."""
-    pos: np.ndarray
-    """Constraint positions (violations), shape (nefc,)."""
-    ne: int
-    """The number of equality rows (the trains), first in the efc arrays."""
-
-
-class SlipSetup(NamedTuple):
-    """What the slip meter knows of its model."""
-
-    part: np.ndarray
-    """Per geom: its part (0, :data:`WHEEL` or :data:`GEAR`), shape (ngeom,) int64."""
-    chassis: int
-    """The chassis body (0 without a platform)."""
-    elliptic: bool
-    """The friction cones are elliptic (the friction use is measured)."""
-    unstable: np.ndarray
-    """MuJoCo's diverged-state warnings (their ``mjtWarning`` numbers), int64."""
-
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -205,7 +125,7 @@ def measure_slip(con, efc, xmat, warn, setup, acc):  # pragma: no cover - compil
         xmat: The bodies' orientations, flat (nbody · 9,).
         warn: MuJoCo's warning counts (``mjData.warning.number``).
         setup: The meter's model facts (:class:`SlipSetup`, a plain tuple from Python).
-        acc: The accumulators, a :data:`SLIP` record as an array of shape (1,) (updated).
+        acc: The accumulators, a :data:`.arguments.SLIP` record as an array of shape (1,) (updated).
 
     Returns:
         For the plant's checks: the count of MuJoCo's diverged-state warnings

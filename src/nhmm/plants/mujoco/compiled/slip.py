@@ -7,6 +7,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from nhmm.plants.mujoco.compiled import arguments as arg
 from nhmm.plants.mujoco.compiled import contact_kernels as ck
 from nhmm.plants.mujoco.divergence import UNSTABLE
 from nhmm.plants.mujoco.index import ModelIndex
@@ -24,14 +25,14 @@ class CompiledSlipMeter:
     def __init__(self, n: ModelIndex, elliptic: bool, warn: np.ndarray, acc: np.ndarray) -> None:
         self.n, self.elliptic, self.k = n, elliptic, ck
         self.acc = acc
-        """The accumulators (a :data:`.contact_kernels.SLIP` record, shape (1,)); the plant's
+        """The accumulators (a :data:`.arguments.SLIP` record, shape (1,)); the plant's
         compiled path owns them (the native path writes them in place), a new meter starts
         them at zero."""
         self.acc[0] = 0.0
         self.part = n.part.astype(np.int64)
         self.chassis = n.chassis if n.has_platform else 0
         # a plain tuple crosses numba's dispatcher faster than a named one (.arguments)
-        self._setup = tuple(ck.SlipSetup(self.part, self.chassis, elliptic, UNSTABLE_IDX))
+        self._setup = tuple(arg.SlipSetup(self.part, self.chassis, elliptic, UNSTABLE_IDX))
         self._ref = SlipMeter(n, elliptic)  # its rows() for the governor's limits
         self.warn = warn
         """The plant's ``d.warning.number`` (a view: MuJoCo's counts as they grow)."""
@@ -80,22 +81,22 @@ class CompiledSlipMeter:
     @property
     def last(self) -> dict[str, float]:
         """The latest step's values, keyed as :attr:`.mujoco.slip.SlipMeter.last`."""
-        return slip_last(self.acc.view(np.float64)[ck.LAST_FROM :])
+        return slip_last(self.acc.view(np.float64)[arg.LAST_FROM :])
 
 
-LAST_LEN = ck.SLIP_LEN - ck.LAST_FROM
+LAST_LEN = arg.SLIP_LEN - arg.LAST_FROM
 """The accumulators' tail, as floats, that holds a step's values and what was seen
-(:data:`.contact_kernels.LAST`, then ``seen``)."""
+(:data:`.arguments.LAST`, then ``seen``)."""
 
 
 def slip_last(tail: np.ndarray) -> dict[str, float]:
     """:attr:`.mujoco.slip.SlipMeter.last` from the tail of the accumulators as floats.
 
-    ``tail`` is :data:`LAST_LEN` floats from :data:`.contact_kernels.LAST_FROM` on (the keys
+    ``tail`` is :data:`LAST_LEN` floats from :data:`.arguments.LAST_FROM` on (the keys
     come in the order the reference meter makes them).
     """
-    a = {name: float(tail[ck.LAST.index(field)]) for field, name in _LAST}
-    seen = int(tail[len(ck.LAST)])
+    a = {name: float(tail[arg.LAST.index(field)]) for field, name in _LAST}
+    seen = int(tail[len(arg.LAST)])
     out: dict[str, float] = {}
     if seen & 4:
         out["train_deflection_rad"] = a["train_deflection_rad"]

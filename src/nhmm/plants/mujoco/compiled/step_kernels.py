@@ -23,8 +23,7 @@ from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.control.dynamic import Starred
 from nhmm.control.governor import GovernedController
-from nhmm.plants.mujoco.compiled import contact_kernels as ck
-from nhmm.plants.mujoco.compiled.arguments import Laws, MjViews, Motors, Workspace, pack
+from nhmm.plants.mujoco.compiled.arguments import SLIP, Laws, MjViews, Motors, Workspace, pack
 from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
 from nhmm.plants.mujoco.divergence import (
     COS_TIP,
@@ -92,7 +91,7 @@ class StepKernels:
         # plain tuples cross numba's dispatcher faster than named ones (.arguments)
         self._mj, self._ws, self._motors = tuple(self.mj), tuple(self.ws), tuple(self.motors)
         self._laws: tuple[np.ndarray, ...] = ()
-        self.acc = np.zeros(1, dtype=ck.SLIP)
+        self.acc = np.zeros(1, dtype=SLIP)
         self.part = n.part.astype(np.int64)
         self._fused_for: RobotController | None = None
         self._fused = False

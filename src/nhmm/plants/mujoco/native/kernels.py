@@ -27,15 +27,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from nhmm.plants.mujoco.compiled.contact_kernels import (
+from nhmm.plants.mujoco.compiled.arguments import (
     SLIP,
     Compensator,
     Constraints,
     ContactArrays,
     SlipSetup,
-    compensate,
-    measure_slip,
 )
+from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip
 from nhmm.plants.mujoco.compiled.kernels import control
 from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.memory import (

@@ -12,7 +12,7 @@ import numba
 import numpy as np
 
 from nhmm.control.kernels import robot_reference
-from nhmm.plants.mujoco.compiled.contact_kernels import SLIP_LEN as ACC_LEN
+from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN as ACC_LEN
 from nhmm.plants.mujoco.compiled.kernels import read_qz
 from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,

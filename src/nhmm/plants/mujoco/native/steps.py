@@ -19,8 +19,7 @@ import numpy as np
 
 from nhmm.compiled import load
 from nhmm.errors import SimulationError
-from nhmm.plants.mujoco.compiled.arguments import PARAMS
-from nhmm.plants.mujoco.compiled.contact_kernels import SLIP
+from nhmm.plants.mujoco.compiled.arguments import PARAMS, SLIP
 from nhmm.plants.mujoco.divergence import UNSTABLE, check_upright, stop_diverged
 from nhmm.plants.mujoco.native import capi
 from nhmm.plants.mujoco.native.layout import ROBOT, ROBOT_ARRAYS
