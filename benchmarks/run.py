@@ -98,13 +98,12 @@ def wall(fn: Callable[[], object]) -> float:
 
 
 def ratio_stats(ratios: list[float]) -> dict[str, float | int]:
-    """The median and the spread (min, max) of per-pair ratios."""
-    return {
-        "median": statistics.median(ratios),
-        "min": min(ratios),
-        "max": max(ratios),
-        "n": len(ratios),
-    }
+    """The median and the spread (min, max) of per-pair ratios (:func:`scale.ratio_stats`)."""
+    if str(ROOT / "benchmarks") not in sys.path:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+    import scale
+
+    return scale.ratio_stats(ratios)
 
 
 def ratios_of(walls: dict[str, list[float]], num: str, den: str) -> dict[str, float | int]:

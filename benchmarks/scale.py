@@ -28,7 +28,8 @@ STUDY_10K_RUN_S = 20.0
 """Simulated seconds of each run of the projected study (issue 27: 20 s each)."""
 
 
-def _stats(ratios: list[float]) -> dict[str, float | int]:
+def ratio_stats(ratios: list[float]) -> dict[str, float | int]:
+    """The median and the spread (min, max) of per-pair ratios (also ``run.py``'s)."""
     return {
         "median": statistics.median(ratios),
         "min": min(ratios),
@@ -120,7 +121,7 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
     for _ in range(repeats):
         cost = raw()
         ratios.append(closed() / cost)
-    return {**_stats(ratios), "native": plant.why_not_native(ctrl) is None}
+    return {**ratio_stats(ratios), "native": plant.why_not_native(ctrl) is None}
 
 
 def study_10k(
@@ -225,7 +226,7 @@ def model_build(repeats: int = 9) -> dict[str, Any]:
         build_model(*args)
         cached.append(time.perf_counter() - t0)
     return {
-        "model_build_fresh_over_cached": _stats(
+        "model_build_fresh_over_cached": ratio_stats(
             [a / b for a, b in zip(fresh, cached, strict=True)]
         ),
         "model_build_fresh_ms": statistics.median(fresh) * 1e3,
