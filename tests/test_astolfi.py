@@ -2,7 +2,14 @@ import numpy as np
 import pytest
 
 from conftest import base_scenario, central_diff
-from nhmm.control.astolfi import Astolfi, AstolfiLaw, default_deadband, lambda_matrix, place_poles
+from nhmm.control.astolfi import (
+    Astolfi,
+    AstolfiLaw,
+    astolfi_du,
+    default_deadband,
+    lambda_matrix,
+    place_poles,
+)
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.ncs_arm import ArmChart, GearRatios
 from nhmm.kinematics.unicycle import PlatformChart
@@ -48,7 +55,10 @@ def test_refuses_bad_setup():
 def test_zero_at_x1_zero():
     law = AstolfiLaw.from_poles(4, 1.0)
     assert law.inputs([0.0, 0.3, -0.2, 0.1]) == (0.0, 0.0)
-    assert law.inputs_dot([0.0, 0.3, -0.2, 0.1], [1.0, 1.0, 1.0, 1.0]) == (0.0, 0.0)
+    # the compiled step's rate is 0 on the band too
+    ctrl = Astolfi(ArmChart(GearRatios(0.9, 1.1), (0.0, 0.0, 0.0, 0.0)), law)
+    x, xd = np.array([0.0, 0.3, -0.2, 0.1]), np.ones(4)
+    assert astolfi_du(ctrl.p, 0.0, x, xd) == (0.0, 0.0)
 
 
 def test_x1_decays_exponentially():

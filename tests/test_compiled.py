@@ -107,7 +107,14 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
         _close(a, b, what)
 
 
-def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
+NATIVE_CASES = {
+    "paper_7_1_arm_ncs": {},
+    "paper_7_1_arm_astolfi": {"arm.controller.restarts": 0},  # a chained law's kernel
+}
+
+
+@pytest.mark.parametrize("name", NATIVE_CASES)
+def test_the_native_path_is_bit_identical_to_the_per_step_kernels(name, monkeypatch):
     """Whole control steps in one compiled call (:mod:`nhmm.plants.mujoco.native.steps`) make the
     same calls in the same order as the per-step kernels: the same bits."""
     from nhmm.plants.mujoco.native import capi
@@ -115,7 +122,9 @@ def test_the_native_path_is_bit_identical_to_the_per_step_kernels(monkeypatch):
 
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
-    sc = load_scenario(bundled_scenario_dir() / "paper_7_1_arm_ncs.toml")
+    sc = load_scenario(bundled_scenario_dir() / f"{name}.toml").with_overrides(NATIVE_CASES[name])
+    plant = make_plant("mujoco", sc)
+    assert plant.why_not_native(build_controller(sc, "mujoco")) is None
     native = simulate(sc, plant="mujoco", duration=0.2, progress=False)
     monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
     per_step = simulate(sc, plant="mujoco", duration=0.2, progress=False)

@@ -55,9 +55,10 @@ from typing import Any, ClassVar
 import numpy as np
 from numpy.polynomial import polynomial as P
 
-from nhmm.control.base import PartController
+from nhmm.compiled import jitable
+from nhmm.control import law_numbers
+from nhmm.control.kernel_part import KernelPart
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chained import chained_rhs
 from nhmm.kinematics.chart import ChainedChart, Vec
 
 EPS = float(np.finfo(float).eps)
@@ -183,7 +184,10 @@ class AstolfiLaw:
         return cls(n, k, p, -1.0 if x1_deadband is None else x1_deadband)
 
     def inputs(self, x: Any) -> tuple[Any, Any]:
-        """(u1, u2) at the chained state x; x's entries may be arrays (a batch of states)."""
+        """(u1, u2) at the chained state x, whose entries may be arrays: the kinematic batch
+        (:mod:`nhmm.batch`) evaluates many states at once, which the scalar step of
+        :func:`astolfi_u` does not.
+        """
         x1 = x[0]
         if isinstance(x1, np.ndarray):
             live = np.abs(x1) > self.x1_deadband
@@ -201,20 +205,43 @@ class AstolfiLaw:
             inv /= x1
         return -self.k * x1, u2
 
-    def inputs_dot(self, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt along ẋ = ``xdot`` (0 inside the band |x1| ≤ δ)."""
-        x1, x1d = x[0], xdot[0]
-        if abs(x1) <= self.x1_deadband:
-            return 0.0, 0.0
-        u2d = 0.0
-        for i, pi in enumerate(self.p):  # term p x_{i+2} / x1^i
-            u2d += pi * (xdot[i + 1] / x1**i - i * x[i + 1] * x1d / x1 ** (i + 1))
-        return -self.k * x1d, u2d
+
+@jitable
+def astolfi_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """Eq. 13-14's (u1, u2) at the chained state x; ``p[p[2]:]`` = (k, δ, p2..pn); u = 0
+    on the band |x1| ≤ δ.
+    """
+    o = int(p[2])
+    k, band = p[o], p[o + 1]
+    x1 = x[0]
+    if abs(x1) <= band:
+        return 0.0, 0.0
+    u2 = 0.0
+    inv = 1.0
+    for i in range(x.shape[0] - 1):  # i = 0 -> p2 x2
+        u2 += p[o + 2 + i] * x[i + 1] * inv
+        inv /= x1
+    return -k * x1, u2
+
+
+@jitable
+def astolfi_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt of :func:`astolfi_u` along ẋ = ``xd`` (0 inside the band)."""
+    o = int(p[2])
+    k, band = p[o], p[o + 1]
+    x1, x1d = x[0], xd[0]
+    if abs(x1) <= band:
+        return 0.0, 0.0
+    u2d = 0.0
+    for i in range(x.shape[0] - 1):  # term p x_{i+2} / x1^i
+        u2d += p[o + 2 + i] * (xd[i + 1] / x1**i - i * x[i + 1] * x1d / x1 ** (i + 1))
+    return -k * x1d, u2d
 
 
 @dataclass(frozen=True)
-class Astolfi(PartController):
-    """Astolfi's feedback for one part through its chained chart.
+class Astolfi(KernelPart):
+    """Astolfi's feedback for one part through its chained chart; its step is
+    :func:`astolfi_u` and :func:`astolfi_du` (:mod:`nhmm.control.law_kernels`).
 
     Args:
         chart: The part's chained chart (its target is x = 0).
@@ -223,6 +250,8 @@ class Astolfi(PartController):
 
     time_invariant: ClassVar[bool] = True
     """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
+    kernel_kind: ClassVar[int] = law_numbers.ASTOLFI
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
 
     chart: ChainedChart
     law: AstolfiLaw
@@ -232,21 +261,4 @@ class Astolfi(PartController):
             raise ControllerSetupError(
                 f"Astolfi law has n = {self.law.n} but the chart has n = {self.chart.n}"
             )
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """The part's (v, ω) or (η1, η2) reference at configuration q [SI units]."""
-        w = self.law.inputs(self.chart.to_chained(q))
-        return self.chart.zeta_from_inputs(q, w)
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
-        x = self.chart.to_chained(q)
-        w = self.law.inputs(x)
-        zr = self.chart.zeta_from_inputs(q, w)
-        za = zr if zeta is None else zeta
-        xdot = chained_rhs(x, self.chart.inputs_from_zeta(q, za))
-        wdot = self.law.inputs_dot(x, xdot)
-        zrd = self.chart.zeta_from_inputs_dot(q, self.chart.qdot(q, za), w, wdot)
-        return zr, zrd
+        self.set_params(self.chart, [self.law.k, self.law.x1_deadband, *self.law.p])

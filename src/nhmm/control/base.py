@@ -146,7 +146,7 @@ class Hold(PartController):
         """The law's number for :mod:`nhmm.control.kernels`."""
         if type(self) is not Hold:  # a subclass may change the law: it is not compiled
             return None
-        from nhmm.control.kernels import HOLD
+        from nhmm.control.law_numbers import HOLD
 
         return HOLD, np.zeros(1)
 
@@ -243,7 +243,9 @@ class RobotController:
 
     def compiled_laws(self) -> tuple[tuple[int, np.ndarray], tuple[int, np.ndarray]] | None:
         """The parts' (law number, numbers) for :mod:`nhmm.control.kernels`, if both laws
-        can be compiled, neither re-plans, and the kernels load; else None. Only for this
+        can be compiled, neither re-plans in Python (a law of
+        :mod:`nhmm.control.law_kernels` re-plans in its kernel), and the kernels load;
+        else None. Only for this
         class itself: a subclass (the governor's re-timed controller) changes what the
         parts' laws give.
         """
@@ -252,9 +254,12 @@ class RobotController:
         if type(self) is not RobotController:
             return None
 
-        laws = [part_compiled(part) for part in (self.platform, self.arm)]
-        if laws[0] is None or laws[1] is None or self.replans:
+        parts = (self.platform, self.arm)
+        laws = [part_compiled(part) for part in parts]
+        if laws[0] is None or laws[1] is None:
             return None
+        if any(part_replans(p) and not getattr(p, "kernel_replans", False) for p in parts):
+            return None  # a part re-plans in Python (a compiled law re-plans in its kernel)
         if load("nhmm.control.kernels") is None:
             return None
         return laws[0], laws[1]
@@ -264,10 +269,12 @@ class RobotController:
         laws = self.compiled_laws()
         if laws is None:
             return [None]
-        from nhmm.control.kernels import robot_reference
+        from nhmm.compiled import load
 
+        kernels = load("nhmm.control.kernels")
+        assert kernels is not None  # compiled_laws() saw it load
         (kp, pp), (ka, pa) = laws
-        return [robot_reference, kp, pp, ka, pa]
+        return [kernels.robot_reference, kp, pp, ka, pa]
 
     def _compiled_reference(
         self, t: float, q: Vec, zeta: Vec | None

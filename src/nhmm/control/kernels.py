@@ -17,9 +17,15 @@ import math
 import numba
 import numpy as np
 
-HOLD, CIRCLE, NCS_ARM = 0, 1, 2
-"""Law numbers: ζr = 0; circle tracking (:class:`.tracking.CircleTracking`); the NCS
-polynomial plan of the arm (:class:`.ncs_polynomial.NCSPolynomial` on an ``ArmChart``)."""
+from nhmm.compiled import register_jitables
+from nhmm.control import law_kernels
+from nhmm.control.law_numbers import CIRCLE, HOLD, NCS_ARM
+
+register_jitables()  # the laws' arithmetic (nhmm.control.law_kernels), before any compiles
+
+# The law numbers (nhmm.control.law_numbers): HOLD ζr = 0; CIRCLE tracking (tracking.py);
+# NCS_ARM the NCS polynomial plan of the arm (ncs_polynomial.py on an ArmChart); from
+# law_kernels.FIRST the chained laws of law_kernels's table.
 OK, CHART = 0, 1
 
 # circle params: center x, y, radius, speed, phase, clockwise, kx, ky, ktheta
@@ -156,6 +162,8 @@ def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover 
         return OK
     if kind == NCS_ARM:
         return ncs_arm(t, p, zr, zrd)
+    if kind >= law_kernels.FIRST:
+        return law_kernels.part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd)
     zr[:] = 0.0
     zrd[:] = 0.0
     return OK
@@ -170,6 +178,26 @@ def robot_reference(kp, pp, ka, pa, t, q, zeta, has_zeta, zr, zrd):  # pragma: n
     if r != OK:
         return r
     return part_reference(ka, pa, t, q[3:8], zeta[2:4], has_zeta, zr[2:4], zrd[2:4])
+
+
+@_jit
+def robot_at_step(kp, pp, ka, pa, t, q):  # pragma: no cover - compiled
+    """The parts' re-planning before a control step (:func:`.law_kernels.part_at_step`)
+    at the measured q (8,): the larger outcome of the two (SAME, CHANGED or PLAN).
+    """
+    code = law_kernels.SAME
+    if kp >= law_kernels.FIRST:
+        code = max(code, law_kernels.part_at_step(kp, pp, t, q[0:3]))
+    if ka >= law_kernels.FIRST:
+        code = max(code, law_kernels.part_at_step(ka, pa, t, q[3:8]))
+    return code
+
+
+part_law = _jit(law_kernels.part_reference)
+"""One part's chained law (:func:`.law_kernels.part_reference`), compiled, for a law object's
+call from Python."""
+part_law_at_step = _jit(law_kernels.part_at_step)
+"""One part's re-planning (:func:`.law_kernels.part_at_step`), compiled, for Python."""
 
 
 def warm() -> None:

@@ -145,7 +145,7 @@ class NCSPolynomial(PartController):
         """
         if type(self) is not NCSPolynomial:  # a subclass may change the law: it is not compiled
             return None
-        from nhmm.control.kernels import NCS_ARM
+        from nhmm.control.law_numbers import NCS_ARM
         from nhmm.kinematics.ncs_arm import ArmChart
 
         chart = self.chart

@@ -72,7 +72,7 @@ class CircleTracking(PartController):
         """The law's number and numbers for :mod:`nhmm.control.kernels`."""
         if type(self) is not CircleTracking:  # a subclass may change the law: it is not compiled
             return None
-        from nhmm.control.kernels import CIRCLE
+        from nhmm.control.law_numbers import CIRCLE
 
         cx, cy = self.center
         p = [cx, cy, self.radius, self.speed, self.phase, float(self.clockwise)]

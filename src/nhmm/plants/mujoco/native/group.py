@@ -21,7 +21,7 @@ import numpy as np
 from nhmm.plants.mujoco.compiled.slip import LAST_LEN
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.stepper import StepPlant
-from nhmm.state import NQ, NZETA
+from nhmm.state import ARM_Q, NQ, NZETA, PLATFORM_Q
 
 if TYPE_CHECKING:
     from nhmm.control.base import RobotController
@@ -114,12 +114,32 @@ class NativeGroup:
             self.native.run(chunk, self.k_sub, stop, self.log_every, self.logs, self.rec,
                             self.arm, self.done, self.logged)  # fmt: skip
 
-        chunks = [c for c in np.array_split(ids, threads) if c.size]
-        if len(chunks) <= 1:
-            run(ids)
-        else:
-            with ThreadPoolExecutor(len(chunks)) as pool:
-                list(pool.map(run, chunks))
+        while ids.size:
+            chunks = [c for c in np.array_split(ids, threads) if c.size]
+            if len(chunks) <= 1:
+                run(ids)
+            else:
+                with ThreadPoolExecutor(len(chunks)) as pool:
+                    list(pool.map(run, chunks))
+            ids = np.flatnonzero(self.native.status == self.native.k.REPLAN)
+            for j in ids:
+                self.plan_due(int(j))
+                self.native.status[j] = self.native.k.OK
+
+    def plan_due(self, j: int) -> None:
+        """Make the plans robot j's laws said are due before its next step (status
+        ``REPLAN``): :meth:`~nhmm.control.kernel_part.KernelPart.plan_due` in Python, at
+        the plant's time and measured q.
+        """
+        from nhmm.control.kernel_part import KernelPart
+        from nhmm.control.law_kernels import PLAN
+        from nhmm.kinematics.chart_kernels import AT_CODE, AT_T
+
+        plant, ctrl = self.plants[j], self.controllers[j]
+        t, q = float(plant.data.time), np.asarray(plant.q_feedback, dtype=float)
+        for part, sl in ((ctrl.platform, PLATFORM_Q), (ctrl.arm, ARM_Q)):
+            if isinstance(part, KernelPart) and part.p[AT_T] == t and part.p[AT_CODE] == PLAN:
+                part.plan_due(t, q[sl])
 
     def failed_at_log(self, j: int) -> bool:
         """Whether robot j stopped at a logged instant (after its step: the step counts)."""

@@ -19,7 +19,10 @@ the layout ``o``, the table's addresses and every offset added to an address are
 A robot's step ends early with a status: :data:`DIVERGED` (MuJoCo reset or flagged its
 state), :data:`TIPPED` (the chassis beyond 30°), :data:`CHART` (its law's state off the
 arm's chart), :data:`SINGULAR` (τ singular or not finite), :data:`CONTACTS` (more
-contacts than the workspace holds); the Python side raises the matching error.
+contacts than the workspace holds); the Python side raises the matching error. A
+step whose law says a plan is due in Python (:data:`nhmm.control.law_kernels.PLAN`)
+ends before it starts with :data:`REPLAN`: the Python side makes the plan and runs on
+(:meth:`.group.NativeGroup.advance`).
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from nhmm.control.kernels import robot_at_step
+from nhmm.control.law_kernels import FIRST, PLAN
 from nhmm.plants.mujoco.compiled.arguments import (
     SLIP,
     Compensator,
@@ -35,7 +40,7 @@ from nhmm.plants.mujoco.compiled.arguments import (
     SlipSetup,
 )
 from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip
-from nhmm.plants.mujoco.compiled.kernels import control
+from nhmm.plants.mujoco.compiled.kernels import control, read_qz
 from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.memory import (
     _call2,
@@ -55,7 +60,7 @@ from nhmm.plants.mujoco.native.memory import (
     workspace,
 )
 
-OK, DIVERGED, TIPPED, CHART, SINGULAR, CONTACTS, LOG_CHART, LOG_STATE = range(8)
+OK, DIVERGED, TIPPED, CHART, SINGULAR, CONTACTS, LOG_CHART, LOG_STATE, REPLAN = range(9)
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -101,6 +106,13 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     frame = np.empty((cap, 9))
     friction = np.empty((cap, 1))
     time = _f64(d + o.time, 1)
+    law = laws(r)
+    if law.kinds[0] >= FIRST or law.kinds[1] >= FIRST:  # the laws' re-planning, at the read q
+        par = params(r)
+        q, z = np.empty(8), np.empty(4)
+        read_qz(_field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv), par, par[0].gear_wheels, q, z)
+        if robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], q) == PLAN:
+            return REPLAN
     for i in range(k):
         t0 = time[0]
         t0s[b] = t0
@@ -110,7 +122,7 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
         if i == 0:
             _call3(o.mj_fullM, m, d, r.M)
             mj, ws = mj_views(d, o, nd), workspace(r, nd)
-            status = control(mj, params(r), ws, motors(r, nd), laws(r), r.km, time[0])
+            status = control(mj, params(r), ws, motors(r, nd), law, r.km, time[0])
             if status == 1:
                 return CHART
             if status == 2:

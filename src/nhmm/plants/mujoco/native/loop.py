@@ -21,6 +21,7 @@ from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: stat
     LOG_CHART,
     LOG_STATE,
     OK,
+    REPLAN,
     SINGULAR,
     TIPPED,
     control_steps,

@@ -1,0 +1,106 @@
+"""The part controller of a compiled law: its array ``p`` and its calls into the table.
+
+:class:`KernelPart` is what a bundled law object derives from when its step is in
+:mod:`nhmm.control.law_kernels`; the table imports the laws' modules, so this module
+imports the table only when a step runs.
+"""
+
+from __future__ import annotations
+
+import importlib
+from types import ModuleType
+from typing import Any, ClassVar
+
+import numpy as np
+
+from nhmm.compiled import load
+from nhmm.control.base import PartController
+from nhmm.kinematics.chart import Vec
+from nhmm.kinematics.chart_kernels import chart_head
+
+
+def _table() -> ModuleType:
+    """:mod:`nhmm.control.law_kernels`, looked up when a step runs: the table imports every
+    law's module, and those import this one.
+    """
+    return importlib.import_module("nhmm.control.law_kernels")
+
+
+class KernelPart(PartController):
+    """A part law run by the table of :mod:`nhmm.control.law_kernels`: ``kernel_kind`` and the array
+    :attr:`p` (its chart head and numbers, set by the law at construction) are all a step
+    needs, on every path.
+    """
+
+    kernel_kind: ClassVar[int]
+    """The law's number in the table."""
+    kernel_replans: ClassVar[bool] = False
+    """Whether the law's ``at_step`` re-plans (in :func:`law_at_step`)."""
+    p: np.ndarray
+    """The law's chart head, numbers and state (module doc)."""
+
+    def set_params(self, chart: Any, numbers: Vec) -> None:
+        """Set :attr:`p` to ``chart``'s head and then ``numbers`` (also on a frozen law)."""
+        p = np.concatenate([chart_head(chart), np.asarray(numbers, dtype=float)])
+        object.__setattr__(self, "p", p)
+
+    @property
+    def replans(self) -> bool:
+        """Whether the law re-plans from measurements (``kernel_replans``)."""
+        return self.kernel_replans
+
+    def compiled(self) -> tuple[int, np.ndarray] | None:
+        """The law's number and its array (the same object: the native loop writes it)."""
+        return self.kernel_kind, self.p
+
+    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
+        """The part's ζr at time t and configuration q."""
+        return self.reference(t, q)[0]
+
+    def reference(
+        self, t: float, q: Vec, zeta: Vec | None = None
+    ) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
+        k = load("nhmm.control.kernels")
+        fn = _table().part_reference if k is None else k.part_law
+        qa = np.asarray(q, dtype=float)
+        za = qa[:2] if zeta is None else np.asarray(zeta, dtype=float)
+        zr, zrd = np.empty(2), np.empty(2)
+        if fn(self.kernel_kind, self.p, float(t), qa, za, zeta is not None, zr, zrd) != 0:
+            self.raise_off_chart(qa)
+        return (float(zr[0]), float(zr[1])), (float(zrd[0]), float(zrd[1]))
+
+    def at_step(self, t: float, q: Vec) -> bool:
+        """Re-plan from the measured q (:func:`~nhmm.control.law_kernels.part_at_step`, and
+        :meth:`plan` when it says a plan is due); True when ζr changed.
+        """
+        table = _table()
+        k = load("nhmm.control.kernels")
+        fn = table.part_at_step if k is None else k.part_law_at_step
+        qa = np.asarray(q, dtype=float)
+        code = fn(self.kernel_kind, self.p, float(t), qa)
+        if code == table.PLAN:
+            self.plan_due(float(t), qa)
+        return code != table.SAME
+
+    def plan_due(self, t: float, q: np.ndarray) -> None:
+        """Make the plan that :func:`~nhmm.control.law_kernels.part_at_step` said is due at
+        (t, q) (:meth:`plan`); the check's outcome becomes CHANGED.
+        """
+        from nhmm.kinematics.chart_kernels import AT_CODE
+
+        self.plan(t, q)
+        self.p[AT_CODE] = 1.0
+
+    def plan(self, t: float, q: np.ndarray) -> None:
+        """Write the new plan due at (t, q) into :attr:`p`: a law whose ``at_step`` returns
+        PLAN defines it.
+        """
+        raise NotImplementedError(f"{type(self).__name__} asked for a plan it does not make")
+
+    def raise_off_chart(self, q: np.ndarray) -> None:
+        """Raise the chart's :class:`~nhmm.errors.ChartError` for q (with its values)."""
+        from nhmm.kinematics.ncs_arm import check_in_chart
+
+        check_in_chart(float(q[0]), float(q[1]))
+        raise AssertionError(f"the law's state {q.tolist()} is off its chart")

@@ -1,0 +1,129 @@
+r"""Compiled laws, written once: each law's per-step arithmetic, on both paths.
+
+A bundled law whose step can run in compiled code is a
+:class:`~nhmm.control.kernel_part.KernelPart`: its numbers, and its state if it has one,
+live in one float array ``p`` (the chart's head of
+:func:`~nhmm.kinematics.chart_kernels.chart_head`, then the law's own numbers, from
+``p[2]``), and its arithmetic in plain functions marked :func:`nhmm.compiled.jitable`, in
+the law's own module:
+
+- ``u(p, t, x) -> (u1, u2)``: the chained inputs at the law's clock t and chained state x;
+- ``du(p, t, x, xd) -> (u̇1, u̇2)``: their rate along the chained rates ẋ = ``xd``;
+- for a law that re-plans, ``at_step(p, t, x) -> code``: before a control step, with the
+  measured state; it writes its new mode into ``p`` and returns :data:`SAME`,
+  :data:`CHANGED`, or :data:`PLAN`: a new plan is due that the law computes in Python
+  (:meth:`~nhmm.control.kernel_part.KernelPart.plan`: a pole placement, a polynomial
+  fit; rare, at the law's events), and the native loop hands the step back to Python for
+  it (status ``REPLAN`` of :mod:`nhmm.plants.mujoco.native.kernels`).
+
+:func:`part_reference` and :func:`part_at_step` dispatch on the law's number (this
+module's table). The reference path calls them as Python; the kernel module
+:mod:`nhmm.control.kernels` compiles them into the native loop and the per-step kernels,
+and a law object calls its compiled entry when the compiled path is on. Either way the
+same lines run, and the state in ``p`` is the same array the native loop writes: a run
+that goes native and back to Python keeps its plan.
+
+A user's law keeps the per-step Python path (:mod:`nhmm.control.protocol`): the table
+holds the bundled laws only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nhmm.compiled import jitable
+from nhmm.control.astolfi import astolfi_du, astolfi_u
+from nhmm.control.law_numbers import ASTOLFI, FIRST  # noqa: F401 (FIRST: for the kernels)
+from nhmm.kinematics.chart_kernels import (
+    AT_CODE,
+    AT_T,
+    chained_rhs,
+    inputs_from_zeta,
+    qdot,
+    to_chained,
+    zeta_from_inputs,
+    zeta_from_inputs_dot,
+)
+
+OK, CHART = 0, 1
+"""What :func:`part_reference` returns: ζr written, or the state is off the arm's chart."""
+SAME, CHANGED, PLAN = 0, 1, 2
+"""What :func:`part_at_step` returns: ζr as before; changed; a Python plan is due."""
+
+
+@jitable
+def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """The inputs (u1, u2) of chained law ``kind``."""
+    if kind == ASTOLFI:
+        return astolfi_u(p, t, x)
+    return 0.0, 0.0
+
+
+@jitable
+def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """The rate (u̇1, u̇2) of chained law ``kind`` along ẋ = ``xd``."""
+    if kind == ASTOLFI:
+        return astolfi_du(p, t, x, xd)
+    return 0.0, 0.0
+
+
+@jitable
+def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
+    return SAME
+
+
+@jitable
+def part_reference(
+    kind: int,
+    p: np.ndarray,
+    t: float,
+    q: np.ndarray,
+    zeta: np.ndarray,
+    has_zeta: bool,
+    zr: np.ndarray,
+    zrd: np.ndarray,
+) -> int:
+    """(ζr, ζ̇r) of law ``kind`` (parameters ``p``) at the part's q into ``zr``, ``zrd``;
+    ζ̇r along the part velocities ``zeta`` (ζr itself if not ``has_zeta``). Returns OK,
+    or CHART off the arm's chart (nothing written).
+
+    The chained law through its chart: x of q; u(t, x); ζr = the chart's map of u; ẋ of
+    the actual ζ; u̇ along ẋ; ζ̇r = the map's rate along q̇ (as
+    :meth:`nhmm.control.protocol.ChainedController.reference`).
+    """
+    n = int(p[1])
+    x = np.empty(n)
+    if not to_chained(p, q, x):
+        return CHART
+    u1, u2 = law_u(kind, p, t, x)
+    z1, z2 = zeta_from_inputs(p, q, x, u1, u2)
+    zr[0], zr[1] = z1, z2
+    if has_zeta:
+        z1, z2 = zeta[0], zeta[1]
+    za = np.empty(2)
+    za[0], za[1] = z1, z2
+    a1, a2 = inputs_from_zeta(p, q, x, za)
+    xd = np.empty(n)
+    chained_rhs(x, a1, a2, xd)
+    wd = law_du(kind, p, t, x, xd)
+    qd = np.empty(q.shape[0])
+    qdot(p, q, z1, z2, qd)
+    d1, d2 = zeta_from_inputs_dot(p, q, x, qd, (u1, u2), wd)
+    zrd[0], zrd[1] = d1, d2
+    return OK
+
+
+@jitable
+def part_at_step(kind: int, p: np.ndarray, t: float, q: np.ndarray) -> int:
+    """Law ``kind``'s :func:`law_at_step` at the part's measured q: SAME, CHANGED or PLAN
+    (SAME off the chart: the step that follows reports it). Once per instant: a second
+    call at the same t returns the first's outcome (the native loop that handed a step
+    to Python for a plan asks again when it takes the step back).
+    """
+    if p[AT_T] == t:
+        return int(p[AT_CODE])
+    x = np.empty(int(p[1]))
+    code = law_at_step(kind, p, t, x) if to_chained(p, q, x) else SAME
+    p[AT_T], p[AT_CODE] = t, code
+    return code
