@@ -9,6 +9,11 @@ A law's arithmetic is written once (:func:`jitable`): plain Python functions tha
 reference path calls as they are and the kernel modules compile into their own code
 (``numba.extending.register_jitable``), so both paths run the same lines.
 
+numba checks a cached kernel against its own file only, not the files of the functions
+it compiled in: a law edited in its module would leave the kernels that call it stale.
+So this module keeps a stamp of the package's sources beside numba's cache and, when it
+changes, drops the cache before any kernel loads (:func:`fresh_cache`).
+
 Where numba is missing or cannot compile here, nhmm says so once (a ``RuntimeWarning``)
 and runs the reference path. ``NHMM_COMPILED=0`` in the environment chooses the reference
 path everywhere; ``MujocoPlant(compiled=False)`` for one plant.
@@ -16,14 +21,53 @@ path everywhere; ``MujocoPlant(compiled=False)`` for one plant.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import os
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 from types import ModuleType
 from typing import Any, TypeVar
 
 _LOADED: dict[str, ModuleType | None] = {}
+PACKAGE = Path(__file__).resolve().parent
+"""The package's folder (its sources, and numba's cache beside them)."""
+STAMP = "nhmm-numba-sources.sha256"
+"""The file, in the cache's folder, with the digest of the sources it was made from."""
+
+
+def sources_digest(root: Path = PACKAGE) -> str:
+    """SHA-256 of every ``.py`` file under ``root`` (paths and contents, sorted)."""
+    h = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        h.update(str(path.relative_to(root)).encode())
+        h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def fresh_cache(root: Path = PACKAGE) -> bool:
+    """Drop numba's cached kernels of the package if its sources changed since they were
+    made (module doc); True if it dropped any. The cache is numba's default, in the
+    ``__pycache__`` folders beside the sources, or under ``NUMBA_CACHE_DIR``.
+    """
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    base = Path(custom) if custom else root
+    digest = sources_digest(root)
+    stamp = base / "__pycache__" / STAMP if not custom else base / STAMP
+    try:
+        if stamp.is_file() and stamp.read_text() == digest:
+            return False
+        stale = [f for pat in ("*.nbi", "*.nbc") for f in base.rglob(pat)]
+        for f in stale:
+            f.unlink(missing_ok=True)
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(digest)
+        return bool(stale)
+    except OSError:  # a read-only install: numba keeps its cache elsewhere, by file times
+        return False
+
+
 _JITABLE: list[Callable[..., Any]] = []
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -63,6 +107,8 @@ def load(name: str, choice: bool | None = None) -> ModuleType | None:
     """
     if not wanted(choice):
         return None
+    if not _LOADED:
+        fresh_cache()
     if name not in _LOADED:
         try:
             module = importlib.import_module(name)

@@ -10,15 +10,18 @@ fastest k_r whose exact ξ-prediction converges before the band.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, StrictInt, model_validator
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig, Rng, StrictNum
-from nhmm.control.astolfi import Astolfi, AstolfiLaw, lambda_matrix
-from nhmm.control.base import PartController, inputs_reference
+from nhmm.control import law_numbers
+from nhmm.control.astolfi import Astolfi, AstolfiLaw, astolfi_du, astolfi_u, lambda_matrix
+from nhmm.control.base import PartController
+from nhmm.control.kernel_part import KernelPart
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import ChainedChart, Vec
@@ -37,13 +40,73 @@ what a restart would then see: it would turn the platform 0.5 rad and spend seco
 act on an error 1000× below the run's reach tolerance (1e-3). 1e-6 is 50× that floor."""
 
 
+# the state after the active law's numbers (k, δ, p2..pn) in p, from o + n + 1
+_LAW_K, _RESTARTS, _FLOOR, _X1, _STARTED, _MOVE, _DONE, _NEXT = range(8)
+
+
+@jitable
+def _state(p: np.ndarray, n: int) -> int:
+    """Where the restarting law's state begins in ``p`` (after k, δ, p2..pn)."""
+    return int(p[2]) + n + 1
+
+
+@jitable
+def restarting_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """(u1, u2): the move out of the band, u = (±k |restart_x1|, 0), or the active law."""
+    a = _state(p, x.shape[0])
+    if p[a + _MOVE] != 0.0:
+        return p[a + _MOVE] * p[a + _LAW_K], 0.0
+    return astolfi_u(p, t, x)
+
+
+@jitable
+def restarting_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt: 0 while moving (constant inputs), else the active law's."""
+    if p[_state(p, x.shape[0]) + _MOVE] != 0.0:
+        return 0.0, 0.0
+    return astolfi_du(p, t, x, xd)
+
+
+@jitable
+def restarting_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """:meth:`RestartingAstolfi.at_step`'s switch: every :data:`CHECK_EVERY_S`, start a move
+    out of the band (CHANGED), or at its end ask for the restarted law (PLAN: a pole
+    placement and a matrix exponential, made in Python by :meth:`RestartingAstolfi.plan`).
+    """
+    a = _state(p, x.shape[0])
+    if p[a + _STARTED] != 0.0 and t < p[a + _NEXT]:
+        return 0
+    move = p[a + _MOVE]
+    if move != 0.0 and x[0] * move >= move * move:  # out at |x1| >= |restart_x1|
+        return 2  # plan() sets the next check, the restarted law, and ends the move
+    p[a + _NEXT] = t + CHECK_EVERY_S
+    if p[a + _STARTED] == 0.0:
+        p[a + _STARTED] = 1.0
+        if math.isnan(p[a + _X1]):
+            mag = min(max(abs(x[0]), 0.1), 1.0)
+            p[a + _X1] = mag if x[0] >= 0 else -mag
+    if move != 0.0:
+        return 0
+    band = p[int(p[2]) + 1]
+    big = 0.0
+    for i in range(1, x.shape[0]):
+        big = max(big, abs(x[i]))
+    if abs(x[0]) <= band and p[a + _DONE] < p[a + _RESTARTS] and big > max(band, p[a + _FLOOR]):
+        p[a + _DONE] += 1.0
+        p[a + _MOVE] = p[a + _X1]
+        return 1
+    return 0
+
+
 @dataclass
-class RestartingAstolfi(PartController):
+class RestartingAstolfi(KernelPart):
     """Astolfi's law that restarts when x1 reaches its band before ξ has converged.
 
     See the module doc. The mode (law or move) changes only in :meth:`at_step`, which
     the run loop calls with the measured part configuration before each step, so
-    between steps ζr is a pure function of (t, q) as for :class:`Astolfi`.
+    between steps ζr is a pure function of (t, q) as for :class:`Astolfi`. Its step is
+    :func:`restarting_u`, :func:`restarting_du` and :func:`restarting_at_step`
+    (:mod:`nhmm.control.law_kernels`); its mode and the law in force live in :attr:`p`.
 
     Args:
         chart: The part's chained chart.
@@ -58,6 +121,10 @@ class RestartingAstolfi(PartController):
 
     time_invariant: ClassVar[bool] = True
     """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
+    kernel_kind: ClassVar[int] = law_numbers.ASTOLFI_RESTARTS
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
+    kernel_replans: ClassVar[bool] = True
+    """The mode switches in :func:`restarting_at_step`."""
 
     chart: ChainedChart
     law: AstolfiLaw
@@ -65,60 +132,40 @@ class RestartingAstolfi(PartController):
     restart_x1: float | None = None
     eigenvalues: Vec | None = None
     floor: float = 0.0
-    restarted: int = field(default=0, init=False)
-    """Restarts made so far."""
-    _active: Astolfi = field(init=False, repr=False)
-    """The law in force, through the chart (the scenario's, or a restarted one)."""
-    _move: float = field(default=0.0, init=False, repr=False)
-    """x1 to move out to (signed) while moving, else 0."""
-    _started: bool = field(default=False, init=False, repr=False)
-    _next_check: float = field(default=0.0, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if self.law.n != self.chart.n:
             raise ControllerSetupError(
                 f"Astolfi law has n = {self.law.n} but the chart has n = {self.chart.n}"
             )
-        self._active = Astolfi(self.chart, self.law)
+        x1 = math.nan if self.restart_x1 is None else float(self.restart_x1)
+        state = [self.law.k, self.restarts, self.floor, x1, 0.0, 0.0, 0.0, 0.0]
+        self.set_params(self.chart, [*self._numbers(self.law), *state])
+        self._a = int(self.p[2]) + self.law.n + 1
+
+    @staticmethod
+    def _numbers(law_: AstolfiLaw) -> list[float]:
+        return [law_.k, law_.x1_deadband, *law_.p]
+
+    @property
+    def restarted(self) -> int:
+        """Restarts made so far."""
+        return int(self.p[self._a + _DONE])
 
     @property
     def active_law(self) -> AstolfiLaw:
         """The law in force (the scenario's, or a restarted one with a slower k)."""
-        return self._active.law
+        o, n = int(self.p[2]), self.law.n
+        k, band = float(self.p[o]), float(self.p[o + 1])
+        return AstolfiLaw(n, k, tuple(float(v) for v in self.p[o + 2 : o + n + 1]), band)
 
-    def at_step(self, t: float, q: Vec) -> bool:
-        """Switch between the law and the move out of the band; True when the mode changed.
-
-        Looks every :data:`CHECK_EVERY_S` of simulated time: in the band the law is at rest
-        (u = 0) and the move's exit may overshoot by that long at its constant rate, and
-        the restarted law starts from wherever x1 then is.
-        """
-        if self._started and t < self._next_check:
-            return False
-        self._next_check = t + CHECK_EVERY_S
-        x = self.chart.to_chained(q)
-        if not self._started:
-            self._started = True
-            if self.restart_x1 is None:
-                mag = min(max(abs(x[0]), 0.1), 1.0)
-                self.restart_x1 = mag if x[0] >= 0 else -mag
-        if self._move:
-            if x[0] * self._move >= self._move * self._move:  # out at |x1| >= |restart_x1|
-                self._active = Astolfi(self.chart, self._restarted_law(x))
-                self._move = 0.0
-                return True
-            return False
-        band = self._active.law.x1_deadband
-        if (
-            abs(x[0]) <= band
-            and self.restarted < self.restarts
-            and max(abs(v) for v in x[1:]) > max(band, self.floor)
-        ):
-            self.restarted += 1
-            assert self.restart_x1 is not None
-            self._move = float(self.restart_x1)
-            return True
-        return False
+    def plan(self, t: float, q: np.ndarray) -> None:
+        """The move has ended at q: the restarted law (:meth:`_restarted_law`) in force."""
+        a, o = self._a, int(self.p[2])
+        self.p[a + _NEXT] = t + CHECK_EVERY_S
+        law_ = self._restarted_law(self.chart.to_chained(q))
+        self.p[o : o + self.law.n + 1] = self._numbers(law_)
+        self.p[a + _MOVE] = 0.0
 
     def time_to_jump(self, t: float, q: Vec) -> float:
         """Clock time [s] to the next jump of ζr this law can predict, for the governor: the
@@ -126,24 +173,26 @@ class RestartingAstolfi(PartController):
         x1 e^{−k t}, while ξ is not within it) or ends (x1 moves at ±k |restart_x1|).
         inf when no restart is due.
         """
-        if not self._started:
+        a = self._a
+        if not self.p[a + _STARTED]:
             return math.inf
         x = self.chart.to_chained(q)
-        if self._move:
-            rate = abs(self._move) * self.law.k
-            sigma = max(abs(self._move) - x[0] * math.copysign(1.0, self._move), 0.0) / rate
+        move, active = float(self.p[a + _MOVE]), self.active_law
+        if move:
+            rate = abs(move) * self.law.k
+            sigma = max(abs(move) - x[0] * math.copysign(1.0, move), 0.0) / rate
         else:
-            band = self._active.law.x1_deadband
+            band = active.x1_deadband
             if self.restarted >= self.restarts or max(abs(v) for v in x[1:]) <= max(
                 band, self.floor
             ):
                 return math.inf
             ax1 = abs(x[0])
-            sigma = math.log(ax1 / band) / self._active.law.k if ax1 > band else 0.0
+            sigma = math.log(ax1 / band) / active.k if ax1 > band else 0.0
         # the mode changes at the first check at or after t + sigma
-        at = t + sigma
-        n = max(math.ceil((at - self._next_check) / CHECK_EVERY_S - 1e-9), 0)
-        return self._next_check + n * CHECK_EVERY_S - t
+        at, next_check = t + sigma, float(self.p[a + _NEXT])
+        n = max(math.ceil((at - next_check) / CHECK_EVERY_S - 1e-9), 0)
+        return next_check + n * CHECK_EVERY_S - t
 
     def _restarted_law(self, x: Vec) -> AstolfiLaw:
         """The fastest k_r whose ξ is predicted within δ/10 of the target at band entry."""
@@ -162,24 +211,6 @@ class RestartingAstolfi(PartController):
             if x_band.max() <= 0.1 * delta:
                 break
         return candidate
-
-    def _move_inputs(self) -> tuple[float, float]:
-        """The move out of the band: u = (±k |restart_x1|, 0), constant."""
-        return self._move * self.law.k, 0.0
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """The part's ζr at q: the law's, or the move's while a restart moves the part."""
-        if self._move:
-            return self.chart.zeta_from_inputs(q, self._move_inputs())
-        return self._active.zeta_ref(t, q)
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
-        if self._move:
-            return inputs_reference(self.chart, q, self._move_inputs(), (0.0, 0.0), zeta)
-        return self._active.reference(t, q, zeta)
 
 
 class AstolfiConfig(LawConfig):

@@ -61,27 +61,38 @@ class KernelPart(PartController):
         self, t: float, q: Vec, zeta: Vec | None = None
     ) -> tuple[tuple[float, float], tuple[float, float]]:
         """(ζr, ζ̇r) of the part at q, along ζ where given (else along q̇ = G ζr)."""
-        k = load("nhmm.control.kernels")
-        fn = _table().part_reference if k is None else k.part_law
-        qa = np.asarray(q, dtype=float)
-        za = qa[:2] if zeta is None else np.asarray(zeta, dtype=float)
-        zr, zrd = np.empty(2), np.empty(2)
+        fn, _, zr, zrd = self._entries()
+        qa = q if isinstance(q, np.ndarray) else np.asarray(q, dtype=float)
+        za = zr if zeta is None else (zeta if isinstance(zeta, np.ndarray) else np.array(zeta))
         if fn(self.kernel_kind, self.p, float(t), qa, za, zeta is not None, zr, zrd) != 0:
-            self.raise_off_chart(qa)
-        return (float(zr[0]), float(zr[1])), (float(zrd[0]), float(zrd[1]))
+            self.raise_off_chart(np.asarray(qa, dtype=float))
+        a, b = zr.tolist()
+        c, d = zrd.tolist()
+        return (a, b), (c, d)
 
     def at_step(self, t: float, q: Vec) -> bool:
         """Re-plan from the measured q (:func:`~nhmm.control.law_kernels.part_at_step`, and
         :meth:`plan` when it says a plan is due); True when ζr changed.
         """
-        table = _table()
-        k = load("nhmm.control.kernels")
-        fn = table.part_at_step if k is None else k.part_law_at_step
+        _, fn, _, _ = self._entries()
         qa = np.asarray(q, dtype=float)
         code = fn(self.kernel_kind, self.p, float(t), qa)
-        if code == table.PLAN:
+        if code == _table().PLAN:
             self.plan_due(float(t), qa)
-        return code != table.SAME
+        return code != 0
+
+    def _entries(self) -> tuple[Any, Any, np.ndarray, np.ndarray]:
+        """The step's and the re-planning's functions (compiled, or the table's Python, as
+        the compiled path is chosen at the first call) and two scratch arrays for ζr, ζ̇r.
+        """
+        got = self.__dict__.get("_entry")
+        if got is None:
+            table, k = _table(), load("nhmm.control.kernels")
+            step = table.part_reference if k is None else k.part_law
+            replan = table.part_at_step if k is None else k.part_law_at_step
+            got = (step, replan, np.zeros(2), np.zeros(2))
+            object.__setattr__(self, "_entry", got)
+        return got
 
     def plan_due(self, t: float, q: np.ndarray) -> None:
         """Make the plan that :func:`~nhmm.control.law_kernels.part_at_step` said is due at

@@ -33,7 +33,14 @@ import numpy as np
 
 from nhmm.compiled import jitable
 from nhmm.control.astolfi import astolfi_du, astolfi_u
-from nhmm.control.law_numbers import ASTOLFI, FIRST  # noqa: F401 (FIRST: for the kernels)
+from nhmm.control.astolfi_restarts import restarting_at_step, restarting_du, restarting_u
+from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
+    ASTOLFI,
+    ASTOLFI_RESTARTS,
+    FIRST,
+    ZHANG_HIRSCHORN,
+)
+from nhmm.control.zhang_hirschorn import zh_reference
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -56,6 +63,8 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
     """The inputs (u1, u2) of chained law ``kind``."""
     if kind == ASTOLFI:
         return astolfi_u(p, t, x)
+    if kind == ASTOLFI_RESTARTS:
+        return restarting_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -64,12 +73,16 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
     """The rate (u̇1, u̇2) of chained law ``kind`` along ẋ = ``xd``."""
     if kind == ASTOLFI:
         return astolfi_du(p, t, x, xd)
+    if kind == ASTOLFI_RESTARTS:
+        return restarting_du(p, t, x, xd)
     return 0.0, 0.0
 
 
 @jitable
 def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
+    if kind == ASTOLFI_RESTARTS:
+        return restarting_at_step(p, t, x)
     return SAME
 
 
@@ -92,6 +105,8 @@ def part_reference(
     the actual ζ; u̇ along ẋ; ζ̇r = the map's rate along q̇ (as
     :meth:`nhmm.control.protocol.ChainedController.reference`).
     """
+    if kind == ZHANG_HIRSCHORN:  # a law in q (no chained form)
+        return zh_reference(p, t, q, zeta, has_zeta, zr, zrd)
     n = int(p[1])
     x = np.empty(n)
     if not to_chained(p, q, x):

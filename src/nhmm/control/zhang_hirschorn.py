@@ -57,16 +57,25 @@ from dataclasses import dataclass, field
 from math import atan, cos, pi, sin
 from typing import Annotated, ClassVar, Literal
 
+import numpy as np
 from pydantic import Field, StrictBool
 
+from nhmm.compiled import jitable
 from nhmm.config_types import GAIN, LawConfig, Rng, StrictNum
+from nhmm.control import law_numbers
 from nhmm.control.base import PartController
+from nhmm.control.kernel_part import KernelPart
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError, NhmmWarning
 from nhmm.geometry import PoseFrame, wrap_angle
 from nhmm.kinematics.chart import Vec
+from nhmm.kinematics.chart_kernels import HEAD
+from nhmm.kinematics.unicycle import PlatformChart
+
+jitable(wrap_angle)  # compiled into the step too (geometry itself imports nothing of nhmm)
 
 
+@jitable
 def tangent_angle(x: float, y: float) -> float:
     """θd(x, y) = 2 arctan(y / x); π on x = 0, y ≠ 0; 0 at the origin."""
     if x != 0.0:
@@ -74,9 +83,76 @@ def tangent_angle(x: float, y: float) -> float:
     return 0.0 if y == 0.0 else pi
 
 
+@jitable
+def _tangent_rate_per_v(x: float, y: float, th: float) -> float:
+    """The tangent's rate per unit speed, g = 2 (x sin θ − y cos θ) / r² (θ̇d = v g)."""
+    r2 = x * x + y * y
+    return 2.0 * (x * sin(th) - y * cos(th)) / r2 if r2 > 0 else 0.0
+
+
+@jitable
+def _tangent_rate_per_v_grad(x: float, y: float, th: float) -> tuple:
+    """∂g/∂(x, y, θ) of :func:`_tangent_rate_per_v`."""
+    r2 = x * x + y * y
+    if r2 == 0:
+        return 0.0, 0.0, 0.0
+    s, c = sin(th), cos(th)
+    a = 2.0 * (x * s - y * c)
+    return (
+        2.0 * s / r2 - 2.0 * a * x / (r2 * r2),
+        -2.0 * c / r2 - 2.0 * a * y / (r2 * r2),
+        2.0 * (x * c + y * s) / r2,
+    )
+
+
+@jitable
+def zh_reference(
+    p: np.ndarray,
+    t: float,
+    q: np.ndarray,
+    zeta: np.ndarray,
+    has_zeta: bool,
+    zr: np.ndarray,
+    zrd: np.ndarray,
+) -> int:
+    """(ζr, ζ̇r) of the stabilizer at the pose q into ``zr``, ``zrd`` (module doc), in the
+    target's frame (the platform chart's head of ``p``); ``p[p[2]:]`` = (k1, k2, ε, k_h,
+    1 − k_h/K). ζ̇r along ``zeta`` if ``has_zeta``, else along ζr; 0 outside the band
+    (ζr is piecewise constant there). Returns 0.
+    """
+    h, o = HEAD, int(p[2])
+    ct, st = p[h + 3], p[h + 4]
+    dx, dy = q[0] - p[h], q[1] - p[h + 1]
+    x, y, th = ct * dx + st * dy, -st * dx + ct * dy, q[2] - p[h + 2]
+    k1, k2, eps, kh, ff = p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4]
+    e = wrap_angle(th - tangent_angle(x, y))
+    if abs(e) > eps:
+        zr[0], zr[1] = 0.0, -k1 if e > 0 else k1
+        zrd[0], zrd[1] = 0.0, 0.0
+        return 0
+    r2 = x * x + y * y
+    v0 = -k2 * r2 if x >= 0 else k2 * r2
+    w0 = -k1 / eps * e if ff == 0.0 else -kh * e + ff * v0 * _tangent_rate_per_v(x, y, th)
+    zr[0], zr[1] = v0, w0
+    v, w = (zeta[0], zeta[1]) if has_zeta else (v0, w0)
+    xd, yd = v * cos(th), v * sin(th)
+    thd_dot = 2.0 * (x * yd - y * xd) / r2 if r2 > 0 else 0.0
+    r2dot = 2.0 * (x * xd + y * yd)
+    vdot = -k2 * r2dot if x >= 0 else k2 * r2dot
+    if ff == 0.0:
+        zrd[0], zrd[1] = vdot, -k1 / eps * (w - thd_dot)
+        return 0
+    g = _tangent_rate_per_v(x, y, th)
+    gx, gy, gth = _tangent_rate_per_v_grad(x, y, th)
+    g_dot = gx * xd + gy * yd + gth * w
+    zrd[0], zrd[1] = vdot, -kh * (w - thd_dot) + ff * (vdot * g + v0 * g_dot)
+    return 0
+
+
 @dataclass(frozen=True)
-class ZhangHirschorn(PartController):
-    """Zhang–Hirschorn stabilizer of the platform at a target pose.
+class ZhangHirschorn(KernelPart):
+    """Zhang–Hirschorn stabilizer of the platform at a target pose; its step is
+    :func:`zh_reference` (:mod:`nhmm.control.law_kernels`).
 
     Args:
         k1: Rotation gain [rad/s], > 0.
@@ -91,6 +167,8 @@ class ZhangHirschorn(PartController):
 
     time_invariant: ClassVar[bool] = True
     """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
+    kernel_kind: ClassVar[int] = law_numbers.ZHANG_HIRSCHORN
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
 
     k1: float
     k2: float
@@ -125,6 +203,9 @@ class ZhangHirschorn(PartController):
                 f"Zhang-Hirschorn band_gain = {self.band_gain!r}: allowed 0 < band_gain <= "
                 f"k1 / epsilon = {self.k1 / self.epsilon:.6g}"
             )
+        kh = math.nan if self.band_gain is None else self.band_gain
+        numbers = [self.k1, self.k2, self.epsilon, kh, self.feedforward]
+        self.set_params(PlatformChart(tuple(self.target)), numbers)  # type: ignore[arg-type]
 
     @property
     def feedforward(self) -> float:
@@ -148,67 +229,6 @@ class ZhangHirschorn(PartController):
     def relative_pose(self, q: Vec) -> tuple[float, float, float]:
         """Pose of ``q`` in the target's frame."""
         return self._frame.relative(q)
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """(v, ω) of the stabilizer at configuration q."""
-        x, y, th = self.relative_pose(q)
-        e = wrap_angle(th - tangent_angle(x, y))
-        eps = self.epsilon
-        if abs(e) > eps:
-            return 0.0, -self.k1 if e > 0 else self.k1
-        r2 = x * x + y * y
-        v = -self.k2 * r2 if x >= 0 else self.k2 * r2
-        ff = self.feedforward
-        if ff == 0.0:
-            return v, -self.k1 / eps * e
-        assert self.band_gain is not None
-        return v, -self.band_gain * e + ff * v * _tangent_rate_per_v(x, y, th)
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the stabilizer at q, along ζ where given (else along q̇ = G ζr)."""
-        zr = self.zeta_ref(t, q)
-        x, y, th = self.relative_pose(q)
-        e = wrap_angle(th - tangent_angle(x, y))
-        if abs(e) > self.epsilon:
-            return zr, (0.0, 0.0)  # piecewise constant outside the band
-        v, w = zr if zeta is None else zeta
-        xd, yd = v * cos(th), v * sin(th)
-        r2 = x * x + y * y
-        thd_dot = 2.0 * (x * yd - y * xd) / r2 if r2 > 0 else 0.0
-        r2dot = 2.0 * (x * xd + y * yd)
-        vdot = -self.k2 * r2dot if x >= 0 else self.k2 * r2dot
-        ff = self.feedforward
-        if ff == 0.0:
-            wdot = -self.k1 / self.epsilon * (w - thd_dot)
-            return zr, (vdot, wdot)
-        assert self.band_gain is not None
-        g = _tangent_rate_per_v(x, y, th)
-        gx, gy, gth = _tangent_rate_per_v_grad(x, y, th)
-        g_dot = gx * xd + gy * yd + gth * w
-        wdot = -self.band_gain * (w - thd_dot) + ff * (vdot * g + zr[0] * g_dot)
-        return zr, (vdot, wdot)
-
-
-def _tangent_rate_per_v(x: float, y: float, th: float) -> float:
-    """The tangent's rate per unit speed, g = 2 (x sin θ − y cos θ) / r² (θ̇d = v g)."""
-    r2 = x * x + y * y
-    return 2.0 * (x * sin(th) - y * cos(th)) / r2 if r2 > 0 else 0.0
-
-
-def _tangent_rate_per_v_grad(x: float, y: float, th: float) -> tuple[float, float, float]:
-    """∂g/∂(x, y, θ) of :func:`_tangent_rate_per_v`."""
-    r2 = x * x + y * y
-    if r2 == 0:
-        return 0.0, 0.0, 0.0
-    s, c = sin(th), cos(th)
-    a = 2.0 * (x * s - y * c)
-    return (
-        2.0 * s / r2 - 2.0 * a * x / (r2 * r2),
-        -2.0 * c / r2 - 2.0 * a * y / (r2 * r2),
-        2.0 * (x * c + y * s) / r2,
-    )
 
 
 def sampled_band_gain(k1: float, epsilon: float, control_dt: float, Km: float) -> float | None:
