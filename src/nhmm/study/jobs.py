@@ -10,6 +10,7 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
+from nhmm.study.law_keys import HOLD_KEY, hold_windows
 from nhmm.study.spec import Run, StudyPlan
 
 
@@ -48,6 +49,8 @@ def _row(job: dict[str, Any], res: Any, err: Exception | None, wall_s: float) ->
     row.update({f"param.{k}": _param(v) for k, v in job["params"].items()})
     if err is None:
         summary = summarize(res)
+        if job.get(HOLD_KEY) is not None:  # the window from the run's plan end on
+            summary = hold_windows(res, summary, job[HOLD_KEY])
         row["status"] = summary["status"]
         row["message"] = ""
         row.update({f"summary.{k}": v for k, v in flatten(summary).items()})
@@ -121,4 +124,5 @@ def jobs_of(plan: StudyPlan, runs: list[Run]) -> Iterator[dict[str, Any]]:
             "params": run.params,
             "scenario": sc.model_dump(mode="json", exclude_none=True),
             "laws": plan.python_laws.get(run.law, {}),
+            HOLD_KEY: plan.holds.get(run.law),
         }

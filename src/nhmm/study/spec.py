@@ -32,6 +32,7 @@ from nhmm.errors import NhmmError, ScenarioError
 from nhmm.file_input import format_errors, read_toml
 from nhmm.plants import PlantName
 from nhmm.scenario import Scenario, load_scenario
+from nhmm.study.law_keys import check_hold, split_hold, split_laws
 from nhmm.study.vary import Vary
 
 MAX_RUNS = 100_000
@@ -143,6 +144,8 @@ class StudyPlan:
     runs: list[Run]
     python_laws: dict[str, dict[str, str]] = field(default_factory=dict)
     """Each law label's laws given in Python: ``{"platform_law": "module:name", ...}``."""
+    holds: dict[str, float | None] = field(default_factory=dict)
+    """Each law label's ``hold_after_plan_s`` [s] (None: the scenario's window)."""
 
     def scenario_of(self, run: Run) -> Scenario:
         """The run's scenario: its law's, with the run's parameters and duration."""
@@ -225,17 +228,20 @@ def load_study(path: str | Path) -> StudyPlan:
             f"{MAX_RUNS}"
         )
     sets = parameter_sets(study)
-    scenarios, python_laws = {}, {}
+    scenarios, python_laws, holds = {}, {}, {}
     for label, given in laws.items():
-        over, python_laws[label] = split_laws(given, str(p), label)
+        given_, holds[label] = split_hold(given, str(p), label)
+        over, python_laws[label] = split_laws(given_, str(p), label)
         scenarios[label] = base.with_overrides(over, source=f"{p}: key 'laws.{label}'")
+        check_hold(scenarios[label], holds[label], str(p), label)
     if sets:  # the first parameter set on each law: a bad key or value fails here, named
         for label, sc in scenarios.items():
             try:
                 sc.with_overrides(sets[0])
             except ScenarioError as err:
                 raise ScenarioError(f"{p}: key 'vary' on law '{label}': {err}") from None
-    return StudyPlan(study, p, base, scenarios, plan_runs(study, sets, list(laws)), python_laws)
+    runs = plan_runs(study, sets, list(laws))
+    return StudyPlan(study, p, base, scenarios, runs, python_laws, holds)
 
 
 def plan_runs(study: Study, sets: list[dict[str, Any]], laws: list[str]) -> list[Run]:
@@ -250,42 +256,6 @@ def plan_runs(study: Study, sets: list[dict[str, Any]], laws: list[str]) -> list
         at = dict(zip(study.order, combo, strict=True))
         runs.append(Run(len(runs), at["sample"], at["law"], at["plant"], sets[at["sample"]]))
     return runs
-
-
-LAW_KEYS = {"platform_law": "platform.controller", "arm_law": "arm.controller"}
-"""A study law's keys that name a part's law (the others are dotted overrides)."""
-
-
-def split_laws(
-    given: dict[str, Any], source: str, label: str
-) -> tuple[dict[str, Any], dict[str, str]]:
-    """A study law's overrides, with ``platform_law`` / ``arm_law`` turned into them (a
-    registered kind: its table ``{kind = ...}`` with the law's defaults; a table: the
-    part's whole controller table) or kept apart as Python laws (``module:name``,
-    imported here so that a bad one fails when the study is loaded).
-
-    Raises:
-        ScenarioError: A Python law cannot be imported, or the value is none of these.
-    """
-    from nhmm.controllers import law_from_spec
-
-    over = {k: v for k, v in given.items() if k not in LAW_KEYS}
-    python: dict[str, str] = {}
-    for key, table in LAW_KEYS.items():
-        value = given.get(key)
-        where = f"{source}: key 'laws.{label}.{key}'"
-        if isinstance(value, str) and ":" in value:
-            law_from_spec(value, where)
-            python[key] = value
-        elif isinstance(value, str):
-            over[table] = {"kind": value}
-        elif isinstance(value, dict):
-            over[table] = value
-        elif value is not None:
-            raise ScenarioError(
-                f"{where} = {value!r}: a registered kind, a law table or module:name"
-            )
-    return over, python
 
 
 __all__ = [
