@@ -46,19 +46,8 @@ cores: the wall times are several times an idle machine's).
 
 Known limits of these tables:
 
-* **Path length** is "—": the run summary has no `path_length_m` yet (the leaderboard
-  reads it once `nhmm.metrics.summarize` writes it).
-* **Sinusoidal steering on mujoco**: its window (the last 5 s of a 20 s run, from 15 s)
-  begins before the governed plan ends (the plan's 12 s of law clock end at about 15.1 s
-  of plant time, slowed 1.26×), so its window max includes the plan's last motion; its
-  final error is the figure to compare. **On the arm** its window (10–20 s) begins before
-  its plan's end at T = 12 s: the arm sinusoidal's window max (up to 1.3 rad) is the plan
-  still moving, not a hold error; its final error is the figure to compare. (The study
-  files keep these windows so that the partial results here stay resumable; a full run
-  should first set `window.start_s` to 17 s (platform) and 12 s (arm) for sinusoidal.)
 * A run that does not complete (tipped over, left its chart, diverged) is counted in
   "failed" and has no figures; the coupling section lists each one's message.
-
 """
 
 
@@ -188,8 +177,37 @@ def study_section(out: Path, img: Path, page: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+OLD_ROWS = """\
+* **Rows made before the path lengths and the plan-end windows** (in {folders}): their
+  path column is "—" (rows carry `path.platform_xy_m` / `path.arm_joint_rad` since), and
+  their sinusoidal laws' windows are the fixed ones the files had then (platform from
+  15 s, inside the governed plan that ends at about 15.1 s on mujoco; arm from 10 s,
+  inside its 12 s plan, so the arm sinusoidal's window max is the plan still moving).
+  The study files now start those windows at each run's own plan end + 1 s
+  (`hold_after_plan_s`, studies/README.md); their folders' plan.json differs, so a run of
+  the current files needs a new `--out` (or the old folder removed).
+"""
+
+
+def _old_rows(folders: list[Path]) -> list[Path]:
+    """The folders with rows made before rows carried path lengths."""
+    old = []
+    for f in folders:
+        rows = Results(f).rows()
+        if rows and not any(k.startswith("path.") for r in rows for k in r):
+            old.append(f)
+    return old
+
+
 def write_page(folders: list[Path], page: Path, intro: str = "") -> Path:
     """Write the page from the study folders (in order); returns its path."""
+    if old := _old_rows(folders):
+        intro = (
+            intro.rstrip("\n")
+            + "\n"
+            + OLD_ROWS.format(folders=", ".join(f"`{f}`" for f in old))
+            + "\n"
+        )
     img = page.parent / "img" / "leaderboards"
     parts = [
         "# Leaderboards: the literature's stabilizers on the physics plant",

@@ -10,6 +10,8 @@ import time
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
+
 from nhmm.study.law_keys import HOLD_KEY, hold_windows
 from nhmm.study.spec import Run, StudyPlan
 
@@ -35,6 +37,38 @@ def is_failure(status: str) -> bool:
     return not (status == "ok" or status.startswith("target not reached"))
 
 
+PATH_COLUMNS = {"platform": "path.platform_xy_m", "arm": "path.arm_joint_rad"}
+"""The row's path-length column per part (:func:`path_lengths`)."""
+
+
+def path_lengths(res: Any) -> dict[str, float]:
+    r"""The lengths of the run's logged path, per part the scenario has: the platform's
+    arc length in the plane, :math:`\sum_k \lVert (x, y)_{k+1} - (x, y)_k \rVert` [m],
+    and the arm's in joint space, the same sum over :math:`(\theta_1, \theta_2, \theta_3)`
+    [rad] (Euclidean; φ, the base's rolling angle, left out), over the log's samples up
+    to the first non-finite one. The polygon through the samples: shorter than the path
+    by O(log_dt²) per unit of length where the path is smooth.
+
+    Args:
+        res: The run (:class:`nhmm.result.RunResult`).
+
+    Returns:
+        :data:`PATH_COLUMNS` name -> length (0 for a log of one sample).
+    """
+    from nhmm.state import Q
+
+    q = np.asarray(res.q, dtype=float)
+    bad = np.nonzero(~np.all(np.isfinite(q), axis=1))[0]
+    q = q[: bad[0]] if len(bad) else q
+    cols = {"platform": [Q.X, Q.Y], "arm": [Q.THETA1, Q.THETA2, Q.THETA3]}
+    out = {}
+    for part, col in PATH_COLUMNS.items():
+        if getattr(res.scenario, part) is not None:
+            steps = np.diff(q[:, cols[part]], axis=0)
+            out[col] = float(np.sum(np.linalg.norm(steps, axis=1)))
+    return out
+
+
 def _row(job: dict[str, Any], res: Any, err: Exception | None, wall_s: float) -> dict[str, Any]:
     """The results table's row of a job: its run's summary, or its error."""
     from nhmm.metrics import summarize
@@ -54,6 +88,7 @@ def _row(job: dict[str, Any], res: Any, err: Exception | None, wall_s: float) ->
         row["status"] = summary["status"]
         row["message"] = ""
         row.update({f"summary.{k}": v for k, v in flatten(summary).items()})
+        row.update(path_lengths(res))
     else:  # a run's failure is a row, not the study's end
         row["status"] = f"error: {type(err).__name__}"
         row["message"] = str(err)[:2000]

@@ -10,9 +10,11 @@ study under way works on the rows it has, and says "n of N runs"):
   never settles counted as +∞ (shown "never");
 - final error (at the end of the run) and window error (the max over the summary's hold
   window, e.g. the study's ``window.start_s`` … end), median and worst;
-- turns (the platform's), path length (``path_length_m``, if the summary has it), max
-  torque (the largest ``torque.max_abs``), friction-cone use (the largest of the wheels'
-  and gears' ``slip.*_friction_use_max``: 1 is the cone's edge), the governor's slowdown;
+- turns (the platform's), path length (the row's ``path.platform_xy_m``, arc length of
+  (x, y) [m], or ``path.arm_joint_rad``, arc length of (θ1, θ2, θ3) [rad]: the part's;
+  :func:`nhmm.study.jobs.path_lengths`), max torque (the largest ``torque.max_abs``),
+  friction-cone use (the largest of the wheels' and gears' ``slip.*_friction_use_max``:
+  1 is the cone's edge), the governor's slowdown;
 - the ratio to the open loop: the law's window max over the open loop's on the same
   sample and plant (median, worst).
 """
@@ -26,11 +28,18 @@ from typing import Any
 
 import numpy as np
 
+from nhmm.study.jobs import PATH_COLUMNS
 from nhmm.study.pairs import OPEN_LOOP
 
 PART_KEYS = {"platform": "platform_position_m", "arm": "arm_max_joint_rad"}
 """The error key a part's leaderboard ranks (summary ``errors`` / ``window``)."""
 UNITS = {"platform": "m", "arm": "rad"}
+PATH_HEADS = {"platform": "path (x, y) [m]", "arm": "path (θ1, θ2, θ3) [rad]"}
+"""The path column's header per part (its length: :data:`nhmm.study.jobs.PATH_COLUMNS`)."""
+PATH_TEXT = {
+    "platform": "the arc length of the platform's (x, y) in the plane",
+    "arm": "the arc length of the arm's joints (θ1, θ2, θ3) in joint space (Euclidean)",
+}
 ROUND_OFF = 1e-12
 """Errors [m, rad] at or below which two runs are both at double round-off (coordinates of
 order 1 carry ~1e-16 each, grown ~1e3-fold over 1e4-1e6 steps): their ratio says nothing
@@ -135,7 +144,7 @@ def leaderboard(
             "turns": _stats(  # the platform's (an arm study's platform follows its circle)
                 [_num(r.get("summary.turns.total")) for r in ok if part == "platform"]
             ),
-            "path_m": _stats([_num(r.get("summary.path_length_m")) for r in ok]),
+            "path": _stats([_num(r.get(PATH_COLUMNS[part])) for r in ok]),
             "torque_nm": _stats([_largest(r, "summary.torque.max_abs.") for r in ok]),
             "friction_use": _stats([_largest(r, "summary.slip.", "_friction_use_max") for r in ok]),
             "slowdown": _stats([_num(r.get("summary.governor.slowdown")) for r in ok]),
@@ -184,7 +193,7 @@ def markdown(board: dict[str, list[dict[str, Any]]], part: str, open_loop: str |
             f"### {plant} ({done} of {total} runs)",
             "",
             f"| law | runs | reached | time to 1e-3 [s] | final [{unit}] | window [s] "
-            f"| window max [{unit}] | turns | path [m] | max torque [N m] | friction use "
+            f"| window max [{unit}] | turns | {PATH_HEADS[part]} | max torque [N m] | friction use "
             f"| slowdown | / {open_loop or 'open loop'} |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
@@ -194,7 +203,7 @@ def markdown(board: dict[str, list[dict[str, Any]]], part: str, open_loop: str |
             )
             reached = "—" if e["reached"] is None else f"{e['reached']:.0%}"
             head = [_mw(e["settle_s"]), _mw(e["final"]), e["window_span"], _mw(e["window"])]
-            cells = [e[k] for k in ("turns", "path_m", "torque_nm", "friction_use")]
+            cells = [e[k] for k in ("turns", "path", "torque_nm", "friction_use")]
             tail = [_mw(c) for c in [*cells, e["slowdown"], e["ratio"]]]
             lines.append(f"| {e['law']} | {runs} | {reached} | " + " | ".join(head + tail) + " |")
     lines += [
@@ -202,13 +211,14 @@ def markdown(board: dict[str, list[dict[str, Any]]], part: str, open_loop: str |
         "Each cell: median / worst over the law's finished runs on the plant (worst: the "
         "largest; a time to 1e-3 counts a run that never settles as never). Final: the "
         "error at the run's end; window max: the largest error over the hold window "
-        "(window: its span in plant time, from the study's `window.start_s` to the run's "
+        "(window: its span in plant time, from the study's `window.start_s` (or the plan's "
+        "end + `hold_after_plan_s`) to the run's "
         "end); friction use: the largest share of the friction cone a wheel or gear contact "
         "used (1: slides); slowdown: the governor's (plant time over law time; — "
         f"ungoverned); / {open_loop or 'open loop'}: the law's window max over the open "
         "loop's on the same sample (left out where both are at round-off, <= 1e-12). "
-        "Path length: — where the summary has no "
-        "`path_length_m`.",
+        f"{PATH_HEADS[part].capitalize()}: the length of the logged path, "
+        f"{PATH_TEXT[part]}; — for rows made before rows carried it.",
     ]
     return "\n".join(lines) + "\n"
 
