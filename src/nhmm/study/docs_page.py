@@ -48,6 +48,20 @@ Known limits of these tables:
 
 * A run that does not complete (tipped over, left its chart, diverged) is counted in
   "failed" and has no figures; the coupling section lists each one's message.
+* **The coupling's Astolfi platform tips over** (pair `astolfi+ncs_polynomial`, logged
+  per step on mujoco): the arm at rest on its target holds 0.32 N m on joint 1 and
+  loads the wheels 51.3 / 52.9 N (47.7 / 47.7 without the arm), and the wheels creep
+  2e-14 m/s sideways (1e-18 without the arm). Astolfi's u2 = p2 x2 + p3 x3 / x1 and its
+  derivative (the exact linearization's feed-forward) have gains growing as 1/x1 and
+  1/x1² while the heading x1 decays as e^-t: at x1 = 1.3e-7 (16.0 s) an oscillation of
+  v and ω at about 100 Hz starts, grows ×2.2 per 10 ms, and at 16.127 s x1 crosses 0,
+  the law asks 27 m/s, both wheel motors saturate at 30 N m, the wheels leave the floor
+  and the chassis tips at 16.55 s. The governor does not stop it (λ = 1 until the step
+  it saturates). The platform alone, with no arm, creeps 1e-18 m/s and reaches 1.4e-8 m.
+  A wider band (`x1_deadband = 1e-6`, `restarts = 0`) lets 6 of the 10 pairs of the
+  Astolfi row run their 60 s, but not the arm laws that move late (ncs_iterative,
+  sinusoidal), nor the homogeneous arm law (it tips at 17.45 s whatever the band: not
+  this mechanism); the tables keep the law as in `controllers_platform`.
 """
 
 
