@@ -18,7 +18,6 @@ than the others (slip, from the first physics step on) is sent from its first va
 from __future__ import annotations
 
 import math
-import os
 import time
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from nhmm.recording.frames import Frame, SceneGeometry
+from nhmm.recording.lean_rerun import import_rerun, restore_pandas_check
 from nhmm.recording.rerun_layout import ZETA_COLORS, blueprint
 from nhmm.recording.viewer_process import spawn_viewer
 from nhmm.state import ZETA_NAMES
@@ -77,9 +77,7 @@ class RerunRecorder:
         (``rerun+http://127.0.0.1:9876/proxy``); start: the platform's start (x, y) [m];
         governed: the run has a governor (its λ gets a plot).
         """
-        os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "false")
-        import rerun as rr
-
+        rr = import_rerun()  # without pandas (.lean_rerun)
         self.rr = rr
         self.path = path
         self.scene = scene
@@ -265,6 +263,7 @@ class RerunRecorder:
         finally:
             self.rec.flush()
             self.rec.disconnect()
+            restore_pandas_check()
 
 
 def free_port() -> int:
