@@ -71,3 +71,31 @@ def test_pandas_objects_convert_as_before_after_a_recording():
     assert not got["during"] and not got["after_list"]
     assert got["values"] == [1.5, 2.5]
     assert got["cat"].startswith("dictionary<")
+
+
+def test_importing_nhmm_does_not_import_matplotlib():
+    """Matplotlib (about 40 MiB) loads when nhmm first draws, not with the package: a
+    process that only simulates, a study's worker, never pays for it."""
+    got = _fresh("""
+        import json, sys
+        import nhmm, nhmm.cli, nhmm.run_batch, nhmm.study.jobs
+        mpl = sorted(m for m in sys.modules if m.startswith("matplotlib"))
+        print(json.dumps({"matplotlib": mpl}))
+        """)
+    assert got["matplotlib"] == []
+
+
+def test_figures_are_drawn_on_agg_unless_pyplot_already_draws_elsewhere():
+    """nhmm draws headless (Agg) as it always did; a process whose pyplot already drew on
+    another backend keeps it (a switch would close the user's figures)."""
+    got = _fresh("""
+        import json
+        import matplotlib
+        from nhmm.plots import pyplot
+        first = str(pyplot().get_backend()).lower()
+        matplotlib.use("svg")
+        pyplot().figure()
+        kept = str(pyplot().get_backend()).lower()
+        print(json.dumps({"first": first, "kept": kept}))
+        """)
+    assert got == {"first": "agg", "kept": "svg"}

@@ -10,12 +10,8 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 
 from nhmm.controllers import build_platform
@@ -23,9 +19,32 @@ from nhmm.result import RunResult
 from nhmm.state import Q
 from nhmm.targets import platform_target_series
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+
+def pyplot() -> Any:
+    """``matplotlib.pyplot``, imported when nhmm first draws: Matplotlib is about 40 MiB
+    of resident memory (docs/performance.md) that a process which only simulates (a
+    study's workers, ``nhmm.simulate``) does not load. On the headless Agg backend, as
+    nhmm has always drawn, unless pyplot already draws on a backend of the process's own
+    (a notebook's: it is kept, and no figure of the user's is closed by a switch).
+    """
+    import sys
+
+    import matplotlib
+
+    resolved = getattr(matplotlib.rcParams, "_get_backend_or_none", lambda: None)
+    if "matplotlib.pyplot" not in sys.modules or resolved() is None:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
 
 def plot_run(res: RunResult, out_dir: str | os.PathLike[str]) -> list[Path]:
     """Write the run's plots into ``out_dir``; returns their paths."""
+    plt = pyplot()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
@@ -68,11 +87,11 @@ def plot_run(res: RunResult, out_dir: str | os.PathLike[str]) -> list[Path]:
     return written
 
 
-def save_figure(fig: plt.Figure, path: Path) -> Path:
+def save_figure(fig: Figure, path: Path) -> Path:
     """Lay out, write (PNG, 110 dpi) and close a figure; returns ``path``."""
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -129,13 +148,13 @@ def figure_style(name: str) -> FigureStyle:
 @contextmanager
 def drawing(style: FigureStyle) -> Iterator[None]:
     """Draw (and write) figures inside this block to get the style's fonts and lines."""
-    with plt.rc_context(cast(Any, style.rc)):
+    with pyplot().rc_context(cast(Any, style.rc)):
         yield
 
 
 def panels_and_legend(
     style: FigureStyle, n: int, *, panel_aspect: float = 0.45, legend_rows: int = 1
-) -> tuple[plt.Figure, list[Any], Any]:
+) -> tuple[Figure, list[Any], Any]:
     """A figure of ``n`` panels one above the other (shared x), and below them a row that
     holds only the legend, so that the legend never covers a curve.
 
@@ -148,6 +167,7 @@ def panels_and_legend(
     Returns:
         The figure, its panels (top first) and the legend row's axes (no frame, no ticks).
     """
+    plt = pyplot()
     w = style.width_in
     panel_h = w * panel_aspect
     legend_h = 0.2 + legend_rows * plt.rcParams["legend.fontsize"] * 1.9 / 72  # [in]
@@ -179,11 +199,12 @@ def legend_in(legend_ax: Any, axes: Sequence[Any], ncol: int = 1) -> None:
         legend_ax.legend(handles, labels, loc="upper center", ncol=ncol, frameon=False)
 
 
-def save_styled(fig: plt.Figure, stem: Path, style: FigureStyle) -> list[Path]:
+def save_styled(fig: Figure, stem: Path, style: FigureStyle) -> list[Path]:
     """Write a figure in each of the style's formats (``stem`` plus the suffix) and close
     it; returns the files. The figure keeps its size (no tight bounding box), so a paper
     figure is exactly one column wide.
     """
+    plt = pyplot()
     out = []
     with plt.rc_context(cast(Any, style.rc)):
         for suffix in style.formats:
