@@ -23,7 +23,8 @@ For each phase: ``VmRSS``, its peak so far ``VmHWM``, and RSS split into ``RssAn
 mapped files, libraries' code mostly: clean, shared by every process that maps the same
 file, e.g. a study's workers) [MiB], from ``/proc/self/status`` (Linux); ``mapped_mib``:
 the run's end by mapping (the largest libraries). ``--tracemalloc`` adds what Python's
-allocator holds at the end, its peak and the largest by package (a slow run: use 1 s):
+allocator holds at the end, its peak and the largest by package (:func:`_package_of`;
+a slow run: use 1 s):
 memory that numba, LLVM, MuJoCo or Rerun allocate in C/C++/Rust is in RSS only.
 """
 
@@ -44,6 +45,21 @@ KERNEL_MODULES = (
     "nhmm.plants.mujoco.native.loop",
 )
 STATUS_KEYS = ("VmRSS", "VmHWM", "RssAnon", "RssFile")
+TRACE_FRAMES = 16
+"""Frames ``--tracemalloc`` keeps per allocation: enough to reach the package's own code
+from inside the import machinery."""
+
+
+def _package_of(traceback: Any) -> str:
+    """The package whose code made (or imported what made) an allocation: the most recent
+    frame in ``site-packages/<package>`` or in nhmm; else the standard library."""
+    for frame in reversed(list(traceback)):  # most recent first
+        path = str(frame.filename)
+        if "site-packages/" in path:
+            return path.split("site-packages/")[1].split("/")[0]
+        if "/nhmm/" in path:
+            return "nhmm"
+    return "stdlib, frozen"
 
 
 def status_mib() -> dict[str, float]:
@@ -98,7 +114,7 @@ def measure(seconds: float = 10.0, trace: bool = False) -> dict[str, Any]:
     if trace:
         import tracemalloc
 
-        tracemalloc.start(1)
+        tracemalloc.start(TRACE_FRAMES)
     mark("interpreter")
     import nhmm  # noqa: F401
     import nhmm.outputs as outputs
@@ -165,15 +181,8 @@ def measure(seconds: float = 10.0, trace: bool = False) -> dict[str, Any]:
 
         current, peak = tracemalloc.get_traced_memory()
         by_pkg: collections.Counter[str] = collections.Counter()
-        for s in tracemalloc.take_snapshot().statistics("filename"):
-            path = str(s.traceback[0].filename)
-            by_pkg[
-                path.split("site-packages/")[-1].split("/")[0]
-                if "site-packages/" in path
-                else "nhmm"
-                if "/nhmm/" in path
-                else "stdlib, frozen"
-            ] += s.size
+        for s in tracemalloc.take_snapshot().statistics("traceback"):
+            by_pkg[_package_of(s.traceback)] += s.size
         out["traced_mib"] = {"current": current / 2**20, "peak": peak / 2**20}
         out["traced_top_mib"] = {k: v / 2**20 for k, v in by_pkg.most_common(12)}
     return out
