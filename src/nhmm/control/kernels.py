@@ -20,6 +20,7 @@ import numpy as np
 from nhmm.compiled import register_jitables
 from nhmm.control import law_kernels
 from nhmm.control.law_numbers import CIRCLE, HOLD, NCS_ARM
+from nhmm.control.ncs_plan_kernel import ncs_plan
 
 register_jitables()  # the laws' arithmetic (nhmm.control.law_kernels), before any compiles
 
@@ -71,84 +72,14 @@ def circle(t, q, zeta, has_zeta, p, zr, zrd):  # pragma: no cover - compiled
 
 
 @_jit
-def _in_chart(t1, t2):  # pragma: no cover - compiled
-    h = 0.5 * _PI
-    return -h < t1 < h and -h < t2 < h
-
-
-@_jit
 def ncs_arm(t, p, zr, zrd):  # pragma: no cover - compiled
-    """:meth:`.ncs_polynomial.NCSPolynomial.reference` of the arm; CHART off the chart."""
-    T, smooth, b0, a2, a3 = p[0], p[1], p[2], p[3], p[4]
-    zt = p[5:9]
-    nc = int(p[9])
-    c = p[10 : 10 + nc]
-    # the clock (s, ṡ, s̈)
-    if smooth:
-        tau = min(max(t / T, 0.0), 1.0)
-        t2 = tau * tau
-        s = T * t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
-        sd = 30.0 * t2 * (1.0 - tau) ** 2
-        sdd = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / T
-    else:
-        s, sd, sdd = min(max(t, 0.0), T), 1.0, 0.0
-    # inputs w, ẇ
-    if 0.0 <= t < T:
-        w2 = 0.0
-        w2d = 0.0
-        tp = 1.0
-        for j in range(nc):
-            w2 += c[j] * tp
-            if j + 1 < nc:
-                w2d += (j + 1) * c[j + 1] * tp
-            tp *= s
-        if smooth:
-            w0, w1, wd0, wd1 = sd * b0, sd * w2, sdd * b0, sdd * w2 + sd * sd * w2d
-        else:
-            w0, w1, wd0, wd1 = b0, w2, 0.0, w2d
-    else:
-        w0 = w1 = wd0 = wd1 = 0.0
-    # the nominal chained state (Horner), unshifted, to joints
-    x = np.empty(4)
-    at = 10 + nc
-    for i in range(4):
-        m = int(p[at])
-        acc = 0.0
-        for j in range(m - 1, -1, -1):
-            acc = acc * s + p[at + 1 + j]
-        x[i] = acc
-        at += 1 + m
-    x1 = x[0]
-    z = np.empty(4)
-    z[0] = x1 + zt[0]
-    for i in range(1, 4):
-        acc = x[i]
-        for j in range(1, i + 1):
-            # z_target[j] x1^(i-j) / (i-j)!
-            k = i - j
-            f = 1.0
-            for m in range(2, k + 1):
-                f *= m
-            acc += zt[j] * x1**k / f
-        z[i] = acc
-    th2 = math.atan(z[2] / a3)
-    th1 = math.atan(z[1] * math.cos(th2) ** 3 / (a2 * a3))
-    if not _in_chart(th1, th2):
+    """:meth:`.ncs_polynomial.NCSPolynomial.reference` of the arm
+    (:func:`.ncs_plan_kernel.ncs_plan`); CHART off the chart.
+    """
+    ok, z1, z2, d1, d2 = ncs_plan(p, 0, t)
+    if not ok:
         return CHART
-    c1, s1, c2, s2 = math.cos(th1), math.sin(th1), math.cos(th2), math.sin(th2)
-    # η from ν (ncs_arm.eta_from_nu)
-    e2 = w0 / (c1 * c2)
-    e1 = c1**2 * c2**3 * w1 / (a2 * a3) - 3 * a2 * c1 * s1**2 * s2 * e2 / c2
-    zr[0], zr[1] = e1, e2
-    # q̇ along ζr (ArmChart.qdot), then η̇ (ncs_arm.eta_from_nu_dot)
-    t1d, t2d = e1, a2 * s1 * e2
-    e2d = wd0 / (c1 * c2) + e2 * (s1 / c1 * t1d + s2 / c2 * t2d)
-    A = c1**2 * c2**3 / (a2 * a3)
-    Ad = (-2 * c1 * s1 * c2**3 * t1d - 3 * c1**2 * c2**2 * s2 * t2d) / (a2 * a3)
-    B = 3 * a2 * c1 * s1**2 * s2 / c2
-    Bd = 3 * a2 * ((2 * s1 * c1**2 - s1**3) * s2 / c2 * t1d + c1 * s1**2 / c2**2 * t2d)
-    zrd[0] = Ad * w1 + A * wd1 - Bd * e2 - B * e2d
-    zrd[1] = e2d
+    zr[0], zr[1], zrd[0], zrd[1] = z1, z2, d1, d2
     return OK
 
 
