@@ -110,6 +110,13 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
 NATIVE_CASES = {
     "paper_7_1_arm_ncs": {},
     "paper_7_1_arm_astolfi": {"arm.controller.restarts": 0},  # a chained law's kernel
+    "feedback_7_1_arm": {  # a plan of 0.1 s, then corrections planned in Python (PLAN)
+        "arm.controller.T": 0.1,
+        "arm.controller.T_correct": 0.05,
+        "arm.phi_target": 0.1,
+        "arm.target_deg": [-9.0, -9.0, -9.0],
+    },
+    "hybrid_7_1_arm": {"arm.controller.x1_switch": 1.95, "governor.enabled": False},  # switch
 }
 
 

@@ -37,25 +37,108 @@ Oriolo's iterative steering (CDC 1996) for phase 2.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass
+from typing import ClassVar
 
-from nhmm.control.astolfi import Astolfi, AstolfiLaw
-from nhmm.control.base import PartController
-from nhmm.control.ncs_correcting import Corrector
+import numpy as np
+
+from nhmm.compiled import jitable
+from nhmm.control import law_numbers
+from nhmm.control.astolfi import AstolfiLaw, astolfi_du, astolfi_u
+from nhmm.control.kernel_part import KernelPart
+from nhmm.control.ncs_correcting import (
+    CHANGED,
+    SAME,
+    SIZE,
+    STARTED,
+    Corrector,
+    corrector_at_step,
+    corrector_inputs,
+)
 from nhmm.control.ncs_polynomial import quintic
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import ArmChart
 
 BRAKE_S = 0.25
 """How long [s] the hand-over slows Astolfi's law to rest (module doc)."""
 CHECK_EVERY_S = 0.005
 """How often [s of simulated time] the hybrid looks for the switching set."""
+SWITCH, SWITCHED_AT, NEXT_CHECK, CORR = 5, 6, 7, 8
+"""In p from the law's offset o: Astolfi's numbers (k, δ, p2..p4: :func:`astolfi_u`'s),
+then x1_switch, the switch's time (NaN before it), the next check's time [s], and from
+o + CORR the corrector (:class:`~nhmm.control.ncs_correcting.Corrector`)."""
+
+
+@jitable
+def _brake(p: np.ndarray, o: int, t: float) -> tuple:
+    """(s, ṡ) of the hand-over's brake at t: (1, 0) before the switch."""
+    t_s = p[o + SWITCHED_AT]
+    if math.isnan(t_s):
+        return 1.0, 0.0
+    tau = min(max((t - t_s) / BRAKE_S, 0.0), 1.0)
+    # σ as tau**3 (...) rather than quintic()'s (τ²)τ: the same polynomial, kept in the
+    # association the hybrid's recorded numbers were made with
+    sigma, rate = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2), quintic(tau)[1]
+    return 1.0 - sigma, -rate / BRAKE_S
+
+
+@jitable
+def _inputs(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray, rate: bool) -> tuple:
+    """(u1, u2), or with ``rate`` their rates along ẋ = ``xd``: Astolfi's times the brake's
+    factor s until the corrector starts (ζr is linear in the inputs; the rates by the
+    product rule), then the corrector's.
+    """
+    o = int(p[2])
+    c = o + CORR
+    if p[c + STARTED] != 0.0:
+        u1, u2, u1d, u2d = corrector_inputs(p, c, t)
+        return (u1d, u2d) if rate else (u1, u2)
+    s, sd = _brake(p, o, t)
+    a1, a2 = astolfi_u(p, t, x)
+    if not rate:
+        return s * a1, s * a2
+    d1, d2 = astolfi_du(p, t, x, xd)
+    return s * d1 + sd * a1, s * d2 + sd * a2
+
+
+@jitable
+def astolfi_correcting_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """The hybrid's inputs (u1, u2) at the chained state x (:func:`_inputs`)."""
+    return _inputs(p, t, x, x, False)
+
+
+@jitable
+def astolfi_correcting_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """The rates of :func:`astolfi_correcting_u` along ẋ = ``xd``."""
+    return _inputs(p, t, x, xd, True)
+
+
+@jitable
+def astolfi_correcting_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """Switch into the corrections on entry into S (checked every CHECK_EVERY_S); after the
+    brake, the corrector's check.
+    """
+    o = int(p[2])
+    t_s = p[o + SWITCHED_AT]
+    if not math.isnan(t_s):
+        if t < t_s + BRAKE_S * (1.0 - 1e-9):
+            return SAME
+        return corrector_at_step(p, o + CORR, t, x)
+    if t < p[o + NEXT_CHECK]:
+        return SAME
+    p[o + NEXT_CHECK] = t + CHECK_EVERY_S
+    if abs(x[0]) > p[o + SWITCH]:
+        return SAME
+    p[o + SWITCHED_AT] = t
+    return CHANGED
 
 
 @dataclass
-class AstolfiCorrecting(PartController):
-    """Astolfi's law outside |x1| ≤ x1_switch, then correcting plans (module doc).
+class AstolfiCorrecting(KernelPart):
+    """Astolfi's law outside |x1| ≤ x1_switch, then correcting plans (module doc); its step
+    is :func:`astolfi_correcting_u`, :func:`astolfi_correcting_du` and
+    :func:`astolfi_correcting_at_step` (:mod:`nhmm.control.law_kernels`).
 
     Args:
         phi_target: φ* of Astolfi's chart (x1 = φ − φ*) [rad].
@@ -64,14 +147,15 @@ class AstolfiCorrecting(PartController):
         x1_switch: The switching set's |x1| [rad], > the law's band.
     """
 
+    kernel_kind: ClassVar[int] = law_numbers.ASTOLFI_CORRECTING
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
+    kernel_replans: ClassVar[bool] = True
+    """Its check (:func:`astolfi_correcting_at_step`) is in the kernel."""
+
     phi_target: float
     law: AstolfiLaw
     corrector: Corrector
     x1_switch: float = 0.7
-    switched_at: float | None = field(init=False, default=None)
-    """Simulated time of the switch into the corrections (None: still Astolfi)."""
-    _astolfi: Astolfi = field(init=False, repr=False)
-    _next_check: float = field(init=False, default=0.0, repr=False)
 
     def __post_init__(self) -> None:
         if not (self.x1_switch > self.law.x1_deadband):
@@ -79,8 +163,19 @@ class AstolfiCorrecting(PartController):
                 f"x1_switch = {self.x1_switch!r}: must exceed Astolfi's band "
                 f"{self.law.x1_deadband:.3g} (in the band the law stands still)"
             )
+        if self.law.n != 4:
+            raise ControllerSetupError(f"the arm's Astolfi law needs n = 4, got {self.law.n}")
         c = self.corrector
-        self._astolfi = Astolfi(ArmChart(c.ratios, (*c.target, self.phi_target)), self.law)
+        chart = ArmChart(c.ratios, (*c.target, self.phi_target))
+        nums = [self.law.k, self.law.x1_deadband, *self.law.p, self.x1_switch, math.nan, 0.0]
+        self.set_params(chart, [*nums, *c.numbers()])
+        assert len(nums) == CORR and len(self.p) == int(self.p[2]) + CORR + SIZE
+
+    @property
+    def switched_at(self) -> float | None:
+        """Simulated time of the switch into the corrections (None: still Astolfi)."""
+        t_s = float(self.p[int(self.p[2]) + SWITCHED_AT])
+        return None if math.isnan(t_s) else t_s
 
     @property
     def corrections(self) -> int:
@@ -93,53 +188,6 @@ class AstolfiCorrecting(PartController):
             return {}
         return {"switch_s": [self.switched_at], "correction_start_s": list(self.corrector.starts)}
 
-    def at_step(self, t: float, q: Vec) -> bool:
-        """Switch into the corrections on entry into S; then the corrector's. True when ζr's
-        law changed.
-        """
-        if self.switched_at is not None:
-            if t < self.switched_at + BRAKE_S * (1.0 - 1e-9):
-                return False
-            return self.corrector.at_step(t, q)
-        if t < self._next_check:
-            return False
-        self._next_check = t + CHECK_EVERY_S
-        if abs(self._astolfi.chart.to_chained(q)[0]) > self.x1_switch:
-            return False
-        self.switched_at = t
-        return True
-
-    def _brake(self, t: float) -> tuple[float, float] | None:
-        """(s, ṡ) of the hand-over's brake at t, None outside it."""
-        if self.switched_at is None:
-            return 1.0, 0.0
-        if self.corrector.started:
-            return None
-        tau = min(max((t - self.switched_at) / BRAKE_S, 0.0), 1.0)
-        # σ as tau**3 (...) rather than quintic()'s (τ²)τ: the same polynomial, kept in the
-        # association the hybrid's recorded numbers were made with (bit-identical runs)
-        sigma, rate = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2), quintic(tau)[1]
-        return 1.0 - sigma, -rate / BRAKE_S
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """ζr at (t, q): Astolfi's times the brake's factor (1 before the switch) until the
-        corrector starts, then the corrector's.
-        """
-        brake = self._brake(t)
-        if brake is None:
-            return self.corrector.zeta_ref(t, q)
-        a, b = self._astolfi.zeta_ref(t, q)
-        return brake[0] * a, brake[0] * b
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) at (t, q), ζ̇r along ``zeta``: the brake's factor s and its rate ṡ
-        applied to Astolfi's (product rule) until the corrector starts, then the corrector's.
-        """
-        brake = self._brake(t)
-        if brake is None:
-            return self.corrector.reference(t, q, zeta)
-        s, sdot = brake
-        (a, b), (ad, bd) = self._astolfi.reference(t, q, zeta)
-        return (s * a, s * b), (s * ad + sdot * a, s * bd + sdot * b)
+    def plan(self, t: float, q: np.ndarray) -> None:
+        """The correction due at (t, q) (:meth:`Corrector.plan`)."""
+        self.corrector.plan(self.p, int(self.p[2]) + CORR, t, q)

@@ -10,14 +10,32 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nhmm.compiled import jitable
 from nhmm.control.ncs_polynomial import quintic
 from nhmm.kinematics.chart import Vec
+
+jitable(quintic)  # the segments' clock, compiled into segments_inputs's callers too
 
 D0_STEPS = 40
 """Magnitudes of the pre-move d0 tried, log-spaced from 1e-6 rad to d_max (both signs): the
 swing a correction needs shrinks like sqrt(error), so small errors want small moves."""
 PHI_WEIGHT = 0.05
 """Weight of the φ moves against the z2 swing when choosing d0 (both in chained units)."""
+
+
+@jitable
+def segments_inputs(p: np.ndarray, at: int, n: int, t: float) -> tuple:
+    """(u1, u2, u̇1, u̇2) at time t [s] into the plan of the ``n`` segments (duration [s],
+    Δz1, Δz2) from ``p[at]``, each on a quintic clock; 0 after the last.
+    """
+    t0 = 0.0
+    for k in range(n):
+        T, d1, d2 = p[at + 3 * k], p[at + 3 * k + 1], p[at + 3 * k + 2]
+        if t < t0 + T:
+            _, sp, spp = quintic((t - t0) / T)
+            return d1 * sp / T, d2 * sp / T, d1 * spp / T**2, d2 * spp / T**2
+        t0 += T
+    return 0.0, 0.0, 0.0, 0.0
 
 
 @dataclass(frozen=True)
@@ -32,14 +50,12 @@ class Correction:
         return sum(s[0] for s in self.segments)
 
     def inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
-        """Chained inputs (u1, u2) and their rates at time t [s] into the plan."""
-        t0 = 0.0
-        for T, d1, d2 in self.segments:
-            if t < t0 + T:
-                _, sp, spp = quintic((t - t0) / T)
-                return (d1 * sp / T, d2 * sp / T), (d1 * spp / T**2, d2 * spp / T**2)
-            t0 += T
-        return (0.0, 0.0), (0.0, 0.0)
+        """Chained inputs (u1, u2) and their rates at time t [s] into the plan
+        (:func:`segments_inputs`).
+        """
+        segs = np.array([v for s in self.segments for v in s], dtype=float)
+        u1, u2, u1d, u2d = segments_inputs(segs, 0, len(self.segments), float(t))
+        return (u1, u2), (u1d, u2d)
 
     def end(self, z: Vec) -> list[float]:
         """The chained state the plan ends in from z (the segments' exact effect)."""

@@ -33,7 +33,22 @@ import numpy as np
 
 from nhmm.compiled import jitable
 from nhmm.control.astolfi import astolfi_du, astolfi_u
-from nhmm.control.law_numbers import ASTOLFI, FIRST  # noqa: F401 (FIRST: for the kernels)
+from nhmm.control.astolfi_correcting import (
+    astolfi_correcting_at_step,
+    astolfi_correcting_du,
+    astolfi_correcting_u,
+)
+from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
+    ASTOLFI,
+    ASTOLFI_CORRECTING,
+    FIRST,
+    NCS_CORRECTING,
+)
+from nhmm.control.ncs_correcting import (
+    ncs_correcting_at_step,
+    ncs_correcting_du,
+    ncs_correcting_u,
+)
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -56,6 +71,10 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
     """The inputs (u1, u2) of chained law ``kind``."""
     if kind == ASTOLFI:
         return astolfi_u(p, t, x)
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_u(p, t, x)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -64,12 +83,20 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
     """The rate (u̇1, u̇2) of chained law ``kind`` along ẋ = ``xd``."""
     if kind == ASTOLFI:
         return astolfi_du(p, t, x, xd)
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_du(p, t, x, xd)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_du(p, t, x, xd)
     return 0.0, 0.0
 
 
 @jitable
 def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_at_step(p, t, x)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_at_step(p, t, x)
     return SAME
 
 

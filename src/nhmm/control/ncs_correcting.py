@@ -52,13 +52,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
-from nhmm.control.base import PartController, inputs_reference
-from nhmm.control.correction_plan import Correction, correction
+import numpy as np
+
+from nhmm.compiled import jitable
+from nhmm.control import law_numbers
+from nhmm.control.correction_plan import Correction, correction, segments_inputs
+from nhmm.control.kernel_part import KernelPart
+from nhmm.control.ncs_plan_kernel import arm_q, open_loop_du, open_loop_u
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chart import Vec
-from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint, max_joint_error
+from nhmm.kinematics.ncs_arm import ArmChart, GearRatios, chained_from_joint
 
 RESUME = 2.0
 """Hysteresis: a held arm is corrected again beyond RESUME × its band (module doc)."""
@@ -67,15 +72,61 @@ IMPROVE = 0.5
 STRIKES = 1
 """Corrections in a row that do not help before the corrector holds (module doc)."""
 
+SAME, CHANGED, PLAN = 0, 1, 2
+"""The outcomes of a re-planning check (:mod:`nhmm.control.law_kernels`)."""
+# The corrector's numbers and state in p, from its offset c (Corrector.numbers):
+TH, TOL, STARTED, ACTIVE, HOLDING, BAND, ERR0, STRIKE, T0, DUR, NSEG, SEG = (
+    0, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13,
+)  # fmt: skip
+"""θ* (3), the dead-band; started, a correction active, holding, the floor's band, the
+last correction's starting error, strikes, its start [s], its duration [s], its segments'
+count and from SEG its segments (duration, Δz1, Δz2; at most 4)."""
+SIZE = SEG + 12
+"""The corrector's length in p."""
+
+
+@jitable
+def corrector_at_step(p: np.ndarray, c: int, t: float, x: np.ndarray) -> int:
+    """The corrector's check at the measured chained state x (:meth:`Corrector.plan` makes
+    the correction it asks for): SAME; CHANGED (hold); PLAN (a correction is due).
+    """
+    active = p[c + ACTIVE] != 0.0
+    if active and t < p[c + T0] + p[c + DUR] * (1.0 - 1e-9):
+        return SAME
+    first = p[c + STARTED] == 0.0
+    p[c + STARTED] = 1.0
+    q = arm_q(p, x)
+    err = max(abs(q[0] - p[c + TH]), abs(q[1] - p[c + TH + 1]), abs(q[2] - p[c + TH + 2]))
+    if active:  # a correction ended: count it if it did not help
+        p[c + STRIKE] = p[c + STRIKE] + 1.0 if err > IMPROVE * p[c + ERR0] else 0.0
+        if p[c + STRIKE] >= STRIKES:  # at the corrections' floor: hold here
+            p[c + BAND] = max(p[c + BAND], err)
+    band = max(p[c + TOL], p[c + BAND]) * (RESUME if p[c + HOLDING] != 0.0 else 1.0)
+    if err <= band:  # in the dead-band: hold, the integral frozen
+        p[c + ACTIVE], p[c + HOLDING] = 0.0, 1.0
+        return CHANGED if active or first else SAME
+    p[c + HOLDING], p[c + ERR0] = 0.0, err
+    return PLAN
+
+
+@jitable
+def corrector_inputs(p: np.ndarray, c: int, t: float) -> tuple:
+    """(u1, u2, u̇1, u̇2) of the active correction at t (0 while the arm holds)."""
+    if p[c + ACTIVE] == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    return segments_inputs(p, c + SEG, int(p[c + NSEG]), t - p[c + T0])
+
 
 @dataclass
 class Corrector:
     """Correcting plans from the measured state toward θ*, with integral action (module doc).
 
-    The phase after a first law (an NCS plan, or Astolfi's feedback): call :meth:`at_step`
-    with the measured arm configuration once the first law is done; it plans the next
-    correction whenever the last has ended. Corrections end on a clock of period T_correct
-    from t = 0 (a first one that would end off it is stretched to the next tick).
+    The phase after a first law (an NCS plan, or Astolfi's feedback): its state lives in
+    the law's array p from an offset c (:meth:`numbers`; :data:`SIZE` long), its check
+    is :func:`corrector_at_step` and its inputs :func:`corrector_inputs`, both in the
+    law's kernel; :meth:`plan` makes the correction the check asks for (in Python: a search
+    over the pre-move). Corrections end on a clock of period T_correct from t = 0 (a first
+    one that would end off it is stretched to the next tick).
 
     Args:
         ratios: Gear ratios a2, a3 of the controller's model.
@@ -97,19 +148,11 @@ class Corrector:
     corrections: int = field(init=False, default=0)
     """Corrections started so far."""
     starts: list[float] = field(init=False, default_factory=list)
-    """When each correction started [s] (``len(starts) == corrections``)."""
+    """When each correction started [s] (``len(starts) == corrections``; every start is a
+    :meth:`plan`, made in Python, so the list needs no capacity in p)."""
     _star: list[float] = field(init=False, repr=False)
     _bias: list[float] = field(init=False, repr=False)
     _last_err: list[float] = field(init=False, repr=False)
-    _holding: bool = field(init=False, default=False, repr=False)
-    _band: float = field(init=False, default=0.0, repr=False)
-    _err_before: float = field(init=False, default=math.inf, repr=False)
-    _strikes: int = field(init=False, default=0, repr=False)
-    _corr: Correction | None = field(init=False, default=None, repr=False)
-    _t_corr: float = field(init=False, default=0.0, repr=False)
-    _started: bool = field(init=False, default=False, repr=False)
-    chart: ArmChart = field(init=False, repr=False)
-    """For ζr from the chained inputs (which do not depend on the chart's φ target)."""
 
     def __post_init__(self) -> None:
         if not (self.T_correct > 0):
@@ -119,31 +162,17 @@ class Corrector:
         self._star = chained_from_joint((*self.target, 0.0), self.ratios)
         self._bias = [0.0, 0.0, 0.0, 0.0]
         self._last_err = [0.0, 0.0, 0.0, 0.0]
-        self.chart = ArmChart(self.ratios, (*self.target, 0.0))
 
-    @property
-    def started(self) -> bool:
-        """Whether :meth:`at_step` has run (the first law is over)."""
-        return self._started
+    def numbers(self) -> list[float]:
+        """The corrector's initial numbers and state in p (:data:`SIZE` of them)."""
+        out = [0.0] * SIZE
+        out[TH : TH + 3], out[TOL], out[ERR0] = self.target, self.tolerance, math.inf
+        return out
 
-    def at_step(self, t: float, q: Vec) -> bool:
-        """Plan the next correction from the measured q when the last one has ended (or hold
-        within ``tolerance``). True when ζr's law changed.
+    def plan(self, p: np.ndarray, c: int, t: float, q: np.ndarray) -> None:
+        """Write the next correction, from the measured arm configuration q at t, into p
+        from c (:func:`corrector_at_step` asked for it).
         """
-        if self._corr is not None and t < self._t_corr + self._corr.T * (1.0 - 1e-9):
-            return False
-        first, self._started = not self._started, True
-        err = max_joint_error(q, self.target)
-        if self._corr is not None:  # a correction ended: count it if it did not help
-            self._strikes = self._strikes + 1 if err > IMPROVE * self._err_before else 0
-        if self._corr is not None and self._strikes >= STRIKES:
-            self._band = max(self._band, err)  # at the corrections' floor: hold here
-        band = max(self.tolerance, self._band) * (RESUME if self._holding else 1.0)
-        if err <= band:  # in the dead-band: hold, the integral frozen
-            changed = self._corr is not None or first
-            self._corr, self._holding = None, True
-            return changed
-        self._holding, self._err_before = False, err
         z = chained_from_joint(q, self.ratios)
         if self.corrections:  # conditional integral action on z3, z4 (θ2, θ3), module doc
             for i in (2, 3):
@@ -157,36 +186,56 @@ class Corrector:
         if end - t - corr.T > 1e-6:  # stretched to end on the correction clock (class doc)
             k = (end - t) / corr.T
             corr = Correction(tuple((T * k, d1, d2) for T, d1, d2 in corr.segments))
-        self._corr = corr
-        self._t_corr = t
+        segs = [v for s in corr.segments for v in s]
+        p[c + SEG : c + SEG + len(segs)] = segs
+        p[c + NSEG], p[c + T0], p[c + DUR], p[c + ACTIVE] = len(corr.segments), t, corr.T, 1.0
         self.corrections += 1
         self.starts.append(float(t))
-        return True
 
-    def _inputs(self, t: float) -> tuple[tuple[float, float], tuple[float, float]]:
-        if self._corr is None:
-            return (0.0, 0.0), (0.0, 0.0)
-        return self._corr.inputs(t - self._t_corr)
 
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """The correction's ζr at q (0 while the arm holds)."""
-        if self._corr is None:
-            return 0.0, 0.0
-        return self.chart.zeta_from_inputs(q, self._inputs(t)[0])
+PLAN_T, CORR = 0, 1
+"""In p from the law's offset o: the first plan's horizon T; from o + CORR the corrector,
+then from o + CORR + SIZE the plan's numbers (:func:`~.ncs_plan_kernel.ncs_plan`)."""
 
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the correction at q (0 while the arm holds)."""
-        if self._corr is None:
-            return (0.0, 0.0), (0.0, 0.0)
-        w, wdot = self._inputs(t)
-        return inputs_reference(self.chart, q, w, wdot, zeta)
+
+@jitable
+def ncs_correcting_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """The NCS plan's inputs until T (:func:`~.ncs_plan_kernel.open_loop_u`), then the
+    corrector's.
+    """
+    o = int(p[2])
+    c = o + CORR
+    if t < p[o + PLAN_T] or p[c + STARTED] == 0.0:
+        return open_loop_u(p, c + SIZE, t, x)
+    u1, u2, _, _ = corrector_inputs(p, c, t)
+    return u1, u2
+
+
+@jitable
+def ncs_correcting_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """The rates of :func:`ncs_correcting_u` along ẋ = ``xd``."""
+    o = int(p[2])
+    c = o + CORR
+    if t < p[o + PLAN_T] or p[c + STARTED] == 0.0:
+        return open_loop_du(p, c + SIZE, t, x, xd)
+    _, _, u1d, u2d = corrector_inputs(p, c, t)
+    return u1d, u2d
+
+
+@jitable
+def ncs_correcting_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """After the first plan, the corrector's check (:func:`corrector_at_step`)."""
+    o = int(p[2])
+    if t < p[o + PLAN_T] * (1.0 - 1e-9):
+        return SAME
+    return corrector_at_step(p, o + CORR, t, x)
 
 
 @dataclass
-class CorrectingNCS(PartController):
-    """The NCS plan to θ*, then correcting plans from the measured state (module doc).
+class CorrectingNCS(KernelPart):
+    """The NCS plan to θ*, then correcting plans from the measured state (module doc); its
+    step is :func:`ncs_correcting_u`, :func:`ncs_correcting_du` and
+    :func:`ncs_correcting_at_step` (:mod:`nhmm.control.law_kernels`).
 
     Args:
         q0: Arm configuration (θ1, θ2, θ3, φ) at t = 0.
@@ -195,16 +244,22 @@ class CorrectingNCS(PartController):
         corrector: The corrections after it (its ratios and θ* are the plan's too).
     """
 
+    kernel_kind: ClassVar[int] = law_numbers.NCS_CORRECTING
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
+    kernel_replans: ClassVar[bool] = True
+    """Its check (:func:`ncs_correcting_at_step`) is in the kernel."""
+
     q0: tuple[float, float, float, float]
     phi_target: float
     T: float
     corrector: Corrector
-    _plan: NCSPolynomial = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         c = self.corrector
         chart = ArmChart(c.ratios, (*c.target, self.phi_target))
-        self._plan = NCSPolynomial(chart, tuple(self.q0), self.T, "smooth")
+        plan = NCSPolynomial(chart, tuple(self.q0), self.T, "smooth").compiled()
+        assert plan is not None  # an arm plan always compiles
+        self.set_params(chart, [self.T, *c.numbers(), *plan[1]])
 
     @property
     def corrections(self) -> int:
@@ -213,26 +268,10 @@ class CorrectingNCS(PartController):
 
     def events(self) -> dict[str, list[float]]:
         """The first plan's end (once the run is past it) and each correction's start [s]."""
-        if not self.corrector.started:
+        if self.p[int(self.p[2]) + CORR + STARTED] == 0.0:
             return {}
         return {"plan_end_s": [self.T], "correction_start_s": list(self.corrector.starts)}
 
-    def at_step(self, t: float, q: Vec) -> bool:
-        """After the first plan, the corrector's (:meth:`Corrector.at_step`)."""
-        if t < self.T * (1.0 - 1e-9):
-            return False
-        return self.corrector.at_step(t, q)
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """The NCS plan's ζr until T, then the corrector's."""
-        if t < self.T or not self.corrector.started:
-            return self._plan.zeta_ref(t, q)
-        return self.corrector.zeta_ref(t, q)
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r): the NCS plan's until T, then the corrector's."""
-        if t < self.T or not self.corrector.started:
-            return self._plan.reference(t, q, zeta)
-        return self.corrector.reference(t, q, zeta)
+    def plan(self, t: float, q: np.ndarray) -> None:
+        """The correction due at (t, q) (:meth:`Corrector.plan`)."""
+        self.corrector.plan(self.p, int(self.p[2]) + CORR, t, q)
