@@ -117,6 +117,12 @@ NATIVE_CASES = {
         "arm.target_deg": [-9.0, -9.0, -9.0],
     },
     "hybrid_7_1_arm": {"arm.controller.x1_switch": 1.95, "governor.enabled": False},  # switch
+    "iterative_7_1_arm_ncs": {  # a plan of 0.1 s, then a second one searched in Python
+        "arm.controller.T": 0.1,
+        "arm.phi_target": 0.1,
+        "arm.target_deg": [-9.0, -9.0, -9.0],
+        "governor.enabled": False,
+    },
 }
 
 

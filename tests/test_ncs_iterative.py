@@ -42,9 +42,9 @@ def test_replans_from_a_perturbed_state_with_a_smaller_swing_that_reaches_the_ta
     assert ctl.at_step(10.0, q)
     t0, eps, delta, exc = ctl.history[-1]
     assert (t0, eps) == (10.0, pytest.approx(2e-3))
-    assert np.allclose(ctl.plan.nominal_q(0.0), q, atol=1e-12)
-    assert np.allclose(ctl.plan.nominal_q(10.0)[:3], TARGET, atol=1e-12)
-    assert ctl.plan.nominal_q(10.0)[3] == pytest.approx(2.0 + delta)
+    assert np.allclose(ctl.current.nominal_q(0.0), q, atol=1e-12)
+    assert np.allclose(ctl.current.nominal_q(10.0)[:3], TARGET, atol=1e-12)
+    assert ctl.current.nominal_q(10.0)[3] == pytest.approx(2.0 + delta)
     first = make()
     assert exc < first.excursion
 

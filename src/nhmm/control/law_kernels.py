@@ -43,12 +43,14 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI_CORRECTING,
     FIRST,
     NCS_CORRECTING,
+    NCS_ITERATIVE,
 )
 from nhmm.control.ncs_correcting import (
     ncs_correcting_at_step,
     ncs_correcting_du,
     ncs_correcting_u,
 )
+from nhmm.control.ncs_iterative import ncs_iterative_at_step, ncs_iterative_du, ncs_iterative_u
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -75,6 +77,8 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return ncs_correcting_u(p, t, x)
     if kind == ASTOLFI_CORRECTING:
         return astolfi_correcting_u(p, t, x)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -87,6 +91,8 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return ncs_correcting_du(p, t, x, xd)
     if kind == ASTOLFI_CORRECTING:
         return astolfi_correcting_du(p, t, x, xd)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_du(p, t, x, xd)
     return 0.0, 0.0
 
 
@@ -97,6 +103,8 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
         return ncs_correcting_at_step(p, t, x)
     if kind == ASTOLFI_CORRECTING:
         return astolfi_correcting_at_step(p, t, x)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_at_step(p, t, x)
     return SAME
 
 

@@ -18,23 +18,29 @@ max_t max_i |θ_i(t) − θ_i*| on 41 instants, and takes the smallest — and
 re-plans only while that is smaller than the excursion of the plan before
 (a larger swing would add more drift than it removes).
 
-Re-planning happens in :meth:`at_step`, which the run loop calls with the
-measured state before every step; the laws themselves stay pure functions of
-(t, q, ζ) between re-plans. Re-planning stops after ``plans`` plans, when
-max_i |θ_i − θ_i*| ≤ ``tolerance``, or when no plan has a smaller excursion
-than the last; then ζr = 0 (hold).
+Re-planning happens before every step, with the measured state: the check
+(:func:`ncs_iterative_at_step`, in the law's kernel) asks for a plan at a plan's end,
+and :meth:`IterativeNCS.plan` searches the candidates in Python; the laws themselves
+stay pure functions of (t, q, ζ) between re-plans (the current plan's numbers in the
+law's array p, evaluated by :func:`~nhmm.control.ncs_plan_kernel.ncs_plan`). Re-planning
+stops after ``plans`` plans, when max_i |θ_i − θ_i*| ≤ ``tolerance``, or when no plan has
+a smaller excursion than the last; then ζr = 0 (hold).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, StrictInt
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig, Rng, StrictNum
+from nhmm.control import law_numbers
 from nhmm.control.base import PartController
+from nhmm.control.kernel_part import KernelPart
+from nhmm.control.ncs_plan_kernel import arm_q, open_loop_du, open_loop_u
 from nhmm.control.ncs_polynomial import NCSPolynomial, Timing
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError, NhmmError
@@ -47,9 +53,57 @@ SAMPLES = 41
 """Instants per plan at which its excursion is evaluated."""
 
 
+SAME, PLAN = 0, 2
+"""Outcomes of the check (:mod:`nhmm.control.law_kernels`)."""
+T_PLAN, T0, HOLDING, DONE, PLANS, TOL, TH, PLAN_AT = 0, 1, 2, 3, 4, 5, 6, 9
+"""In p from the law's offset o: the plans' horizon T [s], the current plan's start [s],
+holding, plans made, the most plans, the tolerance [rad], θ* (3), and from PLAN_AT the
+current plan's numbers (:meth:`NCSPolynomial.compiled`, at most :data:`PLAN_SIZE`)."""
+PLAN_SIZE = 40
+"""Room for a plan's numbers: 10 + 3 coefficients + 4 polynomials of at most 7 numbers."""
+
+
+@jitable
+def ncs_iterative_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """The current plan's inputs (:func:`~nhmm.control.ncs_plan_kernel.open_loop_u`); 0
+    once the arm holds.
+    """
+    o = int(p[2])
+    if p[o + HOLDING] != 0.0:
+        return 0.0, 0.0
+    return open_loop_u(p, o + PLAN_AT, t - p[o + T0], x)
+
+
+@jitable
+def ncs_iterative_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """The rates of :func:`ncs_iterative_u` along ẋ = ``xd``."""
+    o = int(p[2])
+    if p[o + HOLDING] != 0.0:
+        return 0.0, 0.0
+    return open_loop_du(p, o + PLAN_AT, t - p[o + T0], x, xd)
+
+
+@jitable
+def ncs_iterative_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """At a plan's end: hold (within the tolerance, or after the last plan), else PLAN
+    (:meth:`IterativeNCS.plan` searches, and holds if no candidate swings less).
+    """
+    o = int(p[2])
+    if p[o + HOLDING] != 0.0 or t < p[o + T0] + p[o + T_PLAN] * (1.0 - 1e-9):
+        return SAME
+    q = arm_q(p, x)
+    eps = max(abs(q[0] - p[o + TH]), abs(q[1] - p[o + TH + 1]), abs(q[2] - p[o + TH + 2]))
+    if p[o + DONE] >= p[o + PLANS] or eps <= p[o + TOL]:
+        p[o + HOLDING] = 1.0
+        return SAME
+    return PLAN
+
+
 @dataclass
-class IterativeNCS(PartController):
-    """Iterative NCS steering of the arm towards θ* (see the module doc).
+class IterativeNCS(KernelPart):
+    """Iterative NCS steering of the arm towards θ* (see the module doc); its step is
+    :func:`ncs_iterative_u`, :func:`ncs_iterative_du` and :func:`ncs_iterative_at_step`
+    (:mod:`nhmm.control.law_kernels`).
 
     Args:
         ratios: Gear ratios a2, a3.
@@ -62,6 +116,11 @@ class IterativeNCS(PartController):
         timing: Clock of the plans (``"smooth"`` or ``"constant"``, see NCSPolynomial).
     """
 
+    kernel_kind: ClassVar[int] = law_numbers.NCS_ITERATIVE
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
+    kernel_replans: ClassVar[bool] = True
+    """Its check (:func:`ncs_iterative_at_step`) is in the kernel."""
+
     ratios: GearRatios
     target: tuple[float, float, float]
     q0: tuple[float, float, float, float]
@@ -70,7 +129,8 @@ class IterativeNCS(PartController):
     plans: int = 4
     tolerance: float = 1e-6
     timing: str = "smooth"
-    plan: NCSPolynomial = field(init=False)
+    current: NCSPolynomial = field(init=False)
+    """The current plan."""
     t_start: float = field(init=False, default=0.0)
     done: int = field(init=False, default=1)
     """Plans made so far."""
@@ -78,7 +138,6 @@ class IterativeNCS(PartController):
     """Largest joint excursion of the current plan [rad]."""
     history: list[tuple[float, float, float, float]] = field(init=False, default_factory=list)
     """(t_k, ε_k, Δ_k, excursion_k) of every plan after the first."""
-    _holding: bool = field(init=False, default=False)
 
     def __post_init__(self) -> None:
         if self.plans < 1:
@@ -87,8 +146,18 @@ class IterativeNCS(PartController):
             raise ControllerSetupError(
                 f"iterative NCS tolerance = {self.tolerance!r}: must be >= 0"
             )
-        self.plan = self._plan(self.q0, self.phi_target)
-        self.excursion = self._excursion(self.plan)
+        self.current = self._plan(self.q0, self.phi_target)
+        self.excursion = self._excursion(self.current)
+        head = [self.T, 0.0, 0.0, 1.0, self.plans, self.tolerance, *self.target]
+        self.set_params(self.current.chart, [*head, *[0.0] * PLAN_SIZE])
+        self._write(self.current)
+
+    def _write(self, plan: NCSPolynomial) -> None:
+        """Put ``plan``'s numbers in p (its room: :data:`PLAN_SIZE`)."""
+        compiled = plan.compiled()
+        assert compiled is not None and compiled[1].size <= PLAN_SIZE  # an arm plan, n = 4
+        at = int(self.p[2]) + PLAN_AT
+        self.p[at : at + compiled[1].size] = compiled[1]
 
     def _plan(self, q: Vec, phi_target: float) -> NCSPolynomial:
         chart = ArmChart(self.ratios, (*self.target, phi_target))
@@ -113,38 +182,26 @@ class IterativeNCS(PartController):
                 best = (exc, delta, plan)
         return best
 
-    def at_step(self, t: float, q: Vec) -> bool:
-        """Called with the measured arm configuration before each step; True if it re-planned."""
-        if self._holding or t < self.t_start + self.T * (1.0 - 1e-9):
-            return False
-        eps = max_joint_error(q, self.target)
-        best = None if (self.done >= self.plans or eps <= self.tolerance) else self.best_plan(q)
+    def plan(self, t: float, q: np.ndarray) -> None:
+        """At a plan's end (t, measured q), with an error above the tolerance and plans
+        left (:func:`ncs_iterative_at_step`): the candidate that swings least, if it swings
+        less than the plan before; else hold.
+        """
+        o = int(self.p[2])
+        best = self.best_plan(q)
         if best is None or best[0] >= self.excursion:
-            self._holding = True
-            return False
-        self.excursion, delta, self.plan = best
-        self.t_start = t
+            self.p[o + HOLDING] = 1.0
+            return
+        self.excursion, delta, self.current = best
+        self._write(self.current)
+        self.p[o + T0] = t
         self.done += 1
-        self.history.append((t, eps, delta, self.excursion))
-        return True
+        self.p[o + DONE] = self.done
+        self.history.append((t, max_joint_error(q, self.target), delta, self.excursion))
 
     def events(self) -> dict[str, list[float]]:
         """The start [s] of every plan after the first."""
         return {"plan_start_s": [h[0] for h in self.history]} if self.history else {}
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """The current plan's ζr at q (0 once the arm holds)."""
-        if self._holding:
-            return 0.0, 0.0
-        return self.plan.zeta_ref(t - self.t_start, q)
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the current plan at q (0 once the arm holds)."""
-        if self._holding:
-            return (0.0, 0.0), (0.0, 0.0)
-        return self.plan.reference(t - self.t_start, q, zeta)
 
 
 class NCSIterativeConfig(LawConfig):
