@@ -33,13 +33,27 @@ import numpy as np
 
 from nhmm.compiled import jitable
 from nhmm.control.astolfi import astolfi_du, astolfi_u
+from nhmm.control.astolfi_correcting import (
+    astolfi_correcting_at_step,
+    astolfi_correcting_du,
+    astolfi_correcting_u,
+)
 from nhmm.control.astolfi_restarts import restarting_at_step, restarting_du, restarting_u
 from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
+    ASTOLFI_CORRECTING,
     ASTOLFI_RESTARTS,
     FIRST,
+    NCS_CORRECTING,
+    NCS_ITERATIVE,
     ZHANG_HIRSCHORN,
 )
+from nhmm.control.ncs_correcting import (
+    ncs_correcting_at_step,
+    ncs_correcting_du,
+    ncs_correcting_u,
+)
+from nhmm.control.ncs_iterative import ncs_iterative_at_step, ncs_iterative_du, ncs_iterative_u
 from nhmm.control.zhang_hirschorn import zh_reference
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
@@ -65,6 +79,12 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return astolfi_u(p, t, x)
     if kind == ASTOLFI_RESTARTS:
         return restarting_u(p, t, x)
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_u(p, t, x)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_u(p, t, x)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -75,6 +95,12 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return astolfi_du(p, t, x, xd)
     if kind == ASTOLFI_RESTARTS:
         return restarting_du(p, t, x, xd)
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_du(p, t, x, xd)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_du(p, t, x, xd)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_du(p, t, x, xd)
     return 0.0, 0.0
 
 
@@ -83,6 +109,12 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
     if kind == ASTOLFI_RESTARTS:
         return restarting_at_step(p, t, x)
+    if kind == NCS_CORRECTING:
+        return ncs_correcting_at_step(p, t, x)
+    if kind == ASTOLFI_CORRECTING:
+        return astolfi_correcting_at_step(p, t, x)
+    if kind == NCS_ITERATIVE:
+        return ncs_iterative_at_step(p, t, x)
     return SAME
 
 
