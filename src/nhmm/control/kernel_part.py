@@ -78,7 +78,7 @@ class KernelPart(PartController):
         qa = np.asarray(q, dtype=float)
         code = fn(self.kernel_kind, self.p, float(t), qa)
         if code == _table().PLAN:
-            self.plan_due(float(t), qa)
+            return self.plan_due(float(t), qa)
         return code != 0
 
     def _entries(self) -> tuple[Any, Any, np.ndarray, np.ndarray]:
@@ -94,18 +94,21 @@ class KernelPart(PartController):
             object.__setattr__(self, "_entry", got)
         return got
 
-    def plan_due(self, t: float, q: np.ndarray) -> None:
+    def plan_due(self, t: float, q: np.ndarray) -> bool:
         """Make the plan that :func:`~nhmm.control.law_kernels.part_at_step` said is due at
-        (t, q) (:meth:`plan`); the check's outcome becomes CHANGED.
+        (t, q) (:meth:`plan`); the check's outcome becomes CHANGED, or SAME if the plan
+        left ζr as it was (``plan`` returned False). Returns whether ζr changed.
         """
         from nhmm.kinematics.chart_kernels import AT_CODE
 
-        self.plan(t, q)
-        self.p[AT_CODE] = 1.0
+        changed = self.plan(t, q) is not False
+        self.p[AT_CODE] = 1.0 if changed else 0.0
+        return changed
 
-    def plan(self, t: float, q: np.ndarray) -> None:
+    def plan(self, t: float, q: np.ndarray) -> bool | None:
         """Write the new plan due at (t, q) into :attr:`p`: a law whose ``at_step`` returns
-        PLAN defines it.
+        PLAN defines it. Return False if ζr is as it was (e.g. a search that found nothing
+        better); None or True: it changed.
         """
         raise NotImplementedError(f"{type(self).__name__} asked for a plan it does not make")
 

@@ -182,22 +182,23 @@ class IterativeNCS(KernelPart):
                 best = (exc, delta, plan)
         return best
 
-    def plan(self, t: float, q: np.ndarray) -> None:
+    def plan(self, t: float, q: np.ndarray) -> bool:
         """At a plan's end (t, measured q), with an error above the tolerance and plans
         left (:func:`ncs_iterative_at_step`): the candidate that swings least, if it swings
-        less than the plan before; else hold.
+        less than the plan before (True); else hold (False: ζr stays 0).
         """
         o = int(self.p[2])
         best = self.best_plan(q)
         if best is None or best[0] >= self.excursion:
             self.p[o + HOLDING] = 1.0
-            return
+            return False
         self.excursion, delta, self.current = best
         self._write(self.current)
         self.p[o + T0] = t
         self.done += 1
         self.p[o + DONE] = self.done
         self.history.append((t, max_joint_error(q, self.target), delta, self.excursion))
+        return True
 
     def events(self) -> dict[str, list[float]]:
         """The start [s] of every plan after the first."""
