@@ -110,6 +110,7 @@ def test_the_kernels_parts_match_the_reference_at_a_state():
 NATIVE_CASES = {
     "paper_7_1_arm_ncs": {},
     "paper_7_1_arm_astolfi": {"arm.controller.restarts": 0},  # a chained law's kernel
+    "lit_7_1_arm_samson": {},  # a time-varying chained law's kernel
 }
 
 

@@ -41,6 +41,8 @@ from typing import ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
+from nhmm.compiled import jitable
+from nhmm.control import law_numbers
 from nhmm.control.registry import PartSetup, law
 from nhmm.control.samson import ChainLaw, Gain, Poles, SamsonConfig, chain_feedback
 from nhmm.kinematics.chart import Vec
@@ -51,28 +53,72 @@ def weights(n: int) -> np.ndarray:
     return np.array([1, *range(1, n)], dtype=int)
 
 
-def homogeneous_norm(x: Vec, r: Vec, *, grad: bool = True) -> tuple[float, np.ndarray]:
-    """(ρ(x), ∇ρ(x)) for weights r; computed scaled by m = max |x_i|^{1/r_i} (no overflow).
-
-    Scalar arithmetic (n is small: this is several times faster than numpy here). ∇ρ is 0
-    at x = 0 (ρ is not differentiable there; the law does not need it), and empty when
-    ``grad`` is False.
+@jitable
+def norm_rate(x: np.ndarray, start: int, r: np.ndarray, two_p: float, xd: np.ndarray) -> tuple:
+    """(ρ, ρ̇ along ẋ = ``xd``) of x[start:] for weights r (ρ_y: start 1), computed scaled
+    by m = max |x_i|^{1/r_i} (no overflow); (0, 0) at 0, where ρ is not differentiable
+    (the law does not need it there). ``two_p`` = 2 lcm(r).
     """
-    xs = [float(v) for v in x]
-    rs = [int(v) for v in r]
-    m = max(abs(v) ** (1.0 / w) for v, w in zip(xs, rs, strict=True))
+    n = x.shape[0]
+    m = 0.0
+    for i in range(start, n):
+        m = max(m, abs(x[i]) ** (1.0 / r[i]))
     if m == 0.0:
-        return 0.0, np.zeros(len(xs) if grad else 0)
-    two_p = 2 * math.lcm(*rs)
-    s = [v / m**w for v, w in zip(xs, rs, strict=True)]
-    big_r = math.fsum(si ** (two_p // w) for si, w in zip(s, rs, strict=True)) ** (1.0 / two_p)
-    if not grad:
-        return m * big_r, np.zeros(0)
-    g = [
-        big_r ** (1 - two_p) * si ** (two_p // w - 1) * m ** (1.0 - w) / w
-        for si, w in zip(s, rs, strict=True)
-    ]
-    return m * big_r, np.asarray(g)
+        return 0.0, 0.0
+    acc = 0.0
+    for i in range(start, n):
+        acc += (x[i] / m ** r[i]) ** (two_p / r[i])
+    big_r = acc ** (1.0 / two_p)
+    rate = 0.0
+    for i in range(start, n):
+        si = x[i] / m ** r[i]
+        rate += big_r ** (1 - two_p) * si ** (two_p / r[i] - 1) * m ** (1.0 - r[i]) / r[i] * xd[i]
+    return m * big_r, rate
+
+
+def homogeneous_norm(x: Vec, r: Vec, *, grad: bool = True) -> tuple[float, np.ndarray]:
+    """(ρ(x), ∇ρ(x)) for weights r (:func:`norm_rate`; ∇ρ its rates along the axes, 0 at
+    x = 0, empty when ``grad`` is False).
+    """
+    xa, ra = np.asarray(x, dtype=float), np.asarray(r, dtype=float)
+    two_p = 2.0 * math.lcm(*(int(v) for v in r))
+    e = np.eye(xa.size) if grad else np.zeros((0, xa.size))
+    rho = norm_rate(xa, 0, ra, two_p, np.zeros(xa.size))[0]
+    return rho, np.array([norm_rate(xa, 0, ra, two_p, ei)[1] for ei in e])
+
+
+@jitable
+def homogeneous_eval(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """(u1, u2, u̇1, u̇2) of the homogeneous law (module doc) along ẋ = ``xd``; 0 at x = 0;
+    ``p[p[2]:]`` = (k1, kh, ω, 2p, r_1..r_n, k_2..k_n).
+    """
+    o = int(p[2])
+    n = x.shape[0]
+    k1, kh, om, two_p = p[o], p[o + 1], p[o + 2], p[o + 3]
+    r = p[o + 4 : o + 4 + n]
+    rho, g = norm_rate(x, 0, r, two_p, xd)
+    if rho == 0.0:
+        return 0.0, 0.0, 0.0, 0.0
+    rho_y, g_y = norm_rate(x, 1, r, two_p, xd)
+    sn, cs = math.sin(om * t), math.cos(om * t)
+    u1 = -k1 * x[0] + kh * rho_y * sn
+    du1 = -k1 * xd[0] + kh * (g_y * sn + rho_y * om * cs)
+    u2, du2 = chain_feedback(p, o + 4 + n, x, xd, u1, du1, rho, g)
+    return u1, u2, du1, du2
+
+
+@jitable
+def homogeneous_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """The homogeneous law's (u1, u2) at time t [s] and chained state x."""
+    u1, u2, _, _ = homogeneous_eval(p, t, x, x)
+    return u1, u2
+
+
+@jitable
+def homogeneous_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt of the homogeneous law along ẋ = ``xd`` (off x = 0 and u1 = 0)."""
+    _, _, du1, du2 = homogeneous_eval(p, t, x, xd)
+    return du1, du2
 
 
 class HomogeneousConfig(SamsonConfig):
@@ -96,12 +142,15 @@ class HomogeneousConfig(SamsonConfig):
 
 
 class HomogeneousLaw(ChainLaw):
-    """The degree-0 homogeneous time-varying feedback (module doc).
+    """The degree-0 homogeneous time-varying feedback (module doc); its step is
+    :func:`homogeneous_u`, :func:`homogeneous_du`.
 
     Args:
         n: Number of chained states, >= 3.
         config: Gains.
     """
+
+    kernel_kind: ClassVar[int] = law_numbers.HOMOGENEOUS
 
     def __init__(self, n: int, config: HomogeneousConfig | None = None) -> None:
         super().__init__(n, config or HomogeneousConfig())
@@ -115,37 +164,11 @@ class HomogeneousLaw(ChainLaw):
         """δ_λ x."""
         return np.asarray(x, dtype=float) * lam**self.r
 
-    def _eval(self, t: float, x: np.ndarray, xdot: np.ndarray | None) -> tuple[float, ...]:
+    def kernel_numbers(self) -> list[float]:
+        """(k1, kh, ω, 2p, r_1..r_n, k_2..k_n) of :func:`homogeneous_eval`."""
         c = self.config
-        want = xdot is not None
-        rho, grad = homogeneous_norm(x, self.r, grad=want)
-        if rho == 0.0:
-            return 0.0, 0.0, 0.0, 0.0
-        y = x.copy()
-        y[0] = 0.0
-        rho_y, grad_y = homogeneous_norm(y, self.r, grad=want)
-        sn, cs = math.sin(c.omega * t), math.cos(c.omega * t)
-        u1 = -c.k1 * x[0] + c.kh * rho_y * sn
-        pw = self.r[1:].astype(float)  # ρ^{−(i−1)} for i = 2..n: the weights r_2..r_n
-        s = rho**-pw
-        if xdot is None:
-            du1 = 0.0
-            scale = np.vstack([s, np.zeros_like(s)])
-        else:
-            du1 = -c.k1 * xdot[0] + c.kh * (float(grad_y @ xdot) * sn + rho_y * c.omega * cs)
-            scale = np.vstack([s, -pw * s / rho * float(grad @ xdot)])
-        u2, du2 = chain_feedback(x, xdot, u1, du1, self.k, scale)
-        return u1, u2, du1, du2
-
-    def u(self, t: float, x: Vec) -> tuple[float, float]:
-        """(u1, u2) at time t [s] and chained state x (relative to the target)."""
-        u1, u2, _, _ = self._eval(t, np.asarray(x, dtype=float), None)
-        return u1, u2
-
-    def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt along ẋ (off x = 0 and u1 = 0)."""
-        _, _, du1, du2 = self._eval(t, np.asarray(x, dtype=float), np.asarray(xdot, dtype=float))
-        return du1, du2
+        two_p = 2.0 * math.lcm(*(int(v) for v in self.r))
+        return [c.k1, c.kh, c.omega, two_p, *map(float, self.r), *self.k]
 
 
 @law("homogeneous", part="both", config=HomogeneousConfig)

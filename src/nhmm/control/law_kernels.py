@@ -33,7 +33,14 @@ import numpy as np
 
 from nhmm.compiled import jitable
 from nhmm.control.astolfi import astolfi_du, astolfi_u
-from nhmm.control.law_numbers import ASTOLFI, FIRST  # noqa: F401 (FIRST: for the kernels)
+from nhmm.control.homogeneous import homogeneous_du, homogeneous_u
+from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
+    ASTOLFI,
+    FIRST,
+    HOMOGENEOUS,
+    SAMSON,
+)
+from nhmm.control.samson import samson_du, samson_u
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -56,6 +63,10 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
     """The inputs (u1, u2) of chained law ``kind``."""
     if kind == ASTOLFI:
         return astolfi_u(p, t, x)
+    if kind == SAMSON:
+        return samson_u(p, t, x)
+    if kind == HOMOGENEOUS:
+        return homogeneous_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -64,6 +75,10 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
     """The rate (u̇1, u̇2) of chained law ``kind`` along ẋ = ``xd``."""
     if kind == ASTOLFI:
         return astolfi_du(p, t, x, xd)
+    if kind == SAMSON:
+        return samson_du(p, t, x, xd)
+    if kind == HOMOGENEOUS:
+        return homogeneous_du(p, t, x, xd)
     return 0.0, 0.0
 
 

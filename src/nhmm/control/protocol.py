@@ -97,6 +97,13 @@ class ChainedLaw(LawHooks):
         """u̇ = ∂u/∂t + ∂u/∂x ẋ along the chained rates ẋ, or None: nhmm differentiates."""
         return None
 
+    def part_controller(self, chart: ChainedChart) -> PartController | None:
+        """The law's own part controller on ``chart``, or None (a user's law): then nhmm runs
+        it per step through a :class:`ChainedController`. A bundled law whose step is
+        compiled returns its kernel part (:class:`nhmm.control.kernel_law.KernelLaw`).
+        """
+        return None
+
 
 class QLaw(LawHooks):
     """A law in the part's configuration q (module doc); override :meth:`zeta`, and any
@@ -267,7 +274,7 @@ def as_part_controller(law: Any, setup: PartSetup) -> Any:
     if isinstance(law, QLaw):
         return QController(setup.chart, law)
     if isinstance(law, ChainedLaw):
-        return ChainedController(setup.chart, law)
+        return law.part_controller(setup.chart) or ChainedController(setup.chart, law)
     if callable(law):
         return ChainedController(setup.chart, FunctionLaw(law))
     raise ControllerSetupError(

@@ -37,7 +37,7 @@ t = 6400 s. For n = 4 the exponent is still rising at t = 6400 s (0.09–0.15); 
 no value. For n = 3, V = k3 x3² + x2² is a Lyapunov function: V̇ = −2 k2 |u1| x2² ≤ 0.
 
 Smoothness. u is smooth in (t, x) except where u1 = 0, where |u1| makes u2 only Lipschitz;
-:meth:`SamsonLaw.du` is the derivative off that set (one-sided jump of size
+:func:`samson_du` is the derivative off that set (one-sided jump of size
 2 Σ_even k_i |x_i u̇1| there, a null set of times).
 """
 
@@ -50,11 +50,12 @@ from typing import Annotated, ClassVar, Literal, TypeAlias
 import numpy as np
 from pydantic import Field
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig, StrictNum
-from nhmm.control.protocol import ChainedLaw
+from nhmm.control import law_numbers
+from nhmm.control.kernel_law import KernelLaw
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chart import Vec
 
 
 def chain_gains(n: int, poles: Sequence[float], key: str, scale: float = 1.0) -> np.ndarray:
@@ -75,31 +76,78 @@ def chain_gains(n: int, poles: Sequence[float], key: str, scale: float = 1.0) ->
     return np.poly(np.asarray(poles, dtype=float))[1:]
 
 
+@jitable
 def chain_feedback(
-    x: np.ndarray, xdot: np.ndarray | None, u1: float, du1: float, k: np.ndarray, scale: np.ndarray
-) -> tuple[float, float]:
-    """u2 = −Σ k_i a_i(u1) x_i s_i and its rate, a_i = |u1| (i even) or u1 (i odd).
+    p: np.ndarray,
+    o: int,
+    x: np.ndarray,
+    xd: np.ndarray,
+    u1: float,
+    du1: float,
+    rho: float,
+    g: float,
+) -> tuple:
+    """u2 = −Σ k_i a_i(u1) x_i ρ^{−r_i} and its rate along ẋ = ``xd``, a_i = |u1| (i even)
+    or u1 (i odd), r_i = i − 1 (Samson: ρ = 1, ρ̇ = 0).
 
     Args:
+        p: The law's array; k_2..k_n at ``p[o:]``.
+        o: Where k_2 is.
         x: Chained state, shape (n,) (x[0] = x1).
-        xdot: ẋ, shape (n,), or None (then the rate is 0).
+        xd: ẋ, shape (n,).
         u1: The first input u1.
         du1: Its rate u̇1.
-        k: k_2..k_n, shape (n−1,).
-        scale: s_i for i = 2..n and their rates, shape (2, n−1) (Samson: ones and zeros).
+        rho: ρ, dividing x_i by ρ^{i−1}.
+        g: ρ̇ along ẋ.
 
     Returns:
         (u2, du2).
     """
     sgn = math.copysign(1.0, u1) if u1 != 0.0 else 0.0
     u2 = du2 = 0.0
-    for j in range(1, x.size):  # x[j] is x_{j+1}: even i = j + 1 <=> odd j
-        a, da = (abs(u1), sgn * du1) if j % 2 == 1 else (u1, du1)
-        s, ds = scale[0, j - 1], scale[1, j - 1]
-        u2 -= k[j - 1] * a * x[j] * s
-        if xdot is not None:
-            du2 -= k[j - 1] * (da * x[j] * s + a * xdot[j] * s + a * x[j] * ds)
+    for j in range(1, x.shape[0]):  # x[j] is x_{j+1}: even i = j + 1 <=> odd j
+        if j % 2 == 1:
+            a, da = abs(u1), sgn * du1
+        else:
+            a, da = u1, du1
+        s = rho ** -float(j)
+        ds = -j * s / rho * g
+        k = p[o + j - 1]
+        u2 -= k * a * x[j] * s
+        du2 -= k * (da * x[j] * s + a * xd[j] * s + a * x[j] * ds)
     return u2, du2
+
+
+@jitable
+def samson_eval(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """(u1, u2, u̇1, u̇2) of Samson's law (module doc) along ẋ = ``xd``;
+    ``p[p[2]:]`` = (k1, kh, ω, k_2..k_n).
+    """
+    o = int(p[2])
+    k1, kh, om = p[o], p[o + 1], p[o + 2]
+    s2 = ds2 = 0.0
+    for i in range(1, x.shape[0]):
+        s2 += x[i] * x[i]
+        ds2 += x[i] * xd[i]
+    sn, cs = math.sin(om * t), math.cos(om * t)
+    u1 = -k1 * x[0] + kh * s2 * sn
+    du1 = -k1 * xd[0] + kh * (2.0 * ds2 * sn + s2 * om * cs)
+    u2, du2 = chain_feedback(p, o + 3, x, xd, u1, du1, 1.0, 0.0)
+    return u1, u2, du1, du2
+
+
+@jitable
+def samson_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """Samson's (u1, u2) at time t [s] and chained state x (:func:`samson_eval`)."""
+    u1, u2, _, _ = samson_eval(p, t, x, x)
+    return u1, u2
+
+
+@jitable
+def samson_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt of Samson's law along ẋ = ``xd`` (off u1 = 0; module doc)."""
+    _, _, du1, du2 = samson_eval(p, t, x, xd)
+    return du1, du2
 
 
 Gain: TypeAlias = Annotated[StrictNum, Field(gt=0.0, le=1e6)]
@@ -138,10 +186,10 @@ class SamsonConfig(LawConfig):
     )
 
 
-class ChainLaw(ChainedLaw):
+class ChainLaw(KernelLaw):
     """What the laws of u1 = −k1 x1 + excitation, u2 = chain feedback share: the gains; the
     hooks keep the protocol's defaults (a static time-varying feedback: nothing to plan, no
-    re-planning, no jumps).
+    re-planning, no jumps). Their step is compiled (:class:`~nhmm.control.kernel_law.KernelLaw`).
 
     Args:
         n: Number of chained states, >= 3.
@@ -157,38 +205,23 @@ class ChainLaw(ChainedLaw):
 
 
 class SamsonLaw(ChainLaw):
-    """Samson's time-varying feedback in chained coordinates (module doc).
+    """Samson's time-varying feedback in chained coordinates (module doc); its step is
+    :func:`samson_u`, :func:`samson_du`.
 
     Args:
         n: Number of chained states, >= 3.
         config: Gains.
     """
 
+    kernel_kind: ClassVar[int] = law_numbers.SAMSON
+
     def __init__(self, n: int, config: SamsonConfig | None = None) -> None:
         super().__init__(n, config or SamsonConfig())
-        self._ones = np.vstack([np.ones(n - 1), np.zeros(n - 1)])
 
-    def _u1(self, t: float, x: np.ndarray, xdot: np.ndarray | None) -> tuple[float, float]:
+    def kernel_numbers(self) -> list[float]:
+        """(k1, kh, ω, k_2..k_n) of :func:`samson_eval`."""
         c = self.config
-        s2 = float(x[1:] @ x[1:])
-        sn, cs = math.sin(c.omega * t), math.cos(c.omega * t)
-        u1 = -c.k1 * x[0] + c.kh * s2 * sn
-        if xdot is None:
-            return u1, 0.0
-        ds2 = 2.0 * float(x[1:] @ xdot[1:])
-        return u1, -c.k1 * xdot[0] + c.kh * (ds2 * sn + s2 * c.omega * cs)
-
-    def u(self, t: float, x: Vec) -> tuple[float, float]:
-        """(u1, u2) at time t [s] and chained state x (relative to the target)."""
-        xa = np.asarray(x, dtype=float)
-        u1, _ = self._u1(t, xa, None)
-        return u1, chain_feedback(xa, None, u1, 0.0, self.k, self._ones)[0]
-
-    def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt along ẋ (off u1 = 0; module doc)."""
-        xa, xd = np.asarray(x, dtype=float), np.asarray(xdot, dtype=float)
-        u1, du1 = self._u1(t, xa, xd)
-        return du1, chain_feedback(xa, xd, u1, du1, self.k, self._ones)[1]
+        return [c.k1, c.kh, c.omega, *self.k]
 
 
 @law("samson", part="both", config=SamsonConfig)
