@@ -38,8 +38,10 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
     FIRST,
     HOMOGENEOUS,
+    POMET,
     SAMSON,
 )
+from nhmm.control.pomet import pomet_du, pomet_u
 from nhmm.control.samson import samson_du, samson_u
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
@@ -67,6 +69,8 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return samson_u(p, t, x)
     if kind == HOMOGENEOUS:
         return homogeneous_u(p, t, x)
+    if kind == POMET:
+        return pomet_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -79,6 +83,8 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return samson_du(p, t, x, xd)
     if kind == HOMOGENEOUS:
         return homogeneous_du(p, t, x, xd)
+    if kind == POMET:
+        return pomet_du(p, t, x, xd)
     return 0.0, 0.0
 
 

@@ -28,16 +28,18 @@ chained system; x1 = O(x3) and x2 = O(x3²) follow.
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import ClassVar, Literal
 
+import numpy as np
 from pydantic import Field
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig
-from nhmm.control.protocol import ChainedLaw
+from nhmm.control import law_numbers
+from nhmm.control.kernel_law import KernelLaw
 from nhmm.control.registry import PartSetup, law
 from nhmm.control.samson import Gain
 from nhmm.errors import ControllerSetupError
-from nhmm.kinematics.chart import Vec
 
 
 class PometConfig(LawConfig):
@@ -59,13 +61,38 @@ class PometConfig(LawConfig):
         return self.k**2 * self.omega / (2 * (self.k**2 + self.omega**2))
 
 
-class PometLaw(ChainedLaw):
-    """The smooth time-varying law for n = 3 (module doc).
+@jitable
+def pomet_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """(u1, u2) at time t [s] and chained state x (module doc); ``p[p[2]:]`` = (k, ω)."""
+    o = int(p[2])
+    k, om = p[o], p[o + 1]
+    return (
+        -k * (x[0] - x[2] * math.cos(om * t)),
+        -k * (x[1] - x[2] ** 2 * math.sin(om * t)),
+    )
+
+
+@jitable
+def pomet_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt of :func:`pomet_u` along ẋ = ``xd`` (exact, everywhere)."""
+    o = int(p[2])
+    k, om = p[o], p[o + 1]
+    c, s = math.cos(om * t), math.sin(om * t)
+    du1 = -k * (xd[0] - xd[2] * c + x[2] * om * s)
+    du2 = -k * (xd[1] - 2 * x[2] * xd[2] * s - x[2] ** 2 * om * c)
+    return du1, du2
+
+
+class PometLaw(KernelLaw):
+    """The smooth time-varying law for n = 3 (module doc); its step is :func:`pomet_u`,
+    :func:`pomet_du`.
 
     Args:
         n: Number of chained states; must be 3 (the platform).
         config: Gains.
     """
+
+    kernel_kind: ClassVar[int] = law_numbers.POMET
 
     def __init__(self, n: int = 3, config: PometConfig | None = None) -> None:
         if n != 3:
@@ -73,21 +100,9 @@ class PometLaw(ChainedLaw):
         self.n = n
         self.config = config or PometConfig()
 
-    def u(self, t: float, x: Vec) -> tuple[float, float]:
-        """(u1, u2) at time t [s] and chained state x (relative to the target)."""
-        k, om = self.config.k, self.config.omega
-        return (
-            -k * (x[0] - x[2] * math.cos(om * t)),
-            -k * (x[1] - x[2] ** 2 * math.sin(om * t)),
-        )
-
-    def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt along ẋ (exact, everywhere)."""
-        k, om = self.config.k, self.config.omega
-        c, s = math.cos(om * t), math.sin(om * t)
-        du1 = -k * (xdot[0] - xdot[2] * c + x[2] * om * s)
-        du2 = -k * (xdot[1] - 2 * x[2] * xdot[2] * s - x[2] ** 2 * om * c)
-        return du1, du2
+    def kernel_numbers(self) -> list[float]:
+        """(k, ω) of :func:`pomet_u`."""
+        return [self.config.k, self.config.omega]
 
 
 @law("pomet", part="platform", config=PometConfig)
