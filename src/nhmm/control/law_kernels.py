@@ -40,9 +40,11 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     HOMOGENEOUS,
     POMET,
     SAMSON,
+    SINUSOIDAL,
 )
 from nhmm.control.pomet import pomet_du, pomet_u
 from nhmm.control.samson import samson_du, samson_u
+from nhmm.control.sinusoidal import sinusoidal_at_step, sinusoidal_du, sinusoidal_u
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -71,6 +73,8 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return homogeneous_u(p, t, x)
     if kind == POMET:
         return pomet_u(p, t, x)
+    if kind == SINUSOIDAL:
+        return sinusoidal_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -85,12 +89,16 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return homogeneous_du(p, t, x, xd)
     if kind == POMET:
         return pomet_du(p, t, x, xd)
+    if kind == SINUSOIDAL:
+        return sinusoidal_du(p, t, x, xd)
     return 0.0, 0.0
 
 
 @jitable
 def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
+    if kind == SINUSOIDAL:
+        return sinusoidal_at_step(p, t, x)
     return SAME
 
 

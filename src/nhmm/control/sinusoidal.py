@@ -43,14 +43,15 @@ reports the next one. Before t0 and after the duration u = 0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Annotated, Literal, TypeAlias
+from typing import Annotated, ClassVar, Literal, TypeAlias
 
 import numpy as np
 from pydantic import Field
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig, StrictNum
-from nhmm.control.protocol import ChainedLaw
+from nhmm.control import law_numbers
+from nhmm.control.kernel_law import KernelLaw
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
@@ -108,21 +109,86 @@ def chained_flow(x0: Vec, x1_rel: np.ndarray, u2: np.ndarray, weights: np.ndarra
     return out
 
 
-@dataclass(frozen=True)
-class _Stage:
-    t0: float
-    kind: int  # 0: step 1 (x1, x2); k >= 3: the stage that moves x_k
-    c1: float  # step 1: −x1(0); stage k: a
-    c2: float  # step 1: −x2(0); stage k: b_k
+PLANNED, T0, STAGES = 4, 5, 6
+"""Where, from the law's offset o, p holds: 1 once planned; the plan's t0 [s]; then step 1's
+(−x1(0), −x2(0)) and b_3..b_n (before them: duration, T_s, ω, a)."""
 
 
-class SinusoidalSteering(ChainedLaw):
-    """Murray–Sastry steering from the state at :meth:`reset` to x = 0 in ``duration``.
+@jitable
+def sinusoidal_stage(p: np.ndarray, o: int, t: float) -> tuple:
+    """(stage, c1, c2, τ) at time t [s] of the plan at ``p[o:]``: stage 0 (step 1; c =
+    −x1(0), −x2(0)) or k ≥ 3 (c = a, b_k), τ the time into it; stage −1 before the start,
+    after the end, or unplanned.
+    """
+    dur, ts = p[o], p[o + 1]
+    tau = t - p[o + T0]
+    if p[o + PLANNED] == 0.0 or tau >= dur or tau < 0.0:
+        return -1, 0.0, 0.0, 0.0  # before the start and after the end: u = 0
+    idx = min(max(int(tau // ts), 0), int(p[1]) - 2)
+    if idx == 0:
+        return 0, p[o + STAGES], p[o + STAGES + 1], tau
+    return idx + 2, p[o + 3], p[o + STAGES + 1 + idx], tau - idx * ts
+
+
+@jitable
+def plan_u(p: np.ndarray, o: int, t: float) -> tuple:
+    """(u1, u2) at time t [s] of the plan at ``p[o:]``."""
+    kind, c1, c2, tau = sinusoidal_stage(p, o, t)
+    if kind < 0:
+        return 0.0, 0.0
+    ts, om = p[o + 1], p[o + 2]
+    if kind == 0:
+        s = (1 - math.cos(om * tau)) / ts
+        return c1 * s, c2 * s
+    return c1 * math.sin(om * tau), c2 * math.cos((kind - 2) * om * tau)
+
+
+@jitable
+def plan_du(p: np.ndarray, o: int, t: float) -> tuple:
+    """d(u1, u2)/dt = ∂u/∂t at time t [s] of the plan at ``p[o:]``."""
+    kind, c1, c2, tau = sinusoidal_stage(p, o, t)
+    if kind < 0:
+        return 0.0, 0.0
+    ts, om = p[o + 1], p[o + 2]
+    if kind == 0:
+        s = om * math.sin(om * tau) / ts
+        return c1 * s, c2 * s
+    m = kind - 2
+    return c1 * om * math.cos(om * tau), -c2 * m * om * math.sin(m * om * tau)
+
+
+@jitable
+def sinusoidal_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """(u1, u2) at time t [s]; open loop (x is not used)."""
+    return plan_u(p, int(p[2]), t)
+
+
+@jitable
+def sinusoidal_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt along the motion: ∂u/∂t (the law is open loop)."""
+    return plan_du(p, int(p[2]), t)
+
+
+@jitable
+def sinusoidal_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """PLAN (2) until the plan from the start is made (:meth:`SinusoidalSteering.kernel_plan`),
+    then SAME (0): the law is open loop.
+    """
+    return 2 if p[int(p[2]) + PLANNED] == 0.0 else 0
+
+
+class SinusoidalSteering(KernelLaw):
+    """Murray–Sastry steering from the state at :meth:`reset` to x = 0 in ``duration``; its
+    step is :func:`sinusoidal_u`, :func:`sinusoidal_du`, its plan made in Python at the
+    first :func:`sinusoidal_at_step` (:meth:`kernel_plan`), into ``p``.
 
     Args:
         n: Number of chained states, >= 3.
         config: Duration and amplitude.
     """
+
+    kernel_kind: ClassVar[int] = law_numbers.SINUSOIDAL
+    kernel_replans: ClassVar[bool] = True
 
     def __init__(self, n: int, config: SinusoidalConfig | None = None) -> None:
         if not (isinstance(n, int) and n >= 3):
@@ -131,8 +197,11 @@ class SinusoidalSteering(ChainedLaw):
         self.config = config or SinusoidalConfig()
         self.stage_time = self.config.duration / (n - 1)
         self.omega = 2 * math.pi / self.stage_time
-        self._stages: list[_Stage] = []
-        self._t0 = 0.0
+
+    def kernel_numbers(self) -> list[float]:
+        """(duration, T_s, ω, a, planned = 0, t0, c1, c2, b_3..b_n) (:data:`PLANNED`)."""
+        c = self.config
+        return [c.duration, self.stage_time, self.omega, c.amplitude, 0.0, 0.0, *[0.0] * self.n]
 
     # -- planning ---------------------------------------------------------------------
     def _nodes(self) -> tuple[np.ndarray, np.ndarray]:
@@ -148,80 +217,68 @@ class SinusoidalSteering(ChainedLaw):
         x1_rel = np.append((a / om) * (1 - np.cos(om * tau)), 0.0)
         return chained_flow(np.zeros(self.n), x1_rel, np.cos((k - 2) * om * tau), w)
 
-    def reset(self, t0: float, x0: Vec) -> None:
-        """Plan from the chained state ``x0`` (relative to the target) at time ``t0`` [s]."""
-        x0 = np.asarray(x0, dtype=float)
+    def kernel_plan(self, p: np.ndarray, t: float, x: np.ndarray) -> None:
+        """Plan from the chained state x (relative to the target) at time t [s] into ``p``."""
+        self.plan_into(p, int(p[2]), t, x)
+
+    def plan_into(self, p: np.ndarray, o: int, t: float, x: Vec) -> None:
+        """Plan from x at time t [s] into ``p[o:]`` (:meth:`kernel_numbers`' layout)."""
+        x0 = np.asarray(x, dtype=float)
         if x0.shape != (self.n,) or not np.all(np.isfinite(x0)):
             raise ControllerSetupError(
                 f"sinusoidal steering: x0 = {x0.tolist()}: need {self.n} finite numbers"
             )
-        self._t0 = float(t0)
         ts, om = self.stage_time, self.omega
         tau, w = self._nodes()
         shape = (1 - np.cos(om * tau)) / ts
         x1_rel = np.append(-x0[0] * (tau / ts - np.sin(om * tau) / (2 * math.pi)), -x0[0])
-        x = chained_flow(x0, x1_rel, -x0[1] * shape, w)
-        stages = [_Stage(0.0, 0, -x0[0], -x0[1])]
+        xs = chained_flow(x0, x1_rel, -x0[1] * shape, w)
+        b = np.zeros(self.n - 2)
         effects = {k: self.stage_effect(k) for k in range(3, self.n + 1)}
         for k in range(3, self.n + 1):
-            b = -x[k - 1] / effects[k][k - 1]
-            x = x + b * effects[k]
-            stages.append(_Stage((k - 2) * ts, k, self.config.amplitude, float(b)))
-        self._stages = stages
+            b[k - 3] = -xs[k - 1] / effects[k][k - 1]
+            xs = xs + b[k - 3] * effects[k]
+        p[o : o + 4] = self.kernel_numbers()[:4]
+        p[o + T0], p[o + STAGES], p[o + STAGES + 1] = float(t), -x0[0], -x0[1]
+        p[o + STAGES + 2 : o + STAGES + self.n] = b
+        p[o + PLANNED] = 1.0
+
+    def reset(self, t0: float, x0: Vec) -> None:
+        """Plan from the chained state ``x0`` (relative to the target) at time ``t0`` [s]."""
+        self.kernel_plan(self.p, t0, np.asarray(x0, dtype=float))
 
     @property
     def planned(self) -> bool:
         """Whether :meth:`reset` has made a plan."""
-        return bool(self._stages)
+        return bool(self.p[int(self.p[2]) + PLANNED])
 
     @property
     def amplitudes(self) -> list[float]:
         """b_3..b_n of the plan."""
-        return [s.c2 for s in self._stages[1:]]
+        o = int(self.p[2]) + STAGES + 2
+        return self.p[o : o + self.n - 2].tolist()
 
-    # -- the law ------------------------------------------------------------------------
-    def _stage_at(self, t: float) -> tuple[_Stage | None, float]:
-        if not self._stages:
+    def ready(self) -> None:
+        """Raise unless :meth:`reset` has made a plan (the law is evaluated directly)."""
+        if not self.planned:
             raise ControllerSetupError("sinusoidal steering: call reset(t0, x0) before u(t, x)")
-        tau = t - self._t0
-        if tau >= self.config.duration or tau < 0.0:
-            return None, 0.0  # before the start and after the end: u = 0
-        idx = min(max(int(tau // self.stage_time), 0), len(self._stages) - 1)
-        st = self._stages[idx]
-        return st, tau - st.t0
 
-    def u(self, t: float, x: Vec) -> tuple[float, float]:
-        """(u1, u2) at time t [s]; open loop (x is not used)."""
-        st, tau = self._stage_at(t)
-        if st is None:
-            return 0.0, 0.0
-        om = self.omega
-        if st.kind == 0:
-            s = (1 - math.cos(om * tau)) / self.stage_time
-            return st.c1 * s, st.c2 * s
-        return st.c1 * math.sin(om * tau), st.c2 * math.cos((st.kind - 2) * om * tau)
-
-    def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt along the motion: ∂u/∂t (the law is open loop)."""
-        st, tau = self._stage_at(t)
-        if st is None:
-            return 0.0, 0.0
-        om = self.omega
-        if st.kind == 0:
-            s = om * math.sin(om * tau) / self.stage_time
-            return st.c1 * s, st.c2 * s
-        m = st.kind - 2
-        return st.c1 * om * math.cos(om * tau), -st.c2 * m * om * math.sin(m * om * tau)
-
-    def time_to_jump(self, t: float, x: Vec) -> float:
+    def kernel_time_to_jump(self, p: np.ndarray, t: float, x: np.ndarray) -> float:
         """Time [s] to the next jump of u: the start or end of a sinusoid stage (u2 = ±b_k
         there); inf when none is left.
         """
-        tau = t - self._t0
-        for st in self._stages[1:]:
-            for edge in (st.t0, st.t0 + self.stage_time):
-                if edge > tau and st.c2 != 0.0:
-                    return edge - tau
+        return self.jump_in(p, int(p[2]), t)
+
+    def jump_in(self, p: np.ndarray, o: int, t: float) -> float:
+        """:meth:`kernel_time_to_jump` of the plan at ``p[o:]`` (inf unplanned)."""
+        if p[o + PLANNED] == 0.0:
+            return math.inf
+        tau = t - p[o + T0]
+        for k in range(3, self.n + 1):
+            st0 = (k - 2) * self.stage_time
+            for edge in (st0, st0 + self.stage_time):
+                if edge > tau and p[o + STAGES + k - 1] != 0.0:
+                    return float(edge - tau)
         return math.inf
 
 
