@@ -111,6 +111,7 @@ NATIVE_CASES = {
     "paper_7_1_arm_ncs": {},
     "paper_7_1_arm_astolfi": {"arm.controller.restarts": 0},  # a chained law's kernel
     "lit_7_1_arm_samson": {},  # a time-varying chained law's kernel
+    "lit_7_1_arm_sampled_steering": {},  # a plan in Python at the first step (PLAN)
 }
 
 

@@ -39,10 +39,12 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     FIRST,
     HOMOGENEOUS,
     POMET,
+    SAMPLED_STEERING,
     SAMSON,
     SINUSOIDAL,
 )
 from nhmm.control.pomet import pomet_du, pomet_u
+from nhmm.control.sampled_steering import sampled_at_step, sampled_du, sampled_u
 from nhmm.control.samson import samson_du, samson_u
 from nhmm.control.sinusoidal import sinusoidal_at_step, sinusoidal_du, sinusoidal_u
 from nhmm.kinematics.chart_kernels import (
@@ -75,6 +77,8 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return pomet_u(p, t, x)
     if kind == SINUSOIDAL:
         return sinusoidal_u(p, t, x)
+    if kind == SAMPLED_STEERING:
+        return sampled_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -91,6 +95,8 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return pomet_du(p, t, x, xd)
     if kind == SINUSOIDAL:
         return sinusoidal_du(p, t, x, xd)
+    if kind == SAMPLED_STEERING:
+        return sampled_du(p, t, x, xd)
     return 0.0, 0.0
 
 
@@ -99,6 +105,8 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     """Law ``kind``'s re-planning before a control step: SAME, CHANGED or PLAN."""
     if kind == SINUSOIDAL:
         return sinusoidal_at_step(p, t, x)
+    if kind == SAMPLED_STEERING:
+        return sampled_at_step(p, t, x)
     return SAME
 
 

@@ -40,17 +40,25 @@ Nonsmoothness: u jumps at every t_k (and at the stage edges inside a period, as 
 from __future__ import annotations
 
 import math
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
 
+from nhmm.compiled import jitable
 from nhmm.config_types import LawConfig, StrictNum
+from nhmm.control import law_numbers
 from nhmm.control.homogeneous import homogeneous_norm, weights
-from nhmm.control.protocol import ChainedLaw
+from nhmm.control.kernel_law import KernelLaw
 from nhmm.control.registry import PartSetup, law
 from nhmm.control.samson import Gain
-from nhmm.control.sinusoidal import SinusoidalConfig, SinusoidalSteering
+from nhmm.control.sinusoidal import (
+    PLANNED,
+    SinusoidalConfig,
+    SinusoidalSteering,
+    plan_du,
+    plan_u,
+)
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chained import shift_to_target
 from nhmm.kinematics.chart import Vec
@@ -88,13 +96,50 @@ class SampledSteeringConfig(LawConfig):
         return -math.log(self.contraction) / self.period
 
 
-class SampledSteering(ChainedLaw):
-    """Sinusoidal steering to δ_c(x_k), re-planned at t_k = t0 + kT (module doc).
+STARTED, T_START, UPDATES, T_UPDATE, PLAN_AT = 1, 2, 3, 4, 5
+"""Where, from the law's offset o (after T at o), p holds: 1 once started; the run's t0
+[s]; the updates so far; the last update's time [s]; the current plan
+(:class:`~nhmm.control.sinusoidal.SinusoidalSteering`'s numbers)."""
+
+
+@jitable
+def sampled_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
+    """(u1, u2) of the current plan at time t [s] (x enters only at the updates)."""
+    return plan_u(p, int(p[2]) + PLAN_AT, t)
+
+
+@jitable
+def sampled_du(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """d(u1, u2)/dt between updates: the plan's ∂u/∂t."""
+    return plan_du(p, int(p[2]) + PLAN_AT, t)
+
+
+@jitable
+def sampled_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
+    """PLAN (2) at the start and at the first step at or after the next t_k = t0 + kT
+    (:meth:`SampledSteering.kernel_plan` re-plans from the measured x), else SAME (0).
+    """
+    o = int(p[2])
+    period = p[o]
+    if p[o + STARTED] == 0.0:
+        return 2
+    if t >= p[o + T_START] + p[o + UPDATES] * period - period * UPDATE_TOL:
+        return 2
+    return 0
+
+
+class SampledSteering(KernelLaw):
+    """Sinusoidal steering to δ_c(x_k), re-planned at t_k = t0 + kT (module doc); its step
+    is :func:`sampled_u`, :func:`sampled_du`, :func:`sampled_at_step`, its plans made in
+    Python (:meth:`kernel_plan`) into ``p``.
 
     Args:
         n: Number of chained states, >= 3.
         config: Period, contraction, amplitude gain.
     """
+
+    kernel_kind: ClassVar[int] = law_numbers.SAMPLED_STEERING
+    kernel_replans: ClassVar[bool] = True
 
     def __init__(self, n: int, config: SampledSteeringConfig | None = None) -> None:
         if not (isinstance(n, int) and n >= 3):
@@ -102,64 +147,74 @@ class SampledSteering(ChainedLaw):
         self.n = n
         self.config = config or SampledSteeringConfig()
         self.r = weights(n)
-        self._plan: SinusoidalSteering | None = None
-        self._t0 = math.inf  # start of the run
-        self._t_update = math.inf  # time of the last update
-        self.updates = 0
+
+    def _plan_law(self, amplitude: float) -> SinusoidalSteering:
+        cfg = SinusoidalConfig(duration=self.config.period, amplitude=amplitude)
+        return SinusoidalSteering(self.n, cfg)
+
+    def kernel_numbers(self) -> list[float]:
+        """(T, started = 0, t0, updates, t_update, the plan's numbers) (:data:`STARTED`)."""
+        return [self.config.period, 0.0, 0.0, 0.0, 0.0, *self._plan_law(1.0).kernel_numbers()]
+
+    def kernel_plan(self, p: np.ndarray, t: float, x: np.ndarray) -> None:
+        """Start (the first call) and re-plan from the measured x at time t [s], into ``p``."""
+        o = int(p[2])
+        if p[o + STARTED] == 0.0:
+            p[o + STARTED], p[o + T_START], p[o + UPDATES] = 1.0, float(t), 0.0
+        c = self.config
+        p[o + T_UPDATE] = float(t)
+        p[o + UPDATES] += 1.0
+        rho = homogeneous_norm(x, self.r, grad=False)[0]
+        if rho == 0.0:
+            p[o + PLAN_AT + PLANNED] = 0.0  # at the target: u = 0
+            return
+        target = x * c.contraction**self.r
+        plan = self._plan_law(c.amplitude_gain * rho)
+        plan.plan_into(p, o + PLAN_AT, float(t), shift_to_target(x, target))
+
+    @property
+    def _o(self) -> int:
+        return int(self.p[2])
+
+    @property
+    def updates(self) -> int:
+        """Plans made so far (the start's included)."""
+        return int(self.p[self._o + UPDATES])
 
     def reset(self, t0: float, x0: Vec) -> None:
         """Plan the first period from the chained state ``x0`` at ``t0`` [s]."""
-        self._t0 = float(t0)
-        self.updates = 0
-        self._replan(float(t0), np.asarray(x0, dtype=float))
-
-    def _replan(self, t: float, x: np.ndarray) -> None:
-        c = self.config
-        self._t_update = t
-        self.updates += 1
-        rho = homogeneous_norm(x, self.r)[0]
-        if rho == 0.0:
-            self._plan = None  # at the target: u = 0
-            return
-        target = x * c.contraction**self.r
-        plan = SinusoidalSteering(
-            self.n, SinusoidalConfig(duration=c.period, amplitude=c.amplitude_gain * rho)
-        )
-        plan.reset(t, shift_to_target(x, target))
-        self._plan = plan
+        self.p[self._o + STARTED] = 0.0
+        self.kernel_plan(self.p, float(t0), np.asarray(x0, dtype=float))
 
     @property
     def next_update(self) -> float:
         """t_k = t0 + kT of the next update [s] (k = updates so far)."""
-        return self._t0 + self.updates * self.config.period
+        return float(self.p[self._o + T_START] + self.updates * self.config.period)
+
+    def ready(self) -> None:
+        """Raise unless :meth:`reset` has started the law (it is evaluated directly)."""
+        if self.p[self._o + STARTED] == 0.0:
+            raise ControllerSetupError("sampled_steering: call reset(t0, x0) before u(t, x)")
 
     def at_step(self, t: float, x: Vec) -> bool:
         """Re-plan from the measured x at the first step at or after the next t_k = t0 + kT
         (the schedule stays anchored at t0: on a run whose step does not divide T an update
-        is late by less than a step, and that plan lasts T from when it is made).
+        is late by less than a step, and that plan lasts T from when it is made):
+        :func:`sampled_at_step`, then :meth:`kernel_plan`.
         """
-        if self._t_update == math.inf:
-            raise ControllerSetupError("sampled_steering: call reset(t0, x0) before at_step")
-        if t >= self.next_update - self.config.period * UPDATE_TOL:
-            self._replan(float(t), np.asarray(x, dtype=float))
-            return True
-        return False
+        self.ready()
+        xa = np.asarray(x, dtype=float)
+        if sampled_at_step(self.p, float(t), xa) == 0:
+            return False
+        self.kernel_plan(self.p, float(t), xa)
+        return True
 
-    def u(self, t: float, x: Vec) -> tuple[float, float]:
-        """(u1, u2) of the current plan at time t [s] (x enters only at the updates)."""
-        if self._t_update == math.inf:
-            raise ControllerSetupError("sampled_steering: call reset(t0, x0) before u(t, x)")
-        return (0.0, 0.0) if self._plan is None else self._plan.u(t, x)
-
-    def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
-        """d(u1, u2)/dt between updates: the plan's ∂u/∂t."""
-        return (0.0, 0.0) if self._plan is None else self._plan.du(t, x, xdot)
-
-    def time_to_jump(self, t: float, x: Vec) -> float:
+    def kernel_time_to_jump(self, p: np.ndarray, t: float, x: np.ndarray) -> float:
         """Time [s] to the next jump of u: a stage edge of the plan or the next update."""
-        to_update = self.next_update - t
-        inner = math.inf if self._plan is None else self._plan.time_to_jump(t, x)
-        return max(min(inner, to_update), 0.0)
+        o = int(p[2])
+        to_update = p[o + T_START] + p[o + UPDATES] * self.config.period - t
+        inner = self._plan_law(1.0).jump_in(p, o + PLAN_AT, t)
+        return float(max(min(inner, to_update), 0.0))
 
 
 @law("sampled_steering", part="both", config=SampledSteeringConfig)
