@@ -123,6 +123,8 @@ NATIVE_CASES = {
         "arm.target_deg": [-9.0, -9.0, -9.0],
         "governor.enabled": False,
     },
+    "lit_7_1_arm_samson": {},  # a time-varying chained law's kernel
+    "lit_7_1_arm_sampled_steering": {},  # a plan in Python at the first step (PLAN)
 }
 
 

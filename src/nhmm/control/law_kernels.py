@@ -39,13 +39,19 @@ from nhmm.control.astolfi_correcting import (
     astolfi_correcting_u,
 )
 from nhmm.control.astolfi_restarts import restarting_at_step, restarting_du, restarting_u
+from nhmm.control.homogeneous import homogeneous_du, homogeneous_u
 from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
     ASTOLFI_CORRECTING,
     ASTOLFI_RESTARTS,
     FIRST,
+    HOMOGENEOUS,
     NCS_CORRECTING,
     NCS_ITERATIVE,
+    POMET,
+    SAMPLED_STEERING,
+    SAMSON,
+    SINUSOIDAL,
     ZHANG_HIRSCHORN,
 )
 from nhmm.control.ncs_correcting import (
@@ -54,6 +60,10 @@ from nhmm.control.ncs_correcting import (
     ncs_correcting_u,
 )
 from nhmm.control.ncs_iterative import ncs_iterative_at_step, ncs_iterative_du, ncs_iterative_u
+from nhmm.control.pomet import pomet_du, pomet_u
+from nhmm.control.sampled_steering import sampled_at_step, sampled_du, sampled_u
+from nhmm.control.samson import samson_du, samson_u
+from nhmm.control.sinusoidal import sinusoidal_at_step, sinusoidal_du, sinusoidal_u
 from nhmm.control.zhang_hirschorn import zh_reference
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
@@ -85,6 +95,16 @@ def law_u(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> tuple:
         return astolfi_correcting_u(p, t, x)
     if kind == NCS_ITERATIVE:
         return ncs_iterative_u(p, t, x)
+    if kind == SAMSON:
+        return samson_u(p, t, x)
+    if kind == HOMOGENEOUS:
+        return homogeneous_u(p, t, x)
+    if kind == POMET:
+        return pomet_u(p, t, x)
+    if kind == SINUSOIDAL:
+        return sinusoidal_u(p, t, x)
+    if kind == SAMPLED_STEERING:
+        return sampled_u(p, t, x)
     return 0.0, 0.0
 
 
@@ -101,6 +121,16 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
         return astolfi_correcting_du(p, t, x, xd)
     if kind == NCS_ITERATIVE:
         return ncs_iterative_du(p, t, x, xd)
+    if kind == SAMSON:
+        return samson_du(p, t, x, xd)
+    if kind == HOMOGENEOUS:
+        return homogeneous_du(p, t, x, xd)
+    if kind == POMET:
+        return pomet_du(p, t, x, xd)
+    if kind == SINUSOIDAL:
+        return sinusoidal_du(p, t, x, xd)
+    if kind == SAMPLED_STEERING:
+        return sampled_du(p, t, x, xd)
     return 0.0, 0.0
 
 
@@ -115,6 +145,10 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
         return astolfi_correcting_at_step(p, t, x)
     if kind == NCS_ITERATIVE:
         return ncs_iterative_at_step(p, t, x)
+    if kind == SINUSOIDAL:
+        return sinusoidal_at_step(p, t, x)
+    if kind == SAMPLED_STEERING:
+        return sampled_at_step(p, t, x)
     return SAME
 
 
