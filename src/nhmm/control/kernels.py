@@ -12,8 +12,6 @@ at 1e-12 by ``tests/test_compiled.py``.
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
@@ -29,46 +27,10 @@ register_jitables()  # the laws' arithmetic (nhmm.control.law_kernels), before a
 # law_kernels.FIRST the chained laws of law_kernels's table.
 OK, CHART = 0, 1
 
-# circle params: center x, y, radius, speed, phase, clockwise, kx, ky, ktheta
 # NCS arm params: T, smooth, b0, a2, a3, z_target[4], nc, c[nc], then 4 polynomials:
 #   degree + 1, coefficients (low to high)
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
-_PI = math.pi
-_TWO_PI = 2 * math.pi
-
-
-@_jit
-def _wrap(a):  # pragma: no cover - compiled
-    a = (a + _PI) % _TWO_PI - _PI
-    return _PI if a == -_PI else a
-
-
-@_jit
-def circle(t, q, zeta, has_zeta, p, zr, zrd):  # pragma: no cover - compiled
-    """:meth:`.tracking.CircleTracking.reference` (q = (x, y, θ))."""
-    cx, cy, r, vr, phase, cw, kx, ky, kth = p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8]
-    w_r = vr / r
-    om_r = -w_r if cw else w_r
-    a = phase + om_r * t
-    if cw:
-        xr, yr = cx + r * math.sin(-a), cy + r * math.cos(a)
-    else:
-        xr, yr = cx + r * math.sin(a), cy - r * math.cos(a)
-    # the reference pose in the robot's frame (geometry.PoseFrame.relative)
-    c, s = math.cos(q[2]), math.sin(q[2])
-    dx, dy = xr - q[0], yr - q[1]
-    ex, ey = c * dx + s * dy, -s * dx + c * dy
-    eth = _wrap(a - q[2])
-    zr0 = vr * math.cos(eth) + kx * ex
-    zr1 = om_r + vr * (ky * ey + kth * math.sin(eth))
-    zr[0], zr[1] = zr0, zr1
-    v, w = (zeta[0], zeta[1]) if has_zeta else (zr0, zr1)
-    exd = w * ey - v + vr * math.cos(eth)
-    eyd = -w * ex + vr * math.sin(eth)
-    ethd = om_r - w
-    zrd[0] = -vr * math.sin(eth) * ethd + kx * exd
-    zrd[1] = vr * (ky * eyd + kth * math.cos(eth) * ethd)
 
 
 @_jit
@@ -88,12 +50,9 @@ def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover 
     """One part's compiled law ``kind`` (parameters ``p``): its (ζr, ζ̇r) into ``zr``,
     ``zrd``; returns OK, or nonzero if the state is off the part's chart.
     """
-    if kind == CIRCLE:
-        circle(t, q, zeta, has_zeta, p, zr, zrd)
-        return OK
     if kind == NCS_ARM:
         return ncs_arm(t, p, zr, zrd)
-    if kind >= law_kernels.FIRST:
+    if kind == CIRCLE or kind >= law_kernels.FIRST:
         return law_kernels.part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd)
     zr[:] = 0.0
     zrd[:] = 0.0

@@ -44,6 +44,7 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
     ASTOLFI_CORRECTING,
     ASTOLFI_RESTARTS,
+    CIRCLE,
     FIRST,
     HOMOGENEOUS,
     NCS_CORRECTING,
@@ -64,6 +65,7 @@ from nhmm.control.pomet import pomet_du, pomet_u
 from nhmm.control.sampled_steering import sampled_at_step, sampled_du, sampled_u
 from nhmm.control.samson import samson_du, samson_u
 from nhmm.control.sinusoidal import sinusoidal_at_step, sinusoidal_du, sinusoidal_u
+from nhmm.control.tracking import circle_reference
 from nhmm.control.zhang_hirschorn import zh_reference
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
@@ -171,7 +173,9 @@ def part_reference(
     the actual ζ; u̇ along ẋ; ζ̇r = the map's rate along q̇ (as
     :meth:`nhmm.control.protocol.ChainedController.reference`).
     """
-    if kind == ZHANG_HIRSCHORN:  # a law in q (no chained form)
+    if kind == CIRCLE:  # laws in q (no chained form)
+        return circle_reference(p, t, q, zeta, has_zeta, zr, zrd)
+    if kind == ZHANG_HIRSCHORN:
         return zh_reference(p, t, q, zeta, has_zeta, zr, zrd)
     n = int(p[1])
     x = np.empty(n)

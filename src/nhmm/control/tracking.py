@@ -23,22 +23,72 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import cos, sin
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import StrictBool
 
+from nhmm.compiled import jitable
 from nhmm.config_types import ANGLE_RAD, GAIN, POSITION_M, LawConfig, Rng, StrictNum
+from nhmm.control import law_numbers
 from nhmm.control.base import PartController
+from nhmm.control.kernel_part import KernelPart
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError
-from nhmm.geometry import relative_pose, wrap_angle
-from nhmm.kinematics.chart import Vec
+from nhmm.geometry import wrap_angle
+
+jitable(wrap_angle)  # compiled into the step (geometry itself imports nothing of nhmm)
+
+
+@jitable
+def circle_pose(p: np.ndarray, t: float) -> tuple:
+    """The reference (x_r, y_r, θ_r, ω_r) at time t; ``p`` = (centre x, y, radius, speed,
+    phase, clockwise, K_x, K_y, K_θ).
+    """
+    cx, cy, r, vr, phase, cw = p[0], p[1], p[2], p[3], p[4], p[5]
+    w_r = vr / r
+    om_r = -w_r if cw else w_r
+    a = phase + om_r * t
+    if cw:
+        return cx + r * sin(-a), cy + r * cos(a), a, om_r
+    return cx + r * sin(a), cy - r * cos(a), a, om_r
+
+
+@jitable
+def circle_reference(
+    p: np.ndarray,
+    t: float,
+    q: np.ndarray,
+    zeta: np.ndarray,
+    has_zeta: bool,
+    zr: np.ndarray,
+    zrd: np.ndarray,
+) -> int:
+    """Kanayama's (v, ω) and its rate (module doc) at t and the pose q into ``zr``, ``zrd``;
+    the rate along ``zeta`` if ``has_zeta``, else along ζr. Returns 0.
+    """
+    vr, kx, ky, kth = p[3], p[6], p[7], p[8]
+    xr, yr, a, om_r = circle_pose(p, t)
+    # the reference pose in the robot's frame (geometry.PoseFrame.relative)
+    c, s = cos(q[2]), sin(q[2])
+    dx, dy = xr - q[0], yr - q[1]
+    ex, ey = c * dx + s * dy, -s * dx + c * dy
+    eth = wrap_angle(a - q[2])
+    zr0 = vr * cos(eth) + kx * ex
+    zr1 = om_r + vr * (ky * ey + kth * sin(eth))
+    zr[0], zr[1] = zr0, zr1
+    v, w = (zeta[0], zeta[1]) if has_zeta else (zr0, zr1)
+    exd = w * ey - v + vr * cos(eth)
+    eyd = -w * ex + vr * sin(eth)
+    ethd = om_r - w
+    zrd[0] = -vr * sin(eth) * ethd + kx * exd
+    zrd[1] = vr * (ky * eyd + kth * cos(eth) * ethd)
+    return 0
 
 
 @dataclass(frozen=True)
-class CircleTracking(PartController):
-    """Kanayama tracking of a circle.
+class CircleTracking(KernelPart):
+    """Kanayama tracking of a circle; its step is :func:`circle_reference`.
 
     Args:
         center: Circle centre (x, y) [m].
@@ -51,6 +101,9 @@ class CircleTracking(PartController):
         ky: Gain K_y [1/m²], > 0.
         ktheta: Gain K_θ [1/m], > 0.
     """
+
+    kernel_kind: ClassVar[int] = law_numbers.CIRCLE
+    """The law's number (:mod:`nhmm.control.law_numbers`)."""
 
     center: tuple[float, float]
     radius: float
@@ -67,61 +120,26 @@ class CircleTracking(PartController):
                 raise ControllerSetupError(
                     f"circle tracking {name} = {getattr(self, name)!r}: must be > 0"
                 )
+        cx, cy = self.center
+        nums = [cx, cy, self.radius, self.speed, self.phase, float(self.clockwise)]
+        p = np.array([*nums, self.kx, self.ky, self.ktheta], dtype=float)
+        object.__setattr__(self, "p", p)  # no chart: the law is in q
 
     def compiled(self) -> tuple[int, np.ndarray] | None:
         """The law's number and numbers for :mod:`nhmm.control.kernels`."""
         if type(self) is not CircleTracking:  # a subclass may change the law: it is not compiled
             return None
-        from nhmm.control.law_numbers import CIRCLE
-
-        cx, cy = self.center
-        p = [cx, cy, self.radius, self.speed, self.phase, float(self.clockwise)]
-        return CIRCLE, np.array([*p, self.kx, self.ky, self.ktheta], dtype=float)
+        return self.kernel_kind, self.p
 
     @property
     def omega_r(self) -> float:
         """The reference's yaw rate [rad/s] (negative when clockwise)."""
-        w = self.speed / self.radius
-        return -w if self.clockwise else w
+        return float(circle_pose(self.p, 0.0)[3])
 
     def reference_pose(self, t: float) -> tuple[float, float, float]:
         """Reference (x_r, y_r, θ_r) at time t [s]."""
-        a = self.phase + self.omega_r * t
-        cx, cy = self.center
-        r = self.radius
-        if self.clockwise:
-            return cx + r * sin(-a), cy + r * cos(a), a
-        return cx + r * sin(a), cy - r * cos(a), a
-
-    def _errors(self, t: float, q: Vec) -> tuple[float, float, float]:
-        ex, ey, eth = relative_pose(self.reference_pose(t), q)  # the reference in the robot's frame
-        return ex, ey, wrap_angle(eth)
-
-    def zeta_ref(self, t: float, q: Vec) -> tuple[float, float]:
-        """(v, ω) of Kanayama's law on the pose error to the circle's point at time t."""
-        ex, ey, eth = self._errors(t, q)
-        vr = self.speed
-        return vr * cos(eth) + self.kx * ex, self.omega_r + vr * (
-            self.ky * ey + self.ktheta * sin(eth)
-        )
-
-    def reference(
-        self, t: float, q: Vec, zeta: Vec | None = None
-    ) -> tuple[tuple[float, float], tuple[float, float]]:
-        """(ζr, ζ̇r) of the tracking law at t and q, along ζ where given (else along q̇ = G ζr)."""
-        ex, ey, eth = self._errors(t, q)
-        vr = self.speed
-        zr = (
-            vr * cos(eth) + self.kx * ex,
-            self.omega_r + vr * (self.ky * ey + self.ktheta * sin(eth)),
-        )
-        v, w = zr if zeta is None else zeta
-        exd = w * ey - v + vr * cos(eth)
-        eyd = -w * ex + vr * sin(eth)
-        ethd = self.omega_r - w
-        vdot = -vr * sin(eth) * ethd + self.kx * exd
-        wdot = vr * (self.ky * eyd + self.ktheta * cos(eth) * ethd)
-        return zr, (vdot, wdot)
+        x, y, a, _ = circle_pose(self.p, t)
+        return x, y, a
 
 
 class CircleConfig(LawConfig):
