@@ -31,7 +31,9 @@ from nhmm.plants.mujoco.divergence import (
     stop_diverged,
     unstable_count,
 )
+from nhmm.plants.mujoco.governor import cruising
 from nhmm.plants.mujoco.index import ModelIndex
+from nhmm.plants.mujoco.native.cruise import GOV_LEN
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
@@ -98,6 +100,10 @@ class StepKernels:
         self._grow(CONTACT_CAP)
         self.native: NativeSteps | None = None
         """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
+        self.governed = False
+        """The controller is governed and cruises in compiled code (:mod:`.governor.cruising`)."""
+        self.gov_state = np.zeros(GOV_LEN + ka)
+        """The governor's clock and cruise limits (:mod:`.native.cruise`)."""
         self.reset()
 
     def _grow(self, ncon: int) -> None:
@@ -230,6 +236,8 @@ class StepKernels:
         Python law (:meth:`control`).
         """
         if gov is not None:
+            if self.fused(plant, controller) and self.governed:
+                return lambda: cruising.cruise_or_govern(self, plant, gov, dt)
             return lambda: reference_torque(plant, controller, gov, dt)
 
         def control() -> None:
@@ -240,11 +248,16 @@ class StepKernels:
 
     def fused(self, plant: StepPlant, controller: RobotController) -> bool:
         """Whether a control step can run as one :func:`.kernels.control` call: exact
-        sensing, no delay, and both laws compiled (:meth:`RobotController.compiled_laws`).
+        sensing, no delay, and both laws compiled (:meth:`RobotController.compiled_laws`,
+        or a governor that cruises in compiled code, :mod:`.governor.cruising`).
         """
         if self._fused_for is not controller:  # looked up once per controller
             self._fused_for = controller
             laws = controller.compiled_laws()
+            self.governed = False
+            if laws is None and isinstance(controller, GovernedController):
+                laws = cruising.cruise_laws(plant, controller, self.gov_state)
+                self.governed = laws is not None
             self._fused = laws is not None and plant.sensing.exact and plant.sensing.delay == 0
             if laws is not None:
                 (kp, pp), (ka, pa) = laws
@@ -256,7 +269,9 @@ class StepKernels:
     def why_not_native(self, plant: StepPlant, controller: RobotController) -> str | None:
         """:meth:`.plant.MujocoPlant.why_not_native` of a plant on the compiled path."""
         if isinstance(controller, GovernedController) and controller.limits is not None:
-            return "it is governed (the governor's search runs in Python)"
+            why = cruising.why_not_cruising(controller)
+            if why is not None:
+                return f"it is governed and its governor cannot cruise natively: {why}"
         if plant.dynamic is None:
             return "its motors run the PI servo, not the exact linearization"
         if not self.fused(plant, controller) or self.native is None:

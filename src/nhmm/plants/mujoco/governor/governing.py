@@ -124,8 +124,7 @@ class Governing:
             gov.reproject(self.p.t, zr[act], moving[act], s.Q)
         zr, tau0, tau1 = self._torque_line(gov, s, q, z)
         if self._cruising(gov, q):  # λ = 1 well inside the limits: the ungoverned law
-            room = self.margins.cruise * self.margins.torque * self._limits().range
-            if np.all(np.abs(tau0) <= room):
+            if np.all(np.abs(tau0) <= self.cruise_limits()[0]):
                 gov.start_step(self.p.t, 0.0)
                 return tau0
         tr = self._limits_along(tau0, tau1)
@@ -191,7 +190,14 @@ class Governing:
         use = max(last.get("wheel_friction_use", 1.0), last.get("gear_friction_use", 0.0))
         if not self.p.index.has_platform:
             use = last.get("gear_friction_use", 1.0)
-        return use <= self.margins.cruise * self.margins.friction
+        return use <= self.cruise_limits()[1]
+
+    def cruise_limits(self) -> tuple[np.ndarray, float]:
+        """The cruise's torque room [N m] per motor, shape (motors,), and its limit of the
+        friction use: the cruise fraction of the margins (:meth:`torque`).
+        """
+        m = self.margins
+        return m.cruise * m.torque * self._limits().range, m.cruise * m.friction
 
     def _ahead(
         self, gov: GovernedController, q: np.ndarray, z: np.ndarray, zr: np.ndarray

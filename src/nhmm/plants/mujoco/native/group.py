@@ -19,13 +19,16 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from nhmm.plants.mujoco.compiled.slip import LAST_LEN
+from nhmm.plants.mujoco.governor.cruising import clock_in, clock_out
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.stepper import StepPlant
 from nhmm.state import ARM_Q, NQ, NZETA, PLATFORM_Q
 
 if TYPE_CHECKING:
     from nhmm.control.base import RobotController
+    from nhmm.control.governor import GovernedController
     from nhmm.plants.base import Plant, RunLog
+    from nhmm.plants.mujoco.compiled.step_kernels import StepKernels
 
 Logs = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 """A group's logged rows: (t, q, ζ, ζr, ζ̇r, τ), each of shape (rows, robots, ...)."""
@@ -44,6 +47,8 @@ class NativeGroup:
         logs: Where the rows go (:data:`Logs`); None: new arrays of NaN.
         record_every: Every ``record_every``-th row, also each robot's qpos and slip
             sample into :attr:`rec` (what a recorder draws a frame from); 0: none.
+        gov_logs: Where each governed robot's logged (λ, s) go, shape (rows, 2); None:
+            new arrays of NaN (:attr:`gov_logs`).
     """
 
     def __init__(
@@ -55,6 +60,7 @@ class NativeGroup:
         rows: int,
         logs: Logs | None = None,
         record_every: int = 0,
+        gov_logs: Sequence[np.ndarray | None] | None = None,
     ) -> None:
         for plant, controller in runs:
             why = plant.why_not_native(controller)
@@ -88,6 +94,16 @@ class NativeGroup:
         """Rows each robot has logged."""
         self.k_sub = self.plants[0].substeps(dt)
         self.log_every = log_every
+        self.dt = dt
+        self.governed = [j for j, p in enumerate(self.plants) if _fast(p).governed]
+        """The robots whose governor cruises natively (:mod:`..governor.cruising`)."""
+        given = gov_logs or [None] * b
+        self.gov_logs: dict[int, np.ndarray] = {}
+        """Each governed robot's logged (λ, s), shape (rows, 2)."""
+        for j in self.governed:
+            log = given[j]
+            self.gov_logs[j] = np.full((rows, 2), nan) if log is None else log
+            native.govern_into(j, self.gov_logs[j])
 
     @staticmethod
     def key(plant: Plant, dt: float) -> tuple[int | float, ...]:
@@ -114,17 +130,44 @@ class NativeGroup:
             self.native.run(chunk, self.k_sub, stop, self.log_every, self.logs, self.rec,
                             self.arm, self.done, self.logged)  # fmt: skip
 
+        codes = self.native.k
         while ids.size:
+            for g in self.governed:
+                clock_in(
+                    cast("GovernedController", self.controllers[g]), _fast(self.plants[g]).gov_state
+                )
             chunks = [c for c in np.array_split(ids, threads) if c.size]
-            if len(chunks) <= 1:
-                run(ids)
-            else:
-                with ThreadPoolExecutor(len(chunks)) as pool:
-                    list(pool.map(run, chunks))
-            ids = np.flatnonzero(self.native.status == self.native.k.REPLAN)
+            try:
+                if len(chunks) <= 1:
+                    run(ids)
+                else:
+                    with ThreadPoolExecutor(len(chunks)) as pool:
+                        list(pool.map(run, chunks))
+            finally:
+                for g in self.governed:
+                    gov = cast("GovernedController", self.controllers[g])
+                    clock_out(_fast(self.plants[g]).gov_state, gov)
+            ids = np.flatnonzero(
+                (self.native.status == codes.REPLAN) | (self.native.status == codes.GOVERN)
+            )
             for j in ids:
-                self.plan_due(int(j))
-                self.native.status[j] = self.native.k.OK
+                if self.native.status[j] == codes.REPLAN:
+                    self.plan_due(int(j))
+                else:
+                    self.govern(int(j))
+                self.native.status[j] = codes.OK
+
+    def govern(self, j: int) -> None:
+        """Robot j stopped in a step its governor does not cruise through (status
+        ``GOVERN``, after mj_step1): the Python governor sets ``ctrl``
+        (:func:`.reference.step.reference_torque`), and the step resumes natively.
+        """
+        from nhmm.plants.mujoco.native.cruise import RESUME
+        from nhmm.plants.mujoco.reference.step import reference_torque
+
+        gov = cast("GovernedController", self.controllers[j])
+        reference_torque(self.plants[j], gov, gov, self.dt)
+        _fast(self.plants[j]).gov_state[RESUME] = 1.0
 
     def plan_due(self, j: int) -> None:
         """Make the plans robot j's laws said are due before its next step (status
@@ -162,6 +205,13 @@ class NativeGroup:
         raise AssertionError(f"native status {code} without its error")
 
 
+def _fast(plant: StepPlant) -> StepKernels:
+    """The plant's compiled path (a plant on the native path has one)."""
+    fast = plant.step_kernels
+    assert fast is not None
+    return fast
+
+
 def run_natively(
     plant: StepPlant, controller: RobotController, n: int, log: RunLog, dt: float
 ) -> None:
@@ -182,16 +232,27 @@ def run_natively(
             len(log.t),
             logs,
             log.record_every,
+            [getattr(log, "governor", None)],
         )
         plant.native_run = cached = (log, group)
     group = cached[1]
     group.done[0], group.logged[0] = log.k, log.rows
     group.native.restart(0, plant.unstable)
-    group.advance(until=log.k + n)
-    log.rows = int(group.logged[0])
+    try:
+        group.advance(until=log.k + n)
+    except BaseException:  # the Python governor raised in the step after those done
+        _written(group, log, 0)
+        log.k = int(group.done[0]) + 1
+        raise
     bad_row = int(group.native.status[0]) == group.native.k.LOG_STATE
-    rec = group.rec
-    log.written(log.rows - bad_row, (rec[1][:, 0], rec[2][:, 0]) if rec[0] else None)
+    _written(group, log, bad_row)
     done = int(group.done[0])
     log.k = done if group.native.status[0] == 0 or group.failed_at_log(0) else done + 1
     group.raise_failure(0, log.check)
+
+
+def _written(group: NativeGroup, log: RunLog, bad_row: int) -> None:
+    """The rows the stretch logged into ``log`` (:meth:`RunLog.written`)."""
+    log.rows = int(group.logged[0])
+    rec = group.rec
+    log.written(log.rows - bad_row, (rec[1][:, 0], rec[2][:, 0]) if rec[0] else None)

@@ -22,7 +22,10 @@ arm's chart), :data:`SINGULAR` (τ singular or not finite), :data:`CONTACTS` (mo
 contacts than the workspace holds); the Python side raises the matching error. A
 step whose law says a plan is due in Python (:data:`nhmm.control.law_kernels.PLAN`)
 ends before it starts with :data:`REPLAN`: the Python side makes the plan and runs on
-(:meth:`.group.NativeGroup.advance`).
+(:meth:`.group.NativeGroup.advance`). A governed robot (``r.governed``) runs its
+control step natively while its governor cruises (:mod:`.cruise`); at the first step that
+does not, it stops after ``mj_step1`` and the J̇q̇ compensation with :data:`GOVERN`: the
+Python governor sets ``ctrl``, and the next call resumes the step at ``mj_step2``.
 """
 
 from __future__ import annotations
@@ -34,6 +37,7 @@ from nhmm.control.kernels import robot_at_step
 from nhmm.control.law_kernels import FIRST, PLAN
 from nhmm.plants.mujoco.compiled.arguments import (
     SLIP,
+    SLIP_LEN,
     Compensator,
     Constraints,
     ContactArrays,
@@ -42,6 +46,13 @@ from nhmm.plants.mujoco.compiled.arguments import (
 from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip
 from nhmm.plants.mujoco.compiled.kernels import control, read_qz
 from nhmm.plants.mujoco.divergence import COS_TIP
+from nhmm.plants.mujoco.native.cruise import (
+    GOV_LEN,
+    RESUME,
+    cruise_before,
+    cruise_room,
+    start_cruise,
+)
 from nhmm.plants.mujoco.native.memory import (
     _call2,
     _call3,
@@ -60,7 +71,7 @@ from nhmm.plants.mujoco.native.memory import (
     workspace,
 )
 
-OK, DIVERGED, TIPPED, CHART, SINGULAR, CONTACTS, LOG_CHART, LOG_STATE, REPLAN = range(9)
+OK, DIVERGED, TIPPED, CHART, SINGULAR, CONTACTS, LOG_CHART, LOG_STATE, REPLAN, GOVERN = range(10)
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -94,6 +105,30 @@ def _compensate(d, o, r, nd, geom, adr, dim, frame, friction):  # pragma: no cov
 
 
 @_jit
+def _control(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
+    """The control of robot record ``r``'s step at t (after mj_step1): τ into ``ctrl``;
+    a governed robot's only while its governor cruises (else :data:`GOVERN`, ``ctrl``
+    left to Python, as the per-step path's :meth:`.StepKernels.cruise`).
+    """
+    acc = _f64(r.acc, SLIP_LEN)
+    if r.governed and not cruise_before(g, acc, r.has_platform, t):
+        return GOVERN
+    _call3(o.mj_fullM, m, d, r.M)
+    ws = workspace(r, nd)
+    status = control(mj_views(d, o, nd), params(r), ws, motors(r, nd), law, r.km, t)
+    if r.governed:
+        if status != 0 or not cruise_room(g, ws.tau):
+            return GOVERN  # the Python governor chooses, or raises the reference's error
+        start_cruise(g, t)
+        return OK
+    if status == 1:
+        return CHART
+    if status == 2:
+        return SINGULAR
+    return OK
+
+
+@_jit
 def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     """One control step of k physics steps of robot b, record ``r`` of the table
     (:data:`.layout.ROBOT`), with MuJoCo's layout ``o`` (:data:`.layout.LAYOUT`) and the
@@ -107,26 +142,29 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     friction = np.empty((cap, 1))
     time = _f64(d + o.time, 1)
     law = laws(r)
-    if law.kinds[0] >= FIRST or law.kinds[1] >= FIRST:  # the laws' re-planning, at the read q
+    g = _f64(r.gov, GOV_LEN + nd.ka)
+    resume = r.governed and g[RESUME] != 0.0  # the Python governor set this step's ctrl
+    replans = law.kinds[0] >= FIRST or law.kinds[1] >= FIRST
+    if replans and not r.governed:  # the laws' re-planning, at the read q (a governed: none)
         par = params(r)
         q, z = np.empty(8), np.empty(4)
         read_qz(_field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv), par, par[0].gear_wheels, q, z)
         if robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], q) == PLAN:
             return REPLAN
     for i in range(k):
-        t0 = time[0]
-        t0s[b] = t0
-        _call2(o.mj_step1, m, d)
-        if r.compensate and not _compensate(d, o, r, nd, geom, adr, dim, frame, friction):
-            return CONTACTS
-        if i == 0:
-            _call3(o.mj_fullM, m, d, r.M)
-            mj, ws = mj_views(d, o, nd), workspace(r, nd)
-            status = control(mj, params(r), ws, motors(r, nd), law, r.km, time[0])
-            if status == 1:
-                return CHART
-            if status == 2:
-                return SINGULAR
+        if i == 0 and resume:
+            g[RESUME] = 0.0
+            t0 = t0s[b]
+        else:
+            t0 = time[0]
+            t0s[b] = t0
+            _call2(o.mj_step1, m, d)
+            if r.compensate and not _compensate(d, o, r, nd, geom, adr, dim, frame, friction):
+                return CONTACTS
+        if i == 0 and not resume:
+            status = _control(o, r, nd, m, d, law, g, time[0])
+            if status != OK:
+                return status
         _call2(o.mj_step2, m, d)
         if not time[0] > t0:
             return DIVERGED

@@ -44,22 +44,24 @@ LAYOUT = np.dtype(
 
 ROBOT_ARRAYS = (
     ("f8", Workspace._fields),
-    ("f8", ("B", "law_platform", "law_arm", "prevJ")),
+    ("f8", ("B", "law_platform", "law_arm", "prevJ", "gov")),
     ("i8", ("act", "actuators", "law_kinds", "part", "state", "unstable")),
     ("i4", ("rows", "key", "prev_key")),
     ("?", ("mask",)),
 )
 """The robot's arrays the table holds the addresses of, by element type.
 
-The records ``par`` and ``acc`` apart.
+The records ``par`` and ``acc`` apart, and ``gov_log``: a governed robot's logged (λ, s)
+rows (:mod:`.cruise`).
 """
 
 ROBOT = np.dtype(
-    [("m", _U64), ("d", _U64), ("par", _U64), ("acc", _U64)]
+    [("m", _U64), ("d", _U64), ("par", _U64), ("acc", _U64), ("gov_log", _U64)]
     + [(name, _U64) for _, names in ROBOT_ARRAYS for name in names]
     + [
         ("compensate", np.bool_),  # restore the J̇q̇ term of the rolling contacts
         ("has_platform", np.bool_),
+        ("governed", np.bool_),  # its governor cruises natively (.cruise; gov, gov_log)
         ("elliptic", np.bool_),  # elliptic friction cones
         ("chassis", np.int64),  # the chassis body (0 without a platform)
         ("unstable0", np.int64),  # MuJoCo's diverged-state warnings at the last reset

@@ -14,10 +14,12 @@ import numpy as np
 from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN as ACC_LEN
 from nhmm.plants.mujoco.compiled.kernels import read_qz
+from nhmm.plants.mujoco.native.cruise import GOV_LEN, governed_row
 from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
     CONTACTS,
     DIVERGED,
+    GOVERN,
     LOG_CHART,
     LOG_STATE,
     OK,
@@ -126,6 +128,9 @@ def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cove
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
+    if row.governed:  # the command λ ζr, its derivative, and (λ, s)
+        g = _f64(row.gov, GOV_LEN)
+        governed_row(g, lt[r, b], lzr[r, b], lzrd[r, b], _f64(row.gov_log, 2 * r + 2)[2 * r :])
     logged[b] = r + 1
     if every > 0 and r % every == 0:
         j = r // every

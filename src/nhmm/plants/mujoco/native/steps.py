@@ -3,8 +3,9 @@
 :class:`NativeSteps` gathers, for each robot, the raw addresses of its ``MjModel``,
 ``MjData`` and the workspace arrays of its :class:`.compiled.step_kernels.StepKernels`
 into one table and calls :func:`.kernels.control_steps` on rows of it (:mod:`.capi` gives the
-layout). It serves a control step of the exact linearization with a compiled law, exact
-sensing and no governor (``StepKernels.fused``); the rest keeps the per-step paths. The
+layout). It serves a control step of the exact linearization with a compiled law and exact
+sensing (``StepKernels.fused``), governed or not (a governor's cruise, :mod:`.cruise`);
+the rest keeps the per-step paths. The
 kernels repeat the per-step compiled path's calls in the same order, so trajectories are
 bit-identical to it (``tests/test_compiled.py``).
 """
@@ -72,6 +73,8 @@ class NativeSteps:
         """One record per robot (:data:`.layout.ROBOT`)."""
         self.status = np.zeros(b, dtype=np.int64)
         self.t0s = np.zeros(b)
+        self.gov_logs: list[np.ndarray] = [np.zeros((1, 2))] * b
+        """Each governed robot's logged (λ, s), shape (rows, 2) (:meth:`govern_into`)."""
         for i, p in enumerate(plants):
             self._fill(i, p)
 
@@ -110,16 +113,25 @@ class NativeSteps:
             "law_platform": f.laws.platform, "law_arm": f.laws.arm, "mask": f.geom_mask,
             "part": f.part, "state": f.state_i, "rows": f.rows, "key": f.key,
             "prev_key": f.prev_key, "prevJ": f.prevJ, "unstable": self.unstable,
+            "gov": f.gov_state,
         }  # fmt: skip
         for dtype, names in ROBOT_ARRAYS:
             for name in names:
                 r[name] = _addr(arrays[name], np.dtype(dtype))
         r["compensate"], r["has_platform"] = p.compensate, p.index.has_platform
+        r["governed"] = f.governed
+        self.gov_logs[i] = np.zeros((1, 2))  # a governed robot's run sets its log
+        r["gov_log"] = _addr(self.gov_logs[i], np.dtype("f8"))
         r["elliptic"] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         r["chassis"] = p.index.chassis if p.index.has_platform else 0
         r["unstable0"], r["n_unstable"] = p.unstable, len(self.unstable)
         r["n_law_platform"], r["n_law_arm"] = len(f.laws.platform), len(f.laws.arm)
         r["km"], r["inv_h"] = p.dynamic.Km, f.inv_h
+
+    def govern_into(self, i: int, log: np.ndarray) -> None:
+        """Robot i's logged rows of (λ, s) go to ``log`` (rows, 2) (kept alive here)."""
+        self.gov_logs[i] = log
+        self.robots[i]["gov_log"] = _addr(log, np.dtype("f8"))
 
     def restart(self, i: int, unstable: int) -> None:
         """Robot i starts afresh with MuJoCo's ``unstable`` diverged-state warnings (its

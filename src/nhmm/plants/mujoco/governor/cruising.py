@@ -1,0 +1,102 @@
+"""The governor's cruise on the compiled paths: which governed runs cruise in compiled code,
+and the per-step path's cruise (:mod:`..native.cruise` holds the arithmetic both paths run).
+
+A governed run cruises in compiled code when every law is compiled, neither re-plans, both
+parts are on the clock, and each law depends on q only and predicts no jump
+(``time_to_jump`` is the default inf): then the clock s does not enter ζr, braking never
+matters and no jump is ever due, so :meth:`.Governing.torque`'s early return is decided by
+λ, the last step's friction use and |τ₀| alone. Astolfi's law without restarts and a held
+part cruise so; Astolfi with restarts (its ``time_to_jump`` is Python), Zhang–Hirschorn,
+the plans and the other time-varying laws do not (their steps keep the Python governor).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import mujoco
+import numpy as np
+
+from nhmm.control.base import PartController, RobotController, part_time_invariant
+from nhmm.control.governor import GovernedController
+from nhmm.plants.mujoco.native import cruise
+from nhmm.plants.mujoco.reference.step import reference_torque
+from nhmm.plants.mujoco.stepper import StepPlant
+
+if TYPE_CHECKING:
+    from nhmm.plants.mujoco.compiled.step_kernels import StepKernels
+
+
+def why_not_cruising(controller: GovernedController) -> str | None:
+    """Why this governed controller's cruise cannot run in compiled code (every reason);
+    None: it can.
+    """
+    why = []
+    if controller.limits is None:
+        why.append("its λ is fixed")
+    if not controller.all_parts:
+        why.append("one part keeps the run's time (the governor re-times the other alone)")
+    if controller.replans:
+        why.append("a law re-plans")
+    for part in (controller.platform, controller.arm):
+        name = type(part).__name__
+        if not part_time_invariant(part):
+            why.append(f"its law {name} depends on the clock s")
+        if getattr(type(part), "time_to_jump", PartController.time_to_jump) is not (
+            PartController.time_to_jump
+        ):
+            why.append(f"its law {name} predicts jumps in Python (time_to_jump)")
+    return "; ".join(why) or None
+
+
+def cruise_laws(
+    plant: StepPlant, controller: GovernedController, g: np.ndarray
+) -> tuple[tuple[int, np.ndarray], tuple[int, np.ndarray]] | None:
+    """The compiled laws of a governed controller that cruises in compiled code (else None),
+    its cruise limits written into ``g`` (:mod:`..native.cruise`).
+    """
+    if why_not_cruising(controller) is not None:
+        return None
+    laws = RobotController(controller.platform, controller.arm).compiled_laws()
+    if laws is not None:
+        room, friction = plant.governing.cruise_limits()
+        g[cruise.ROOM :] = room
+        g[cruise.FRICTION] = friction
+    return laws
+
+
+def clock_in(gov: GovernedController, g: np.ndarray) -> None:
+    """The governor's clock into ``g``."""
+    c = gov.clock
+    g[cruise.T0], g[cruise.S0], g[cruise.LAM0], g[cruise.LAM_DOT] = c.t0, c.s0, c.lam0, c.lam_dot
+
+
+def clock_out(g: np.ndarray, gov: GovernedController) -> None:
+    """``g``'s clock back into the governor (after compiled steps moved it)."""
+    c = gov.clock
+    c.t0, c.s0 = float(g[cruise.T0]), float(g[cruise.S0])
+    c.lam0, c.lam_dot = float(g[cruise.LAM0]), float(g[cruise.LAM_DOT])
+    gov.forget()
+
+
+def cruise_or_govern(
+    fast: StepKernels, plant: StepPlant, controller: GovernedController, dt: float
+) -> None:
+    """The control of a governed step on the per-step compiled path (after mj_step1): the
+    compiled cruise where it holds (the native loop's :func:`..native.kernels._control`,
+    the same calls), else the Python governor (:func:`.reference.step.reference_torque`).
+    """
+    g, d = fast.gov_state, plant.data
+    t = float(d.time)
+    clock_in(controller, g)
+    acc = fast.acc.view(np.float64)
+    if cruise.cruise_before(g, acc, plant.index.has_platform, t):
+        mujoco.mj_fullM(fast.model, d, fast.ws.M)
+        assert plant.dynamic is not None
+        k = fast.k
+        status = k.control(fast._mj, fast.par, fast._ws, fast._motors, fast._laws,
+                           plant.dynamic.Km, t)  # fmt: skip
+        if status == 0 and cruise.cruise_room(g, fast.ws.tau):
+            controller.start_step(t, 0.0)
+            return
+    reference_torque(plant, controller, controller, dt)

@@ -1,0 +1,67 @@
+"""The governor's cruise on the native path (:mod:`nhmm.plants.mujoco.native.cruise`): the
+same bits as the per-step governed path, hand-backs to the Python governor included."""
+
+import numpy as np
+import pytest
+
+from nhmm.bundled import bundled_scenario_dir
+from nhmm.controllers import build_controller
+from nhmm.plants import make_plant
+from nhmm.plants.mujoco.governor import governing
+from nhmm.plants.mujoco.native.group import NativeGroup
+from nhmm.run import simulate
+from nhmm.scenario import load_scenario
+
+CASES = {
+    # λ = 1 throughout; the first step hands back (no slip measured yet)
+    "traction_7_2_platform_astolfi": 1.0,
+    # the paper's gains on mujoco: λ drops below 1, the Python governor's stretches
+    "paper_7_2_platform_astolfi": 1.0,
+}
+PLAIN = {"platform.controller.restarts": 0}  # Astolfi's law itself: no jumps predicted
+
+
+def _run(sc, duration):
+    return simulate(sc, plant="mujoco", duration=duration, progress=False)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, monkeypatch):
+    """Each step the native loop cruises through makes the per-step path's compiled calls,
+    and each it hands back runs the same Python governor: the same bits, λ and s too."""
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.steps import NativeSteps
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    sc = load_scenario(bundled_scenario_dir() / f"{name}.toml").with_overrides(PLAIN)
+    plant = make_plant("mujoco", sc)
+    assert plant.why_not_native(build_controller(sc, "mujoco")) is None
+    handed = []
+    govern = NativeGroup.govern
+    monkeypatch.setattr(NativeGroup, "govern", lambda self, j: handed.append(1) or govern(self, j))
+    searched = []
+    torque = governing.Governing.torque
+    monkeypatch.setattr(
+        governing.Governing, "torque", lambda self, *a: searched.append(1) or torque(self, *a)
+    )
+    native = _run(sc, CASES[name])
+    n_handed = len(handed)
+    assert n_handed >= 1 and len(searched) == n_handed  # the Python governor ran only there
+    searched.clear()
+    monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
+    per_step = _run(sc, CASES[name])
+    assert len(searched) == n_handed  # the per-step path left the same steps to Python
+    assert native.steps == per_step.steps > n_handed  # and cruised through the others
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque", "governor"):
+        np.testing.assert_array_equal(getattr(native, field), getattr(per_step, field), field)
+    assert native.extra["slip"] == per_step.extra["slip"]
+    assert native.extra["governor"] == per_step.extra["governor"]
+
+
+def test_a_law_that_predicts_jumps_keeps_the_python_governor():
+    """Astolfi with restarts predicts its jumps in Python: no native cruise, and it says why."""
+    sc = load_scenario(bundled_scenario_dir() / "traction_7_2_platform_astolfi.toml")
+    plant = make_plant("mujoco", sc)
+    why = plant.why_not_native(build_controller(sc, "mujoco"))
+    assert why is not None and "time_to_jump" in why
