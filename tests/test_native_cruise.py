@@ -19,14 +19,17 @@ CASES = {
     "paper_7_2_platform_astolfi": 1.0,
 }
 PLAIN = {"platform.controller.restarts": 0}  # Astolfi's law itself: no jumps predicted
+LAWS = {"plain": PLAIN, "restarts": {}}
+"""Astolfi's law, and the bundled law with restarts (its jumps predicted in the table)."""
 
 
 def _run(sc, duration):
     return simulate(sc, plant="mujoco", duration=duration, progress=False)
 
 
+@pytest.mark.parametrize("law", LAWS)
 @pytest.mark.parametrize("name", CASES)
-def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, monkeypatch):
+def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, law, monkeypatch):
     """Each step the native loop cruises through makes the per-step path's compiled calls,
     and each it hands back runs the same Python governor: the same bits, λ and s too."""
     from nhmm.plants.mujoco.native import capi
@@ -34,7 +37,7 @@ def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, monke
 
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
-    sc = load_scenario(bundled_scenario_dir() / f"{name}.toml").with_overrides(PLAIN)
+    sc = load_scenario(bundled_scenario_dir() / f"{name}.toml").with_overrides(LAWS[law])
     plant = make_plant("mujoco", sc)
     assert plant.why_not_native(build_controller(sc, "mujoco")) is None
     handed = []
@@ -59,9 +62,8 @@ def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, monke
     assert native.extra["governor"] == per_step.extra["governor"]
 
 
-def test_a_law_that_predicts_jumps_keeps_the_python_governor():
-    """Astolfi with restarts predicts its jumps in Python: no native cruise, and it says why."""
+def test_astolfi_with_restarts_cruises_natively():
+    """Astolfi with restarts predicts its jumps in the law table: its governed run is native."""
     sc = load_scenario(bundled_scenario_dir() / "traction_7_2_platform_astolfi.toml")
     plant = make_plant("mujoco", sc)
-    why = plant.why_not_native(build_controller(sc, "mujoco"))
-    assert why is not None and "time_to_jump" in why
+    assert plant.why_not_native(build_controller(sc, "mujoco")) is None

@@ -25,6 +25,7 @@ from nhmm.control.kernel_part import KernelPart
 from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import ChainedChart, Vec
+from nhmm.kinematics.chart_kernels import to_chained
 
 RESTART_RATIO = 0.8
 """Restarted laws try k_r = k·0.8^j, j = 1, 2, ... (see module doc)."""
@@ -98,6 +99,36 @@ def restarting_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
     return 0
 
 
+@jitable
+def restarting_time_to_jump(p: np.ndarray, t: float, x: np.ndarray) -> float:
+    """Clock time [s] from t to the check at which the mode changes, for the governor: a
+    move out of the band starts (x1 reaches the band as x1 e^{−k t}, while ξ is not within
+    it) or ends (x1 moves at ±k |restart_x1|); inf when no restart is due.
+    """
+    a, o = _state(p, x.shape[0]), int(p[2])
+    if p[a + _STARTED] == 0.0:
+        return math.inf
+    move = p[a + _MOVE]
+    if move != 0.0:
+        rate = abs(move) * p[a + _LAW_K]
+        sigma = max(abs(move) - x[0] * math.copysign(1.0, move), 0.0) / rate
+    else:
+        band = p[o + 1]
+        big = 0.0
+        for i in range(1, x.shape[0]):
+            big = max(big, abs(x[i]))
+        if p[a + _DONE] >= p[a + _RESTARTS] or big <= max(band, p[a + _FLOOR]):
+            return math.inf
+        ax1 = abs(x[0])
+        sigma = math.log(ax1 / band) / p[o] if ax1 > band else 0.0
+    if math.isinf(sigma):  # a band of 0: x1 never reaches it
+        return math.inf
+    # the mode changes at the first check at or after t + sigma
+    at, next_check = t + sigma, p[a + _NEXT]
+    n = max(math.ceil((at - next_check) / CHECK_EVERY_S - 1e-9), 0)
+    return next_check + n * CHECK_EVERY_S - t
+
+
 @dataclass
 class RestartingAstolfi(KernelPart):
     """Astolfi's law that restarts when x1 reaches its band before ξ has converged.
@@ -125,6 +156,9 @@ class RestartingAstolfi(KernelPart):
     """The law's number (:mod:`nhmm.control.law_numbers`)."""
     kernel_replans: ClassVar[bool] = True
     """The mode switches in :func:`restarting_at_step`."""
+    kernel_time_to_jump: ClassVar[bool] = True
+    """Its :meth:`time_to_jump` is :func:`restarting_time_to_jump`, in the law table
+    (:func:`nhmm.control.law_kernels.law_time_to_jump`)."""
 
     chart: ChainedChart
     law: AstolfiLaw
@@ -168,31 +202,14 @@ class RestartingAstolfi(KernelPart):
         self.p[a + _MOVE] = 0.0
 
     def time_to_jump(self, t: float, q: Vec) -> float:
-        """Clock time [s] to the next jump of ζr this law can predict, for the governor: the
-        check at which a move out of the band starts (x1 reaches the band as
-        x1 e^{−k t}, while ξ is not within it) or ends (x1 moves at ±k |restart_x1|).
-        inf when no restart is due.
+        """Clock time [s] to the next jump of ζr this law can predict, for the governor
+        (:func:`restarting_time_to_jump` at the chained state of q).
         """
-        a = self._a
-        if not self.p[a + _STARTED]:
-            return math.inf
-        x = self.chart.to_chained(q)
-        move, active = float(self.p[a + _MOVE]), self.active_law
-        if move:
-            rate = abs(move) * self.law.k
-            sigma = max(abs(move) - x[0] * math.copysign(1.0, move), 0.0) / rate
-        else:
-            band = active.x1_deadband
-            if self.restarted >= self.restarts or max(abs(v) for v in x[1:]) <= max(
-                band, self.floor
-            ):
-                return math.inf
-            ax1 = abs(x[0])
-            sigma = math.log(ax1 / band) / active.k if ax1 > band else 0.0
-        # the mode changes at the first check at or after t + sigma
-        at, next_check = t + sigma, float(self.p[a + _NEXT])
-        n = max(math.ceil((at - next_check) / CHECK_EVERY_S - 1e-9), 0)
-        return next_check + n * CHECK_EVERY_S - t
+        qa = np.asarray(q, dtype=float)
+        x = np.empty(self.law.n)
+        if not to_chained(self.p, qa, x):
+            x = np.asarray(self.chart.to_chained(qa), dtype=float)  # raises off the chart
+        return float(restarting_time_to_jump(self.p, float(t), x))
 
     def _restarted_law(self, x: Vec) -> AstolfiLaw:
         """The fastest k_r whose ξ is predicted within δ/10 of the target at band entry."""

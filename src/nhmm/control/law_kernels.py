@@ -29,6 +29,8 @@ holds the bundled laws only.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from nhmm.compiled import jitable
@@ -38,7 +40,12 @@ from nhmm.control.astolfi_correcting import (
     astolfi_correcting_du,
     astolfi_correcting_u,
 )
-from nhmm.control.astolfi_restarts import restarting_at_step, restarting_du, restarting_u
+from nhmm.control.astolfi_restarts import (
+    restarting_at_step,
+    restarting_du,
+    restarting_time_to_jump,
+    restarting_u,
+)
 from nhmm.control.homogeneous import homogeneous_du, homogeneous_u
 from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
@@ -152,6 +159,16 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
     if kind == SAMPLED_STEERING:
         return sampled_at_step(p, t, x)
     return SAME
+
+
+@jitable
+def law_time_to_jump(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> float:
+    """Clock time [s] from t to the next jump of ζr law ``kind`` predicts at chained state
+    x (its ``time_to_jump``, for the governor); inf for a law that predicts none.
+    """
+    if kind == ASTOLFI_RESTARTS:
+        return restarting_time_to_jump(p, t, x)
+    return math.inf
 
 
 @jitable

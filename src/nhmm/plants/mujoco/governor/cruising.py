@@ -1,13 +1,14 @@
 """The governor's cruise on the compiled paths: which governed runs cruise in compiled code,
 and the per-step path's cruise (:mod:`..native.cruise` holds the arithmetic both paths run).
 
-A governed run cruises in compiled code when every law is compiled, neither re-plans, both
-parts are on the clock, and each law depends on q only and predicts no jump
-(``time_to_jump`` is the default inf): then the clock s does not enter ζr, braking never
-matters and no jump is ever due, so :meth:`.Governing.torque`'s early return is decided by
-λ, the last step's friction use and |τ₀| alone. Astolfi's law without restarts and a held
-part cruise so; Astolfi with restarts (its ``time_to_jump`` is Python), Zhang–Hirschorn,
-the plans and the other time-varying laws do not (their steps keep the Python governor).
+A governed run cruises in compiled code when every law is compiled (one that re-plans in
+the law table), both parts are on the clock, and each law depends on q only and predicts
+its jumps in the table (``time_to_jump`` the default inf, or ``kernel_time_to_jump``):
+then the clock s does not enter ζr, and :meth:`.Governing.torque`'s early return is
+decided by λ, the governor's jump flag, σ (braking matters), the laws' check at s, the last
+step's friction use and |τ₀| (:mod:`..native.cruise`). Astolfi's law with or without
+restarts and a held part cruise so; Zhang–Hirschorn, the plans and the other time-varying
+laws do not (their steps keep the Python governor).
 """
 
 from __future__ import annotations
@@ -36,15 +37,16 @@ def why_not_cruising(controller: GovernedController) -> str | None:
         why.append("its λ is fixed")
     if not controller.all_parts:
         why.append("one part keeps the run's time (the governor re-times the other alone)")
-    if controller.replans:
-        why.append("a law re-plans")
     for part in (controller.platform, controller.arm):
-        name = type(part).__name__
+        name, kind = type(part).__name__, type(part)
+        if getattr(part, "replans", False) and not getattr(kind, "kernel_replans", False):
+            why.append(f"its law {name} re-plans in Python")
         if not part_time_invariant(part):
             why.append(f"its law {name} depends on the clock s")
-        if getattr(type(part), "time_to_jump", PartController.time_to_jump) is not (
+        in_python = getattr(kind, "time_to_jump", PartController.time_to_jump) is not (
             PartController.time_to_jump
-        ):
+        )
+        if in_python and not getattr(kind, "kernel_time_to_jump", False):
             why.append(f"its law {name} predicts jumps in Python (time_to_jump)")
     return "; ".join(why) or None
 
@@ -62,13 +64,16 @@ def cruise_laws(
         room, friction = plant.governing.cruise_limits()
         g[cruise.ROOM :] = room
         g[cruise.FRICTION] = friction
+        assert controller.limits is not None
+        g[cruise.BRAKE] = controller.limits.brake
     return laws
 
 
 def clock_in(gov: GovernedController, g: np.ndarray) -> None:
-    """The governor's clock into ``g``."""
+    """The governor's clock and its ``jump_due`` flag into ``g``."""
     c = gov.clock
     g[cruise.T0], g[cruise.S0], g[cruise.LAM0], g[cruise.LAM_DOT] = c.t0, c.s0, c.lam0, c.lam_dot
+    g[cruise.JUMP] = 1.0 if gov.jump_due[0] else 0.0
 
 
 def clock_out(g: np.ndarray, gov: GovernedController) -> None:
@@ -90,7 +95,12 @@ def cruise_or_govern(
     t = float(d.time)
     clock_in(controller, g)
     acc = fast.acc.view(np.float64)
-    if cruise.cruise_before(g, acc, plant.index.has_platform, t):
+    laws = fast.laws
+    assert laws is not None  # a governor that cruises in compiled code has compiled laws
+    q = np.asarray(plant.q_feedback, dtype=float)
+    if cruise.cruise_before(g, acc, plant.index.has_platform, t) and cruise.cruise_clear(
+        g, laws.kinds, laws.platform, laws.arm, t, q
+    ):
         mujoco.mj_fullM(fast.model, d, fast.ws.M)
         assert plant.dynamic is not None
         k = fast.k

@@ -7,20 +7,32 @@ Both the per-step compiled path (:meth:`.compiled.step_kernels.StepKernels.cruis
 the native loop (:func:`.kernels.robot_step`) call these functions on one float64 array
 ``g`` per robot (:data:`GOV_LEN` + motors entries): the clock (t₀, s₀, λ₀, λ̇) of
 :class:`nhmm.control.retiming.Clock`, the friction limit, the resume flag of a step the
-native loop handed to Python, and the torque room of each motor. It serves laws whose
-``time_to_jump`` is inf by construction (no jump due, braking never matters) and that
-depend on q only (s does not enter ζr): :meth:`.StepKernels.cruises` says which.
+native loop handed to Python, the governor's braking limit and jump flag, and the torque
+room of each motor. It serves laws that depend on q only (s does not enter ζr) and whose
+``time_to_jump`` is inf or in the law table (:func:`nhmm.control.law_kernels.law_time_to_jump`):
+:func:`.governor.cruising.why_not_cruising` says which. A step whose laws' check (at the
+clock s) changed ζr or asks for a plan, or whose predicted jump is near enough for the
+braking to matter, is not cruised (:func:`cruise_clear`).
 """
 
 from __future__ import annotations
 
-import numba
+import math
 
+import numba
+import numpy as np
+
+from nhmm.compiled import register_jitables
+from nhmm.control.law_kernels import FIRST, SAME, law_time_to_jump
+from nhmm.kinematics.chart_kernels import AT_CODE, AT_T, to_chained
 from nhmm.plants.mujoco.compiled.arguments import SLIP_FIELDS
 
-T0, S0, LAM0, LAM_DOT, FRICTION, RESUME = range(6)
-"""The entries of ``g``: the clock, the cruise's friction limit, the resume flag."""
-ROOM = 6
+register_jitables()  # the laws' arithmetic, before this module's kernels compile
+
+T0, S0, LAM0, LAM_DOT, FRICTION, RESUME, BRAKE, JUMP = range(8)
+"""The entries of ``g``: the clock, the cruise's friction limit, the resume flag, the
+governor's braking limit [1/s²] (``GovernorLimits.brake``) and its ``jump_due`` flag."""
+ROOM = 8
 """Where the motors' cruise torque room [N m] begins in ``g``."""
 GOV_LEN = ROOM
 """Entries of ``g`` before the room (``g`` holds GOV_LEN + motors)."""
@@ -56,6 +68,33 @@ def cruise_before(g, acc, has_platform, t):  # pragma: no cover - compiled
         gear = acc[_GUSE] if has_gear else 0.0
         use = gear if gear > wheel else wheel  # Python's max(wheel, gear)
     return use <= g[FRICTION]
+
+
+@_jit
+def cruise_clear(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
+    """No law's check at this step's clock s changed ζr or asks for a plan (its memo,
+    :func:`.law_kernels.part_at_step`), the governor's ``jump_due`` is not set, and
+    braking does not matter: σ, the laws' :func:`.law_kernels.law_time_to_jump` at s and
+    the measured q (8,), is inf or 2 brake σ >= 1 (:meth:`.GovernedController.brake_matters`
+    in :meth:`.Governing._cruising`). False off a chart (the Python governor says why).
+    """
+    if g[JUMP] != 0.0:
+        return False
+    s = clock_at(g, t)[0]
+    sigma = math.inf
+    for j in range(2):
+        kind = kinds[j]
+        if kind < FIRST:  # hold, tracking, a plan in q: no jumps
+            continue
+        p = pp if j == 0 else pa
+        if p[AT_T] == s and p[AT_CODE] != SAME:
+            return False
+        x = np.empty(int(p[1]))
+        if not to_chained(p, q[0:3] if j == 0 else q[3:8], x):
+            return False
+        v = law_time_to_jump(kind, p, s, x)
+        sigma = min(sigma, v)  # Python's min(out, v): out unless v < out
+    return not (math.isfinite(sigma) and 2.0 * g[BRAKE] * sigma < 1.0)
 
 
 @_jit

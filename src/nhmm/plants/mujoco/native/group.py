@@ -159,13 +159,17 @@ class NativeGroup:
 
     def govern(self, j: int) -> None:
         """Robot j stopped in a step its governor does not cruise through (status
-        ``GOVERN``, after mj_step1): the Python governor sets ``ctrl``
-        (:func:`.reference.step.reference_torque`), and the step resumes natively.
+        ``GOVERN``, after mj_step1): the laws' check of the step in Python (the native
+        loop made it at the same clock s: its outcome is memoized, a plan it asked for is
+        made here, :meth:`.GovernedController.at_step`), then the Python governor sets
+        ``ctrl`` (:func:`.reference.step.reference_torque`), and the step resumes natively.
         """
         from nhmm.plants.mujoco.native.cruise import RESUME
         from nhmm.plants.mujoco.reference.step import reference_torque
 
         gov = cast("GovernedController", self.controllers[j])
+        if gov.replans:
+            gov.at_step(self.plants[j].t, self.plants[j].q_feedback)
         reference_torque(self.plants[j], gov, gov, self.dt)
         _fast(self.plants[j]).gov_state[RESUME] = 1.0
 

@@ -49,7 +49,9 @@ from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.cruise import (
     GOV_LEN,
     RESUME,
+    clock_at,
     cruise_before,
+    cruise_clear,
     cruise_room,
     start_cruise,
 )
@@ -105,13 +107,17 @@ def _compensate(d, o, r, nd, geom, adr, dim, frame, friction):  # pragma: no cov
 
 
 @_jit
-def _control(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
-    """The control of robot record ``r``'s step at t (after mj_step1): τ into ``ctrl``;
-    a governed robot's only while its governor cruises (else :data:`GOVERN`, ``ctrl``
-    left to Python, as the per-step path's :meth:`.StepKernels.cruise`).
+def _control(o, r, nd, m, d, law, g, t, q):  # pragma: no cover - compiled
+    """The control of robot record ``r``'s step at t (after mj_step1, q (8,) read before
+    it): τ into ``ctrl``; a governed robot's only while its governor cruises (else
+    :data:`GOVERN`, ``ctrl`` left to Python, as the per-step path's
+    :func:`.governor.cruising.cruise_or_govern`).
     """
     acc = _f64(r.acc, SLIP_LEN)
-    if r.governed and not cruise_before(g, acc, r.has_platform, t):
+    if r.governed and not (
+        cruise_before(g, acc, r.has_platform, t)
+        and cruise_clear(g, law.kinds, law.platform, law.arm, t, q)
+    ):
         return GOVERN
     _call3(o.mj_fullM, m, d, r.M)
     ws = workspace(r, nd)
@@ -145,11 +151,15 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     g = _f64(r.gov, GOV_LEN + nd.ka)
     resume = r.governed and g[RESUME] != 0.0  # the Python governor set this step's ctrl
     replans = law.kinds[0] >= FIRST or law.kinds[1] >= FIRST
-    if replans and not r.governed:  # the laws' re-planning, at the read q (a governed: none)
+    q, z = np.empty(8), np.empty(4)
+    if (replans or r.governed) and not resume:  # the q the laws' re-planning and σ read
         par = params(r)
-        q, z = np.empty(8), np.empty(4)
         read_qz(_field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv), par, par[0].gear_wheels, q, z)
-        if robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], q) == PLAN:
+    if replans and not resume:
+        if r.governed:  # at the clock s; a change or a plan: the Python governor's step
+            robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm,
+                          clock_at(g, time[0])[0], q)  # fmt: skip
+        elif robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], q) == PLAN:
             return REPLAN
     for i in range(k):
         if i == 0 and resume:
@@ -162,7 +172,7 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
             if r.compensate and not _compensate(d, o, r, nd, geom, adr, dim, frame, friction):
                 return CONTACTS
         if i == 0 and not resume:
-            status = _control(o, r, nd, m, d, law, g, time[0])
+            status = _control(o, r, nd, m, d, law, g, time[0], q)
             if status != OK:
                 return status
         _call2(o.mj_step2, m, d)
