@@ -222,8 +222,16 @@ def run_natively(
     """:meth:`~nhmm.plants.base.Plant.run_steps` of one plant on the native path: ``n``
     control steps in one compiled call, the logged rows written into ``log``'s arrays
     (the start's too, on the run's first call), then ``log.written``; a failure raises
-    the error the Python loop raises, at the same step (``log.k``).
+    the error the Python loop raises, at the same step (``log.k``). A governed run that
+    records keeps the Python loop (the same bits, :mod:`..governor.cruising`): the frames
+    drawn from a native run's rows (:meth:`.RecordingSession.write_logged`) carry no
+    governor signals yet.
     """
+    from nhmm.control.governor import GovernedController
+    from nhmm.plants.base import Plant
+
+    if log.record_every and isinstance(controller, GovernedController):
+        return Plant.run_steps(cast("Plant", plant), controller, dt, n, log)
     cached = plant.native_run
     if cached is None or cached[0] is not log:
         logs = cast(Logs, tuple(a[:, None] for a in (
