@@ -46,19 +46,32 @@ def sources_digest(root: Path = PACKAGE) -> str:
     return h.hexdigest()
 
 
+def cache_folders(root: Path = PACKAGE) -> list[Path]:
+    """The folders numba keeps the package's cached kernels in: ``__pycache__`` beside each
+    source folder, or under ``NUMBA_CACHE_DIR`` one folder per source folder, named as
+    numba names it (the folder's name and the SHA-1 of its path).
+    """
+    dirs = sorted({f.parent for f in root.rglob("*.py")})
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    if not custom:
+        return [d / "__pycache__" for d in dirs]
+    name = [f"{d.name}_{hashlib.sha1(os.path.abspath(d).encode()).hexdigest()}" for d in dirs]
+    return [Path(custom) / n for n in name]
+
+
 def fresh_cache(root: Path = PACKAGE) -> bool:
     """Drop numba's cached kernels of the package if its sources changed since they were
-    made (module doc); True if it dropped any. The cache is numba's default, in the
-    ``__pycache__`` folders beside the sources, or under ``NUMBA_CACHE_DIR``.
+    made (module doc); True if it dropped any. Only the package's own cache folders are
+    touched (:func:`cache_folders`), also in a ``NUMBA_CACHE_DIR`` shared with others.
     """
-    custom = os.environ.get("NUMBA_CACHE_DIR")
-    base = Path(custom) if custom else root
     digest = sources_digest(root)
-    stamp = base / "__pycache__" / STAMP if not custom else base / STAMP
+    custom = os.environ.get("NUMBA_CACHE_DIR")
+    where = hashlib.sha1(str(root).encode()).hexdigest()[:16]
+    stamp = Path(custom) / f"nhmm-{where}.sha256" if custom else root / "__pycache__" / STAMP
     try:
         if stamp.is_file() and stamp.read_text() == digest:
             return False
-        stale = [f for pat in ("*.nbi", "*.nbc") for f in base.rglob(pat)]
+        stale = [f for d in cache_folders(root) for pat in ("*.nbi", "*.nbc") for f in d.glob(pat)]
         for f in stale:
             f.unlink(missing_ok=True)
         stamp.parent.mkdir(parents=True, exist_ok=True)
