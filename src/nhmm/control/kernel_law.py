@@ -14,23 +14,17 @@ keeps the per-step Python path.
 
 from __future__ import annotations
 
-import importlib
 from functools import cached_property
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from nhmm.control.base import PartController
-from nhmm.control.kernel_part import KernelPart
+from nhmm.control.kernel_part import KernelPart, table
 from nhmm.control.protocol import ChainedLaw
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import ChainedChart, Vec
 from nhmm.kinematics.chart_kernels import AT_T
-
-
-def _table() -> Any:
-    """:mod:`nhmm.control.law_kernels` (it imports the laws' modules, which import this)."""
-    return importlib.import_module("nhmm.control.law_kernels")
 
 
 class KernelLaw(ChainedLaw):
@@ -78,13 +72,13 @@ class KernelLaw(ChainedLaw):
     def u(self, t: float, x: Vec) -> tuple[float, float]:
         """(u1, u2) at time t [s] and chained state x: the law's kernel."""
         self.ready()
-        return _table().law_u(self.kernel_kind, self.p, float(t), np.asarray(x, dtype=float))
+        return table().law_u(self.kernel_kind, self.p, float(t), np.asarray(x, dtype=float))
 
     def du(self, t: float, x: Vec, xdot: Vec) -> tuple[float, float]:
         """d(u1, u2)/dt along ẋ: the law's kernel."""
         self.ready()
         xa, xd = np.asarray(x, dtype=float), np.asarray(xdot, dtype=float)
-        return _table().law_du(self.kernel_kind, self.p, float(t), xa, xd)
+        return table().law_du(self.kernel_kind, self.p, float(t), xa, xd)
 
     def part_controller(self, chart: ChainedChart) -> PartController | None:
         """A :class:`KernelChained` on ``chart``; None if a subclass redefines u or du."""

@@ -14,12 +14,13 @@ from typing import Any, ClassVar
 import numpy as np
 
 from nhmm.compiled import load
+from nhmm.control import law_numbers
 from nhmm.control.base import PartController
 from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.chart_kernels import chart_head
 
 
-def _table() -> ModuleType:
+def table() -> ModuleType:
     """:mod:`nhmm.control.law_kernels`, looked up when a step runs: the table imports every
     law's module, and those import this one.
     """
@@ -77,7 +78,7 @@ class KernelPart(PartController):
         _, fn, _, _ = self._entries()
         qa = np.asarray(q, dtype=float)
         code = fn(self.kernel_kind, self.p, float(t), qa)
-        if code == _table().PLAN:
+        if code == law_numbers.PLAN:
             return self.plan_due(float(t), qa)
         return code != 0
 
@@ -87,9 +88,9 @@ class KernelPart(PartController):
         """
         got = self.__dict__.get("_entry")
         if got is None:
-            table, k = _table(), load("nhmm.control.kernels")
-            step = table.part_reference if k is None else k.part_law
-            replan = table.part_at_step if k is None else k.part_law_at_step
+            laws, k = table(), load("nhmm.control.kernels")
+            step = laws.part_reference if k is None else k.part_law
+            replan = laws.part_at_step if k is None else k.part_law_at_step
             got = (step, replan, np.zeros(2), np.zeros(2))
             object.__setattr__(self, "_entry", got)
         return got

@@ -51,12 +51,15 @@ from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
     ASTOLFI_CORRECTING,
     ASTOLFI_RESTARTS,
+    CHANGED,
     CIRCLE,
     FIRST,
     HOMOGENEOUS,
     NCS_CORRECTING,
     NCS_ITERATIVE,
+    PLAN,
     POMET,
+    SAME,
     SAMPLED_STEERING,
     SAMSON,
     SINUSOIDAL,
@@ -87,8 +90,6 @@ from nhmm.kinematics.chart_kernels import (
 
 OK, CHART = 0, 1
 """What :func:`part_reference` returns: ζr written, or the state is off the arm's chart."""
-SAME, CHANGED, PLAN = 0, 1, 2
-"""What :func:`part_at_step` returns: ζr as before; changed; a Python plan is due."""
 
 
 @jitable

@@ -19,3 +19,7 @@ ASTOLFI_CORRECTING = 19
 NCS_ITERATIVE = 20
 FIRST = ASTOLFI
 """The first number of :mod:`nhmm.control.law_kernels`'s table."""
+
+SAME, CHANGED, PLAN = 0, 1, 2
+"""What a law's re-planning check returns (:func:`nhmm.control.law_kernels.part_at_step`):
+ζr as before; changed; a plan is due that the law makes in Python."""

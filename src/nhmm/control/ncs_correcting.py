@@ -60,6 +60,7 @@ from nhmm.compiled import jitable
 from nhmm.control import law_numbers
 from nhmm.control.correction_plan import Correction, correction, segments_inputs
 from nhmm.control.kernel_part import KernelPart
+from nhmm.control.law_numbers import CHANGED, PLAN, SAME
 from nhmm.control.ncs_plan_kernel import arm_q, open_loop_du, open_loop_u
 from nhmm.control.ncs_polynomial import NCSPolynomial
 from nhmm.errors import ControllerSetupError
@@ -72,8 +73,6 @@ IMPROVE = 0.5
 STRIKES = 1
 """Corrections in a row that do not help before the corrector holds (module doc)."""
 
-SAME, CHANGED, PLAN = 0, 1, 2
-"""The outcomes of a re-planning check (:mod:`nhmm.control.law_kernels`)."""
 # The corrector's numbers and state in p, from its offset c (Corrector.numbers):
 TH, TOL, STARTED, ACTIVE, HOLDING, BAND, ERR0, STRIKE, T0, DUR, NSEG, SEG = (
     0, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13,
