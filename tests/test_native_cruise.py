@@ -105,3 +105,90 @@ def test_astolfi_with_restarts_cruises_natively():
     sc = load_scenario(bundled_scenario_dir() / "traction_7_2_platform_astolfi.toml")
     plant = make_plant("mujoco", sc)
     assert plant.why_not_native(build_controller(sc, "mujoco")) is None
+
+
+
+CLOCKED = {
+    # the arm alone on the clock (its correcting plans depend on s), the platform's circle
+    # tracking on the run's time t
+    "hybrid_7_1_arm": 0.6,
+    # a time-varying law on the clock (∂_sζr taken apart)
+    "lit_7_2_platform_samson": 0.6,
+    # a law in q whose jumps the table predicts (the band edge)
+    "paper_7_2_platform_zhang_hirschorn": 0.3,
+}
+
+
+def _governed(name):
+    sc = load_scenario(bundled_scenario_dir() / f"{name}.toml")
+    return sc, build_controller(sc, "mujoco"), make_plant("mujoco", sc)
+
+
+@pytest.mark.parametrize("name", CLOCKED)
+def test_the_native_command_is_the_governors_own(name):
+    """:func:`.cruise.governed_reference` is :meth:`.GovernedController.reference` (and,
+    without λ̇, its ``line``) operation for operation, at random clocks (λ < 1, λ̇ of
+    either sign, s ahead of or behind t), states and motions: the same bits. Both call the
+    same compiled laws; the parts run at their own clocks, ∂_sζr taken apart."""
+    from nhmm.control.base import RobotController
+    from nhmm.plants.mujoco.governor import cruising
+    from nhmm.plants.mujoco.native import cruise
+
+    sc, gov, plant = _governed(name)
+    g = np.zeros(cruise.GOV_LEN + plant.model.nu)
+    assert cruising.cruise_laws(plant, gov, g) is not None
+    (kp, pp), (ka, pa) = RobotController(gov.platform, gov.arm).compiled_laws()
+    kinds = np.array([kp, ka], dtype=np.int64)
+    rng = np.random.default_rng(7)
+    q0 = np.asarray(plant.q_feedback, dtype=float)
+    for _ in range(50):
+        t = float(rng.uniform(0.0, 3.0))
+        c = gov.clock
+        c.t0, c.s0 = t - rng.uniform(0.0, 0.01), float(rng.uniform(0.0, 3.0))
+        c.lam0, c.lam_dot = float(rng.uniform(0.2, 1.0)), float(rng.normal(0.0, 5.0))
+        gov.forget()
+        cruising.clock_in(gov, g)
+        q = q0 + rng.normal(0.0, 0.02, 8)
+        z = rng.normal(0.0, 0.3, 4)
+        for rate in (True, False):
+            zr, zrd = np.empty(4), np.empty(4)
+            assert cruise.governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd) == 0
+            if rate:
+                want = gov.reference(t, q, z)
+            else:
+                want = gov.line(t, q, z)[1:]
+            np.testing.assert_array_equal(zr, want[0])
+            np.testing.assert_array_equal(zrd, want[1])
+
+
+@pytest.mark.parametrize("name", CLOCKED)
+def test_a_clocked_governed_run_cruises_natively(name, monkeypatch):
+    """The laws on their own clocks: the native loop cruises most steps and hands the rest
+    to the Python governor, with the bits of the per-step path (which cruises in the same
+    compiled calls and governs in the same Python)."""
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.steps import NativeSteps
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    sc, ctrl, plant = _governed(name)
+    assert plant.why_not_native(ctrl) is None
+    handed = []
+    govern = NativeGroup.govern
+    monkeypatch.setattr(NativeGroup, "govern", lambda self, j: handed.append(1) or govern(self, j))
+    searched = []
+    torque = governing.Governing.torque
+    monkeypatch.setattr(
+        governing.Governing, "torque", lambda self, *a: searched.append(1) or torque(self, *a)
+    )
+    native = _run(sc, CLOCKED[name])
+    n_handed = len(handed)
+    assert len(searched) == n_handed < native.steps  # cruised through the others
+    searched.clear()
+    monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
+    per_step = _run(sc, CLOCKED[name])
+    assert len(searched) == n_handed
+    assert native.outcome == per_step.outcome and native.steps == per_step.steps
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque", "governor"):
+        np.testing.assert_array_equal(getattr(native, field), getattr(per_step, field), field)
+    assert native.extra["governor"] == per_step.extra["governor"]

@@ -285,7 +285,7 @@ class RobotController:
         zrd = np.empty(NZETA)
         qa = np.asarray(q, dtype=float)
         za = qa[:NZETA] if zeta is None else np.asarray(zeta, dtype=float)
-        if fn(kp, pp, ka, pa, float(t), qa, za, zeta is not None, zr, zrd) != 0:
+        if fn(kp, pp, ka, pa, float(t), float(t), qa, za, zeta is not None, zr, zrd) != 0:
             return None
         zr.flags.writeable = zrd.flags.writeable = False  # shared with the memo
         return zr, zrd

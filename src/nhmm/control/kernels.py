@@ -60,26 +60,28 @@ def part_reference(kind, p, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover 
 
 
 @_jit
-def robot_reference(kp, pp, ka, pa, t, q, zeta, has_zeta, zr, zrd):  # pragma: no cover
-    """(ζr, ζ̇r) of the robot (4,) into zr, zrd: the platform's law ``kp`` (params ``pp``) on
-    q[0:3], ζ[0:2], the arm's ``ka`` on q[3:8], ζ[2:4]; OK or CHART.
+def robot_reference(kp, pp, ka, pa, tp, ta, q, zeta, has_zeta, zr, zrd):  # pragma: no cover
+    """(ζr, ζ̇r) of the robot (4,) into zr, zrd: the platform's law ``kp`` (params ``pp``) at
+    time ``tp`` on q[0:3], ζ[0:2], the arm's ``ka`` at ``ta`` on q[3:8], ζ[2:4] (each part
+    on its own clock: the same t, or a governor's s for one); OK or CHART.
     """
-    r = part_reference(kp, pp, t, q[0:3], zeta[0:2], has_zeta, zr[0:2], zrd[0:2])
+    r = part_reference(kp, pp, tp, q[0:3], zeta[0:2], has_zeta, zr[0:2], zrd[0:2])
     if r != OK:
         return r
-    return part_reference(ka, pa, t, q[3:8], zeta[2:4], has_zeta, zr[2:4], zrd[2:4])
+    return part_reference(ka, pa, ta, q[3:8], zeta[2:4], has_zeta, zr[2:4], zrd[2:4])
 
 
 @_jit
-def robot_at_step(kp, pp, ka, pa, t, q):  # pragma: no cover - compiled
+def robot_at_step(kp, pp, ka, pa, tp, ta, q):  # pragma: no cover - compiled
     """The parts' re-planning before a control step (:func:`.law_kernels.part_at_step`)
-    at the measured q (8,): the larger outcome of the two (SAME, CHANGED or PLAN).
+    at the measured q (8,), the platform's at time ``tp``, the arm's at ``ta``: the larger
+    outcome of the two (SAME, CHANGED or PLAN).
     """
     code = law_kernels.SAME
     if kp >= law_kernels.FIRST:
-        code = max(code, law_kernels.part_at_step(kp, pp, t, q[0:3]))
+        code = max(code, law_kernels.part_at_step(kp, pp, tp, q[0:3]))
     if ka >= law_kernels.FIRST:
-        code = max(code, law_kernels.part_at_step(ka, pa, t, q[3:8]))
+        code = max(code, law_kernels.part_at_step(ka, pa, ta, q[3:8]))
     return code
 
 
@@ -95,4 +97,4 @@ def warm() -> None:
     compile here fails at load, not in the middle of a run.
     """
     z = np.zeros(4)
-    robot_reference(HOLD, z, HOLD, z, 0.0, np.zeros(8), z, False, np.zeros(4), np.zeros(4))
+    robot_reference(HOLD, z, HOLD, z, 0.0, 0.0, np.zeros(8), z, False, np.zeros(4), np.zeros(4))

@@ -36,6 +36,7 @@ from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco.compiled.arguments import Laws, MjViews, Motors, Workspace
 from nhmm.plants.mujoco.compiled.contact_kernels import compensate, measure_slip  # noqa: F401 (re-exported)
 from nhmm.plants.mujoco.compiled.dynamic_kernels import exact_torque, solve, starred
+from nhmm.plants.mujoco.native.cruise import governed_reference
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -185,7 +186,7 @@ def admissible(qpos, qvel, xmat, par, q, z, zg, G, gdz, R):  # pragma: no cover 
 
 
 @_jit
-def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
+def control(mj, par, ws, motors, laws, Km, t, gov):  # pragma: no cover - compiled
     """One control step of the exact linearization with compiled laws, after ``mj_step1``
     and ``mj_fullM`` (into ``ws.M``): q, ζ, G, Ġζ (:func:`admissible`); the laws' (ζr, ζ̇r)
     (:func:`nhmm.control.kernels.robot_reference`); the starred terms; τ written to
@@ -199,6 +200,9 @@ def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
         laws: Its :class:`.arguments.Laws`.
         Km: The exact linearization's gain [1/s].
         t: Time [s].
+        gov: A governed robot's governor array (:mod:`.native.cruise`), which cruises
+            this step: its command at λ = 1 (:func:`.native.cruise.governed_reference`);
+            empty for an ungoverned robot (the laws at t).
 
     Returns:
         0, 1 (the law's state is off the arm's chart) or 2 (τ singular or not finite);
@@ -207,12 +211,12 @@ def control(mj, par, ws, motors, laws, Km, t):  # pragma: no cover - compiled
     mj, ws, motors, laws = MjViews(*mj), Workspace(*ws), Motors(*motors), Laws(*laws)
     admissible(mj.qpos, mj.qvel, mj.xmat, par, ws.q, ws.z, ws.z, ws.G, ws.gdz, ws.R)
     q, z, zr, zrd = ws.q, ws.z, ws.zr, ws.zrd
-    if (
-        robot_reference(
-            laws.kinds[0], laws.platform, laws.kinds[1], laws.arm, t, q, z, True, zr, zrd
-        )
-        != 0
-    ):
+    kinds = laws.kinds
+    if gov.shape[0] == 0:
+        r = robot_reference(kinds[0], laws.platform, kinds[1], laws.arm, t, t, q, z, True, zr, zrd)
+    else:  # the governor's cruise: its line at λ = 1, λ̇ = 0 (τ₀ of Governing.torque)
+        r = governed_reference(gov, kinds, laws.platform, laws.arm, t, q, z, False, zr, zrd)
+    if r != 0:
         return 1
     act, B = motors.act, motors.B
     starred(ws.M, mj.bias, ws.gdz, mj.passive, ws.G, act, B, ws.Q, ws.Bs, ws.CD, ws.tmp)

@@ -33,7 +33,7 @@ from nhmm.plants.mujoco.divergence import (
 )
 from nhmm.plants.mujoco.governor import cruising
 from nhmm.plants.mujoco.index import ModelIndex
-from nhmm.plants.mujoco.native.cruise import GOV_LEN
+from nhmm.plants.mujoco.native.cruise import GOV_LEN, NO_GOV
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.rolling import rolling_geoms
@@ -287,7 +287,7 @@ class StepKernels:
         assert plant.dynamic is not None
         t = float(d.time)
         r = self.k.control(
-            self._mj, self.par, self._ws, self._motors, self._laws, plant.dynamic.Km, t
+            self._mj, self.par, self._ws, self._motors, self._laws, plant.dynamic.Km, t, NO_GOV
         )
         if r == 1:  # the reference raises the chart's error, naming the values
             controller.reference(t, self.ws.q.copy(), self.ws.z.copy())

@@ -2,13 +2,13 @@
 and the per-step path's cruise (:mod:`..native.cruise` holds the arithmetic both paths run).
 
 A governed run cruises in compiled code when every law is compiled (one that re-plans in
-the law table), both parts are on the clock, and each law depends on q only and predicts
-its jumps in the table (``time_to_jump`` the default inf, or ``kernel_time_to_jump``):
-then the clock s does not enter ζr, and :meth:`.Governing.torque`'s early return is
-decided by λ, the governor's jump flag, σ (braking matters), the laws' check at s, the last
-step's friction use and |τ₀| (:mod:`..native.cruise`). Astolfi's law with or without
-restarts and a held part cruise so; Zhang–Hirschorn, the plans and the other time-varying
-laws do not (their steps keep the Python governor).
+the law table) and each law on the clock predicts its jumps in the table (``time_to_jump``
+the default inf, or ``kernel_time_to_jump``). Each law is evaluated at its own clock (s on
+the clock, the run's t off it), ∂_sζr taken apart when a law on the clock depends on s, as
+:meth:`.GovernedController.line` does (:func:`..native.cruise.governed_reference`); and
+:meth:`.Governing.torque`'s early return is decided by λ, the governor's jump flag, σ
+(braking matters), the laws' check, the last step's friction use and |τ₀|
+(:mod:`..native.cruise`).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 
 from nhmm.control.base import PartController, RobotController, part_time_invariant
-from nhmm.control.governor import GovernedController
+from nhmm.control.governor import PARTS, GovernedController
 from nhmm.plants.mujoco.native import cruise
 from nhmm.plants.mujoco.reference.step import reference_torque
 from nhmm.plants.mujoco.stepper import StepPlant
@@ -35,18 +35,16 @@ def why_not_cruising(controller: GovernedController) -> str | None:
     why = []
     if controller.limits is None:
         why.append("its λ is fixed")
-    if not controller.all_parts:
-        why.append("one part keeps the run's time (the governor re-times the other alone)")
-    for part in (controller.platform, controller.arm):
+    for part_name, part in (("platform", controller.platform), ("arm", controller.arm)):
         name, kind = type(part).__name__, type(part)
-        if getattr(part, "replans", False) and not getattr(kind, "kernel_replans", False):
+        if getattr(part, "replans", False) and not getattr(part, "kernel_replans", False):
             why.append(f"its law {name} re-plans in Python")
-        if not part_time_invariant(part):
-            why.append(f"its law {name} depends on the clock s")
+        if part_name not in controller.parts:
+            continue  # off the clock: not braked for
         in_python = getattr(kind, "time_to_jump", PartController.time_to_jump) is not (
             PartController.time_to_jump
         )
-        if in_python and not getattr(kind, "kernel_time_to_jump", False):
+        if in_python and not getattr(part, "kernel_time_to_jump", False):
             why.append(f"its law {name} predicts jumps in Python (time_to_jump)")
     return "; ".join(why) or None
 
@@ -61,6 +59,11 @@ def cruise_laws(
         return None
     laws = RobotController(controller.platform, controller.arm).compiled_laws()
     if laws is not None:
+        on = [part in controller.parts for part in PARTS]
+        g[cruise.CLOCK] = (cruise.ON_PLATFORM if on[0] else 0) | (cruise.ON_ARM if on[1] else 0)
+        parts = (controller.platform, controller.arm)
+        varying = any(o and not part_time_invariant(p) for o, p in zip(on, parts, strict=True))
+        g[cruise.VARYING] = 1.0 if varying else 0.0
         room, friction = plant.governing.cruise_limits()
         g[cruise.ROOM :] = room
         g[cruise.FRICTION] = friction
@@ -105,7 +108,7 @@ def cruise_or_govern(
         assert plant.dynamic is not None
         k = fast.k
         status = k.control(fast._mj, fast.par, fast._ws, fast._motors, fast._laws,
-                           plant.dynamic.Km, t)  # fmt: skip
+                           plant.dynamic.Km, t, g)  # fmt: skip
         if status == 0 and cruise.cruise_room(g, fast.ws.tau):
             controller.start_step(t, 0.0)
             return

@@ -49,10 +49,10 @@ from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.cruise import (
     GOV_LEN,
     RESUME,
-    clock_at,
     cruise_before,
     cruise_clear,
     cruise_room,
+    part_times,
     start_cruise,
 )
 from nhmm.plants.mujoco.native.memory import (
@@ -121,7 +121,8 @@ def _control(o, r, nd, m, d, law, g, t, q):  # pragma: no cover - compiled
         return GOVERN
     _call3(o.mj_fullM, m, d, r.M)
     ws = workspace(r, nd)
-    status = control(mj_views(d, o, nd), params(r), ws, motors(r, nd), law, r.km, t)
+    gov = g if r.governed else g[:0]
+    status = control(mj_views(d, o, nd), params(r), ws, motors(r, nd), law, r.km, t, gov)
     if r.governed:
         if status != 0 or not cruise_room(g, ws.tau):
             return GOVERN  # the Python governor chooses, or raises the reference's error
@@ -156,10 +157,13 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
         par = params(r)
         read_qz(_field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv), par, par[0].gear_wheels, q, z)
     if replans and not resume:
-        if r.governed:  # at the clock s; a change or a plan: the Python governor's step
-            robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm,
-                          clock_at(g, time[0])[0], q)  # fmt: skip
-        elif robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], q) == PLAN:
+        if r.governed:  # each at its clock; a change or a plan: the Python governor's step
+            tp, ta = part_times(g, time[0])
+            robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, tp, ta, q)
+        elif (
+            robot_at_step(law.kinds[0], law.platform, law.kinds[1], law.arm, time[0], time[0], q)
+            == PLAN
+        ):
             return REPLAN
     for i in range(k):
         if i == 0 and resume:

@@ -14,7 +14,7 @@ import numpy as np
 from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN as ACC_LEN
 from nhmm.plants.mujoco.compiled.kernels import read_qz
-from nhmm.plants.mujoco.native.cruise import GOV_LEN, governed_row
+from nhmm.plants.mujoco.native.cruise import GOV_LEN, clock_at, governed_reference
 from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
     CONTACTS,
@@ -38,8 +38,9 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 @_jit
 def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
     """What a run logs of the robot of table record ``r``: its time, q, ζ, the law's
-    (ζr, ζ̇r) at the controller's q along ζ, and the motor torques; False if the law's
-    state is off the arm's chart (ζr, ζ̇r are then not written).
+    (ζr, ζ̇r) at the controller's q along ζ (a governed robot's: its command,
+    :func:`.cruise.governed_reference`), and the motor torques; False if the law's state
+    is off the arm's chart (ζr, ζ̇r are then not written).
     """
     d = r.d
     qpos, qvel = _field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv)
@@ -52,8 +53,13 @@ def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
     for i in range(nd.nu):
         tau[i] = force[i]
     kinds = law.kinds
+    if r.governed:  # the command λ ζr and its derivative, each law at its own clock
+        g = _f64(r.gov, GOV_LEN)
+        return governed_reference(g, kinds, law.platform, law.arm, t[0], qfb, z, True, zr, zrd) == 0
+    tt = t[0]
     return (
-        robot_reference(kinds[0], law.platform, kinds[1], law.arm, t[0], qfb, z, True, zr, zrd) == 0
+        robot_reference(kinds[0], law.platform, kinds[1], law.arm, tt, tt, qfb, z, True, zr, zrd)
+        == 0
     )
 
 
@@ -128,9 +134,10 @@ def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cove
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
-    if row.governed:  # the command λ ζr, its derivative, and (λ, s)
-        g = _f64(row.gov, GOV_LEN)
-        governed_row(g, lt[r, b], lzr[r, b], lzrd[r, b], _f64(row.gov_log, 2 * r + 2)[2 * r :])
+    if row.governed:  # (λ, s)
+        s, lam = clock_at(_f64(row.gov, GOV_LEN), lt[r, b])
+        out = _f64(row.gov_log, 2 * r + 2)
+        out[2 * r], out[2 * r + 1] = lam, s
     logged[b] = r + 1
     if every > 0 and r % every == 0:
         j = r // every
