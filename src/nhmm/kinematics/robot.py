@@ -4,22 +4,34 @@ from __future__ import annotations
 
 from math import cos, sin
 
+from nhmm.compiled import jitable
 from nhmm.kinematics.chart import Vec
 from nhmm.kinematics.ncs_arm import GearRatios
 
 
-def qdot(q: Vec, zeta: Vec, ratios: GearRatios) -> list[float]:
-    """q̇ = G(q) ζ without building G (the hot path of the kinematic plant)."""
+@jitable
+def robot_qdot(
+    q: Vec, v: float, w: float, e1: float, e2: float, a2: float, a3: float
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """q̇ = G(q) ζ (8 numbers) at q (8,) for ζ = (v, w, η1, η2) and the gear ratios a2, a3:
+    the one definition, compiled into the kinematic plant's native path
+    (:mod:`nhmm.plants.kinematic_native`) and called as Python by :func:`qdot`.
+    """
     th, t1, t2 = q[2], q[3], q[4]
-    v, w, e1, e2 = zeta
     c1 = cos(t1)
-    return [
+    return (
         v * cos(th),
         v * sin(th),
         w,
         e1,
-        ratios.a2 * sin(t1) * e2,
-        ratios.a3 * sin(t2) * c1 * e2,
+        a2 * sin(t1) * e2,
+        a3 * sin(t2) * c1 * e2,
         c1 * cos(t2) * e2,
         e2,
-    ]
+    )
+
+
+def qdot(q: Vec, zeta: Vec, ratios: GearRatios) -> list[float]:
+    """q̇ = G(q) ζ without building G (the hot path of the kinematic plant): :func:`robot_qdot`."""
+    v, w, e1, e2 = zeta
+    return list(robot_qdot(q, v, w, e1, e2, ratios.a2, ratios.a3))

@@ -8,6 +8,11 @@ a law scheduled to switch at a step boundary (the NCS plan ending at T) is
 integrated with its one-sided limits; time is kept as k·dt (no drift);
 for the discontinuous laws see the step bound of each (e.g.
 :meth:`nhmm.control.ZhangHirschorn.max_step`), which the runner enforces.
+
+A controller whose both laws are compiled runs natively (:meth:`KinematicPlant.run_steps`:
+whole stretches of steps and logged rows in one compiled call,
+:mod:`nhmm.plants.kinematic_native`), with the same bits as the Python loop where both
+evaluate the same compiled laws (``tests/test_kinematic_native.py``).
 """
 
 from __future__ import annotations
@@ -16,11 +21,15 @@ from math import inf, nextafter
 
 import numpy as np
 
+from nhmm.compiled import load
 from nhmm.control.base import RobotController
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
-from nhmm.plants.base import Plant
+from nhmm.plants.base import Plant, RunLog
 from nhmm.state import NQ, NZETA
+
+NATIVE = "nhmm.plants.kinematic_native"
+"""The kernel module of the native path."""
 
 
 class KinematicPlant(Plant):
@@ -64,6 +73,60 @@ class KinematicPlant(Plant):
         self._controller = controller
         self._k += 1
         self._t = self._k * dt
+
+    def why_not_native(self, controller: RobotController) -> str | None:
+        """Why :meth:`run_steps` cannot run ``controller`` natively (a sentence), or None:
+        it can when both its laws are compiled
+        (:meth:`~nhmm.control.base.RobotController.compiled_laws`) and the kernels load.
+        """
+        if type(controller) is not RobotController:
+            return f"the controller is a {type(controller).__name__}, not a RobotController"
+        if load(NATIVE) is None:
+            return "the compiled path is off (NHMM_COMPILED=0) or numba cannot load here"
+        if controller.compiled_laws() is None:
+            return "a part's law is not compiled (a law in Python, or one that re-plans in Python)"
+        return None
+
+    def run_steps(self, controller: RobotController, dt: float, n: int, log: RunLog) -> None:
+        """:meth:`Plant.run_steps`: natively where :meth:`why_not_native` is None, else the
+        Python loop. The native stretch stops before a step whose plan the law makes in
+        Python or whose law is off its chart, and at a row that fails the state check:
+        the Python loop takes that step, or logs that row (making the plan, or raising
+        the error the Python loop raises at the same step), and the stretch goes on. A
+        run that records from its rows (``log.record_every``) logs each row in Python.
+        """
+        kernels = load(NATIVE) if type(controller) is RobotController else None
+        laws = controller.compiled_laws() if kernels is not None else None
+        if kernels is None or laws is None:
+            return Plant.run_steps(self, controller, dt, n, log)
+        if log.k == 0 and log.rows == 0:
+            log.instant()
+        (kp, pp), (ka, pa) = laws
+        write_rows = log.record_every == 0
+        rows = np.array([log.rows], dtype=np.int64)
+        logs = (rows, log.t, log.q, log.zeta, log.zeta_ref, log.zeta_ref_dot)
+        has_arm = bool(getattr(log, "has_arm", True))
+        end = log.k + n
+        while log.k < end:
+            q = np.array(self._q, dtype=float)
+            rows[0] = log.rows
+            status, done = kernels.run_stretch(
+                (kp, pp, ka, pa), self.ratios.a2, self.ratios.a3, dt, q, (self._k, log.k),
+                end - log.k, log.every, controller.replans, has_arm, write_rows, logs,
+            )  # fmt: skip
+            self._q, self._controller = q.tolist(), controller
+            self._k += done
+            self._t = self._k * dt
+            log.k += done
+            controller.forget()  # the laws' state may have moved under the memo
+            if rows[0] > log.rows:
+                log.rows = int(rows[0])
+                log.written(log.rows, None)
+            if status == kernels.STEP:  # the Python loop's step: a plan, or the error
+                Plant.run_steps(self, controller, dt, 1, log)
+            elif status == kernels.ROW:  # the Python loop's row: recorded, or the error
+                log.instant()
+        return None
 
     @property
     def t(self) -> float:
