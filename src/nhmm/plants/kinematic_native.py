@@ -41,7 +41,11 @@ _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
 @_jit
 def _rate(kp, pp, ka, pa, a2, a3, t, q, zeta, zr, zrd, out):  # pragma: no cover - compiled
-    """q̇ = G(q) ζr(t, q) into ``out`` (8,); False if a law is off its chart."""
+    """q̇ = G(q) ζr(t, q) into ``out`` (8,); False if a law is off its chart, or an angle
+    of q is infinite (where Python's ``math.cos`` raises, numba's gives NaN).
+    """
+    if math.isinf(q[2]) or math.isinf(q[3]) or math.isinf(q[4]):
+        return False
     if robot_reference(kp, pp, ka, pa, t, q, zeta, False, zr, zrd) != 0:
         return False
     d = robot_qdot(q, zr[0], zr[1], zr[2], zr[3], a2, a3)
