@@ -147,3 +147,25 @@ def test_with_the_compiled_path_off_the_python_loop_runs(monkeypatch, stretches)
     assert "NHMM_COMPILED=0" in (make_plant("kinematic", sc).why_not_native(controller) or "")
     assert simulate(sc, plant="kinematic", duration=0.05, progress=False).completed
     assert not stretches
+
+
+def test_a_recorded_run_records_what_the_python_loop_records(tmp_path, monkeypatch, stretches):
+    """A run whose recorders draw from its rows logs each row in Python (status ROW): the
+    MCAP holds the same messages, to the bit, as the Python loop's."""
+    from test_recording import read_mcap
+
+    sc = load_scenario(bundled_scenario_dir() / "lit_7_2_platform_samson.toml")
+    native = simulate(
+        sc, plant="kinematic", duration=0.6, progress=False, record_dir=tmp_path / "n"
+    )
+    assert kinematic_native.ROW in stretches
+    with monkeypatch.context() as m:
+        _python_loop(m)
+        loop = simulate(
+            sc, plant="kinematic", duration=0.6, progress=False, record_dir=tmp_path / "p"
+        )
+    _same(native, loop, "lit_7_2_platform_samson recorded")
+    a, b = read_mcap(tmp_path / "n" / "run.mcap")[1], read_mcap(tmp_path / "p" / "run.mcap")[1]
+    assert a.keys() == b.keys() and a["/tf"]
+    for topic in a:
+        assert a[topic] == b[topic], topic
