@@ -97,7 +97,8 @@ class Plant(ABC):
     # ----- optional capabilities: defaults for a plant that lacks them ----------------------
     def why_not_native(self, controller: RobotController) -> str | None:
         """Why :meth:`run_steps` cannot run ``controller`` in one compiled call per stretch
-        (a sentence), or None when it can. Default: no plant but the mujoco plant can.
+        (a sentence), or None when it can. Default: no plant but the mujoco and kinematic
+        plants can.
         """
         return f"the {self.name} plant has no native path"
 
@@ -106,8 +107,9 @@ class Plant(ABC):
         on a run's first call, its start) into ``log``; ``log.k`` counts the steps.
 
         Default: the Python loop, :meth:`RobotController.at_step` where a part re-plans,
-        :meth:`step`, and :meth:`RunLog.instant` at each logged instant. The mujoco plant
-        runs the stretch in one compiled call where it can (:meth:`why_not_native`).
+        :meth:`step`, and :meth:`RunLog.instant` at each logged instant. The mujoco and
+        kinematic plants run the stretch in one compiled call where they can
+        (:meth:`why_not_native`).
         """
         if log.k == 0 and log.rows == 0:
             log.instant()
