@@ -46,7 +46,7 @@ def _rate(kp, pp, ka, pa, a2, a3, t, q, zeta, zr, zrd, out):  # pragma: no cover
     """
     if math.isinf(q[2]) or math.isinf(q[3]) or math.isinf(q[4]):
         return False
-    if robot_reference(kp, pp, ka, pa, t, q, zeta, False, zr, zrd) != 0:
+    if robot_reference(kp, pp, ka, pa, t, t, q, zeta, False, zr, zrd) != 0:
         return False
     d = robot_qdot(q, zr[0], zr[1], zr[2], zr[3], a2, a3)
     for i in range(8):
@@ -101,7 +101,7 @@ def run_stretch(
     h2, h6 = 0.5 * dt, dt / 6.0
     for i in range(n):
         t = k_plant * dt
-        if replans and robot_at_step(kp, pp, ka, pa, t, q) == PLAN:
+        if replans and robot_at_step(kp, pp, ka, pa, t, t, q) == PLAN:
             return STEP, i
         if not _rate(kp, pp, ka, pa, a2, a3, np.nextafter(t, np.inf), q, zeta, zr, zrd, k1):
             return STEP, i
@@ -127,7 +127,7 @@ def run_stretch(
         if not write_rows:
             return ROW, i + 1
         t = k_plant * dt
-        if robot_reference(kp, pp, ka, pa, t, q, zeta, False, zr, zrd) != 0:
+        if robot_reference(kp, pp, ka, pa, t, t, q, zeta, False, zr, zrd) != 0:
             return ROW, i + 1
         if not _row_ok(q, zr, has_arm):
             return ROW, i + 1
