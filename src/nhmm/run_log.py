@@ -63,6 +63,8 @@ class RunLogger:
         self.gov = gov
         self.governor = np.full((rows if gov is not None else 0, 2), np.nan)
         """λ and the law's clock s at each logged instant (a governed run)."""
+        self.governor_rate = np.full(rows if gov is not None else 0, np.nan)
+        """λ̇ [1/s] at each logged instant: the rate of the control step that ended there."""
         self.record_every = session.every if session is not None and not per_frame else 0
         self.sent = 0
         """Recorded rows handed to the recordings by :meth:`written`."""
@@ -84,6 +86,7 @@ class RunLogger:
         if self.gov is not None:
             s_now, lam_now = self.gov.clock.at(t)
             self.governor[i] = lam_now, s_now
+            self.governor_rate[i] = self.gov.clock.lam_dot
         self.rows = i + 1
         self.check(i)
         if self.session is not None:
@@ -97,8 +100,8 @@ class RunLogger:
         """The plant wrote the rows before ``rows`` itself (the last checked); hand the
         recorded ones among them to the recordings: with ``recorded`` = (qpos, slip
         sample) of every :attr:`record_every`-th row, to be drawn on the writers' thread
-        (:meth:`.RecordingSession.write_logged`), else, per frame, the last row from the
-        live plant.
+        (:meth:`.RecordingSession.write_logged`; a governed run's with its logged λ, λ̇
+        and s), else, per frame, the last row from the live plant.
         """
         session = self.session
         last = rows - 1
@@ -117,5 +120,8 @@ class RunLogger:
                     ("t", "q", "zeta", "zeta_ref", "zeta_ref_dot", "torque")}  # fmt: skip
             data["qpos"] = recorded[0][self.sent : upto].copy()
             data["slip"] = recorded[1][self.sent : upto].copy()
+            if self.gov is not None:
+                lam, s = self.governor[at].T
+                data["governor"] = np.column_stack((lam, self.governor_rate[at], s))
             session.write_logged(data)
             self.sent = upto

@@ -17,7 +17,7 @@ from nhmm.control.base import RobotController
 from nhmm.errors import ScenarioError
 from nhmm.model import Parts
 from nhmm.plants.base import Plant
-from nhmm.recording.frames import Frame, scene_geometry
+from nhmm.recording.frames import GOVERNOR_SIGNALS, Frame, scene_geometry
 from nhmm.recording.writer_thread import Recorder, WriterThread
 from nhmm.scenario import Scenario
 from nhmm.targets import errors as target_errors
@@ -200,7 +200,8 @@ class RecordingSession:
         """The frames of recorded rows of a native run (:mod:`nhmm.native_run`), drawn on
         the writers' thread: ``rows`` holds, per frame, ``t``, ``q``, ``zeta``,
         ``zeta_ref``, ``zeta_ref_dot``, ``torque`` (as logged), ``qpos`` (for the bodies'
-        poses) and ``slip`` (the slip meter's sample, :func:`.compiled_slip.slip_last`).
+        poses), ``slip`` (the slip meter's sample, :func:`.compiled_slip.slip_last`) and,
+        for a governed run, ``governor``: (λ, λ̇, s) as logged, shape (frames, 3).
         """
         assert self.from_log and isinstance(self.recorders[0], WriterThread)
         self.recorders[0].write(lambda: self._frames_of(rows))
@@ -217,6 +218,7 @@ class RecordingSession:
         t, q = rows["t"], rows["q"]
         errs = target_errors(self.sc, self.controller.platform, t, q)
         names = list(self.plant.torques())
+        gov = rows.get("governor")
         out = []
         for i in range(len(t)):
             d.qpos[:] = rows["qpos"][i]
@@ -235,7 +237,7 @@ class RecordingSession:
                     dict(zip(names, rows["torque"][i].tolist(), strict=True)),
                     {k: float(v[i]) for k, v in errs.items()},
                     slip_last(rows["slip"][i]),
-                    {},
+                    {} if gov is None else _signals(gov[i]),
                     target,
                 )
             )
@@ -260,3 +262,8 @@ class RecordingSession:
         self.recorders = []
         if errors:
             raise errors[0]
+
+
+def _signals(row: np.ndarray) -> dict[str, float]:
+    """A frame's governor signals from a logged (λ, λ̇, s), shape (3,)."""
+    return dict(zip(GOVERNOR_SIGNALS, row.tolist(), strict=True))

@@ -20,6 +20,7 @@ import numpy as np
 
 from nhmm.plants.mujoco.compiled.slip import LAST_LEN
 from nhmm.plants.mujoco.governor.cruising import clock_in, clock_out
+from nhmm.plants.mujoco.native.cruise import RESUME
 from nhmm.plants.mujoco.native.steps import NativeSteps
 from nhmm.plants.mujoco.stepper import StepPlant
 from nhmm.state import ARM_Q, NQ, NZETA, PLATFORM_Q
@@ -49,6 +50,8 @@ class NativeGroup:
             sample into :attr:`rec` (what a recorder draws a frame from); 0: none.
         gov_logs: Where each governed robot's logged (λ, s) go, shape (rows, 2); None:
             new arrays of NaN (:attr:`gov_logs`).
+        gov_rates: Where each governed robot's logged λ̇ [1/s] go, shape (rows,); None:
+            new arrays of NaN (:attr:`gov_rates`).
     """
 
     def __init__(
@@ -61,6 +64,7 @@ class NativeGroup:
         logs: Logs | None = None,
         record_every: int = 0,
         gov_logs: Sequence[np.ndarray | None] | None = None,
+        gov_rates: Sequence[np.ndarray | None] | None = None,
     ) -> None:
         for plant, controller in runs:
             why = plant.why_not_native(controller)
@@ -97,12 +101,15 @@ class NativeGroup:
         self.dt = dt
         self.governed = [j for j, p in enumerate(self.plants) if _fast(p).governed]
         """The robots whose governor cruises natively (:mod:`..governor.cruising`)."""
-        given = gov_logs or [None] * b
+        given, rates = gov_logs or [None] * b, gov_rates or [None] * b
         self.gov_logs: dict[int, np.ndarray] = {}
         """Each governed robot's logged (λ, s), shape (rows, 2)."""
+        self.gov_rates: dict[int, np.ndarray] = {}
+        """Each governed robot's logged λ̇ [1/s], shape (rows,) (:meth:`_rates_of`)."""
         for j in self.governed:
-            log = given[j]
+            log, rate = given[j], rates[j]
             self.gov_logs[j] = np.full((rows, 2), nan) if log is None else log
+            self.gov_rates[j] = np.full(rows, nan) if rate is None else rate
             native.govern_into(j, self.gov_logs[j])
 
     @staticmethod
@@ -132,6 +139,7 @@ class NativeGroup:
 
         codes = self.native.k
         while ids.size:
+            marks = {g: self._rate_mark(g) for g in self.governed}
             for g in self.governed:
                 clock_in(
                     cast("GovernedController", self.controllers[g]), _fast(self.plants[g]).gov_state
@@ -147,6 +155,7 @@ class NativeGroup:
                 for g in self.governed:
                     gov = cast("GovernedController", self.controllers[g])
                     clock_out(_fast(self.plants[g]).gov_state, gov)
+                    self._rates_of(g, *marks[g])
             ids = np.flatnonzero(
                 (self.native.status == codes.REPLAN) | (self.native.status == codes.GOVERN)
             )
@@ -157,6 +166,26 @@ class NativeGroup:
                     self.govern(int(j))
                 self.native.status[j] = codes.OK
 
+    def _rate_mark(self, j: int) -> tuple[int, int, float]:
+        """Before a stretch of governed robot j: its rows logged so far, the step whose
+        row takes the λ̇ the governor's clock holds now, and that λ̇ (:meth:`_rates_of`).
+        """
+        resume = _fast(self.plants[j]).gov_state[RESUME] != 0.0
+        lam_dot = cast("GovernedController", self.controllers[j]).clock.lam_dot
+        return int(self.logged[j]), int(self.done[j]) + int(resume), lam_dot
+
+    def _rates_of(self, j: int, first: int, step: int, lam_dot: float) -> None:
+        """The λ̇ of the rows robot j logged in a stretch (from row ``first``), as the
+        Python loop logs them (:meth:`.GovernedController.signals`): 0 after a cruised
+        step (:func:`..native.cruise.start_cruise`); the clock's ``lam_dot`` at the start
+        row or after the step the Python governor chose it for (``step``: the start, or
+        the step the stretch resumes, :meth:`govern`); no other step leaves the cruise.
+        """
+        rates, end = self.gov_rates[j], int(self.logged[j])
+        rates[first:end] = 0.0
+        if step % self.log_every == 0 and first <= step // self.log_every < end:
+            rates[step // self.log_every] = lam_dot
+
     def govern(self, j: int) -> None:
         """Robot j stopped in a step its governor does not cruise through (status
         ``GOVERN``, after mj_step1): the laws' check of the step in Python (the native
@@ -164,7 +193,6 @@ class NativeGroup:
         made here, :meth:`.GovernedController.at_step`), then the Python governor sets
         ``ctrl`` (:func:`.reference.step.reference_torque`), and the step resumes natively.
         """
-        from nhmm.plants.mujoco.native.cruise import RESUME
         from nhmm.plants.mujoco.reference.step import reference_torque
 
         gov = cast("GovernedController", self.controllers[j])
@@ -222,16 +250,10 @@ def run_natively(
     """:meth:`~nhmm.plants.base.Plant.run_steps` of one plant on the native path: ``n``
     control steps in one compiled call, the logged rows written into ``log``'s arrays
     (the start's too, on the run's first call), then ``log.written``; a failure raises
-    the error the Python loop raises, at the same step (``log.k``). A governed run that
-    records keeps the Python loop (the same bits, :mod:`..governor.cruising`): the frames
-    drawn from a native run's rows (:meth:`.RecordingSession.write_logged`) carry no
-    governor signals yet.
+    the error the Python loop raises, at the same step (``log.k``). A governed run's
+    logged (λ, s) and λ̇ go to ``log.governor`` and ``log.governor_rate`` (the frames
+    drawn from them carry the governor's signals, :meth:`.RecordingSession.write_logged`).
     """
-    from nhmm.control.governor import GovernedController
-    from nhmm.plants.base import Plant
-
-    if log.record_every and isinstance(controller, GovernedController):
-        return Plant.run_steps(cast("Plant", plant), controller, dt, n, log)
     cached = plant.native_run
     if cached is None or cached[0] is not log:
         logs = cast(Logs, tuple(a[:, None] for a in (
@@ -245,6 +267,7 @@ def run_natively(
             logs,
             log.record_every,
             [getattr(log, "governor", None)],
+            [getattr(log, "governor_rate", None)],
         )
         plant.native_run = cached = (log, group)
     group = cached[1]
