@@ -48,11 +48,18 @@ AT_FLUSH = ("/world/path", "/world/target")
 
 # traction_7_2 keeps λ = 1 (cruises nearly throughout); paper_7_2 re-times its law from the
 # start (the Python governor's steps, λ̇ != 0, among the cruise's). Both run natively
-# (Plant.why_not_native is None). Every 2nd logged row is recorded (500 Hz at log_dt 1 ms),
-# so that rows after steps of the Python governor are among the frames.
-@pytest.mark.parametrize("name", ["traction_7_2_platform_astolfi", "paper_7_2_platform_astolfi"])
+# (Plant.why_not_native is None). Every 2nd logged row is recorded (500 Hz at log_dt 1 ms,
+# 250 Hz at 2 ms), so that rows after steps of the Python governor are among the frames.
+@pytest.mark.parametrize(
+    ("name", "log_dt"),
+    [
+        ("traction_7_2_platform_astolfi", 0.001),
+        ("paper_7_2_platform_astolfi", 0.001),
+        ("paper_7_2_platform_astolfi", 0.002),  # a logged row every 2nd control step
+    ],
+)
 def test_a_governed_native_run_records_what_the_python_loop_records(
-    name, tmp_path, monkeypatch, compiled_path
+    name, log_dt, tmp_path, monkeypatch, compiled_path
 ):
     from nhmm.plants.mujoco.native.steps import NativeSteps
     from nhmm.recording.session import RecordingSession
@@ -62,8 +69,8 @@ def test_a_governed_native_run_records_what_the_python_loop_records(
     monkeypatch.setattr(
         RecordingSession, "write_logged", lambda self, rows: calls.append(1) or drawn(self, rows)
     )
-    sc = load_scenario(SCENARIOS / f"{name}.toml")
-    opts = RecordOptions(rate_hz=500)
+    sc = load_scenario(SCENARIOS / f"{name}.toml").with_overrides({"integration.log_dt": log_dt})
+    opts = RecordOptions(rate_hz=500 if log_dt == 0.001 else 250)
     kw = dict(plant="mujoco", duration=1.0, progress=False, record=opts)
     native = simulate(sc, record_dir=tmp_path / "n", **kw)
     assert calls  # the native run drew its frames from its logged rows
@@ -74,7 +81,8 @@ def test_a_governed_native_run_records_what_the_python_loop_records(
     np.testing.assert_array_equal(native.governor, loop.governor)
 
     a, b = mcap_messages(tmp_path / "n" / "run.mcap"), mcap_messages(tmp_path / "p" / "run.mcap")
-    assert a.keys() == b.keys() and len(a["/governor"]) == 501  # t = 0, 2 ms, ..., 1 s
+    frames = 501 if log_dt == 0.001 else 251  # t = 0, 2 ms (or 4 ms), ..., 1 s
+    assert a.keys() == b.keys() and len(a["/governor"]) == frames
     for topic in a:
         assert a[topic] == b[topic], topic
     import json
@@ -87,7 +95,7 @@ def test_a_governed_native_run_records_what_the_python_loop_records(
         assert min(m["lambda"] for m in gov) < 1.0
 
     ra, rb = rrd_series(tmp_path / "n" / "run.rrd"), rrd_series(tmp_path / "p" / "run.rrd")
-    assert ra.keys() == rb.keys() and len(ra["/signals/governor/lambda"]) == 501
+    assert ra.keys() == rb.keys() and len(ra["/signals/governor/lambda"]) == frames
     for entity in ra:
         if entity in AT_FLUSH:  # the last one: the whole path, at the last frame
             assert ra[entity][-1] == rb[entity][-1], entity
