@@ -105,12 +105,15 @@ class NativeGroup:
         self.gov_logs: dict[int, np.ndarray] = {}
         """Each governed robot's logged (λ, s), shape (rows, 2)."""
         self.gov_rates: dict[int, np.ndarray] = {}
-        """Each governed robot's logged λ̇ [1/s], shape (rows,) (:meth:`_rates_of`)."""
+        """Each governed robot's logged λ̇ [1/s], shape (rows,)."""
+        self._gov_rows: dict[int, np.ndarray] = {}
+        """Each governed robot's rows as the native loop logs them: (λ, s, λ̇), (rows, 3)."""
         for j in self.governed:
             log, rate = given[j], rates[j]
             self.gov_logs[j] = np.full((rows, 2), nan) if log is None else log
             self.gov_rates[j] = np.full(rows, nan) if rate is None else rate
-            native.govern_into(j, self.gov_logs[j])
+            self._gov_rows[j] = np.full((rows, 3), nan)
+            native.govern_into(j, self._gov_rows[j])
 
     @staticmethod
     def key(plant: Plant, dt: float) -> tuple[int | float, ...]:
@@ -139,7 +142,7 @@ class NativeGroup:
 
         codes = self.native.k
         while ids.size:
-            marks = {g: self._rate_mark(g) for g in self.governed}
+            first = {g: int(self.logged[g]) for g in self.governed}
             for g in self.governed:
                 clock_in(
                     cast("GovernedController", self.controllers[g]), _fast(self.plants[g]).gov_state
@@ -155,7 +158,7 @@ class NativeGroup:
                 for g in self.governed:
                     gov = cast("GovernedController", self.controllers[g])
                     clock_out(_fast(self.plants[g]).gov_state, gov)
-                    self._rates_of(g, *marks[g])
+                    self._gov_rows_out(g, first[g])
             ids = np.flatnonzero(
                 (self.native.status == codes.REPLAN) | (self.native.status == codes.GOVERN)
             )
@@ -166,25 +169,14 @@ class NativeGroup:
                     self.govern(int(j))
                 self.native.status[j] = codes.OK
 
-    def _rate_mark(self, j: int) -> tuple[int, int, float]:
-        """Before a stretch of governed robot j: its rows logged so far, the step whose
-        row takes the λ̇ the governor's clock holds now, and that λ̇ (:meth:`_rates_of`).
+    def _gov_rows_out(self, j: int, first: int) -> None:
+        """Governed robot j's rows logged in a stretch (from row ``first``) into its (λ, s)
+        and λ̇ logs.
         """
-        resume = _fast(self.plants[j]).gov_state[RESUME] != 0.0
-        lam_dot = cast("GovernedController", self.controllers[j]).clock.lam_dot
-        return int(self.logged[j]), int(self.done[j]) + int(resume), lam_dot
-
-    def _rates_of(self, j: int, first: int, step: int, lam_dot: float) -> None:
-        """The λ̇ of the rows robot j logged in a stretch (from row ``first``), as the
-        Python loop logs them (:meth:`.GovernedController.signals`): 0 after a cruised
-        step (:func:`..native.cruise.start_cruise`); the clock's ``lam_dot`` at the start
-        row or after the step the Python governor chose it for (``step``: the start, or
-        the step the stretch resumes, :meth:`govern`); no other step leaves the cruise.
-        """
-        rates, end = self.gov_rates[j], int(self.logged[j])
-        rates[first:end] = 0.0
-        if step % self.log_every == 0 and first <= step // self.log_every < end:
-            rates[step // self.log_every] = lam_dot
+        end = int(self.logged[j])
+        rows = self._gov_rows[j][first:end]
+        self.gov_logs[j][first:end] = rows[:, :2]
+        self.gov_rates[j][first:end] = rows[:, 2]
 
     def govern(self, j: int) -> None:
         """Robot j stopped in a step its governor does not cruise through (status

@@ -51,7 +51,7 @@ ROBOT_ARRAYS = (
 )
 """The robot's arrays the table holds the addresses of, by element type.
 
-The records ``par`` and ``acc`` apart, and ``gov_log``: a governed robot's logged (λ, s)
+The records ``par`` and ``acc`` apart, and ``gov_log``: a governed robot's logged (λ, s, λ̇)
 rows (:mod:`.cruise`).
 """
 

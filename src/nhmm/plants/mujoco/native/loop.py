@@ -14,7 +14,7 @@ import numpy as np
 from nhmm.control.kernels import robot_reference
 from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN as ACC_LEN
 from nhmm.plants.mujoco.compiled.kernels import read_qz
-from nhmm.plants.mujoco.native.cruise import GOV_LEN, clock_at, governed_reference
+from nhmm.plants.mujoco.native.cruise import GOV_LEN, LAM_DOT, clock_at, governed_reference
 from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: statuses, steps)
     CHART,
     CONTACTS,
@@ -134,10 +134,11 @@ def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cove
         ltau[r, b],
     ):  # fmt: skip
         return LOG_CHART
-    if row.governed:  # (λ, s)
-        s, lam = clock_at(_f64(row.gov, GOV_LEN), lt[r, b])
-        out = _f64(row.gov_log, 2 * r + 2)
-        out[2 * r], out[2 * r + 1] = lam, s
+    if row.governed:  # (λ, s, λ̇): λ̇ the rate of the step that ended here (the clock's)
+        g = _f64(row.gov, GOV_LEN)
+        s, lam = clock_at(g, lt[r, b])
+        out = _f64(row.gov_log, 3 * r + 3)
+        out[3 * r], out[3 * r + 1], out[3 * r + 2] = lam, s, g[LAM_DOT]
     logged[b] = r + 1
     if every > 0 and r % every == 0:
         j = r // every

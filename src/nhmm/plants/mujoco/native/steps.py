@@ -73,8 +73,8 @@ class NativeSteps:
         """One record per robot (:data:`.layout.ROBOT`)."""
         self.status = np.zeros(b, dtype=np.int64)
         self.t0s = np.zeros(b)
-        self.gov_logs: list[np.ndarray] = [np.zeros((1, 2))] * b
-        """Each governed robot's logged (λ, s), shape (rows, 2) (:meth:`govern_into`)."""
+        self.gov_logs: list[np.ndarray] = [np.zeros((1, 3))] * b
+        """Each governed robot's logged (λ, s, λ̇), shape (rows, 3) (:meth:`govern_into`)."""
         for i, p in enumerate(plants):
             self._fill(i, p)
 
@@ -120,7 +120,7 @@ class NativeSteps:
                 r[name] = _addr(arrays[name], np.dtype(dtype))
         r["compensate"], r["has_platform"] = p.compensate, p.index.has_platform
         r["governed"] = f.governed
-        self.gov_logs[i] = np.zeros((1, 2))  # a governed robot's run sets its log
+        self.gov_logs[i] = np.zeros((1, 3))  # a governed robot's run sets its log
         r["gov_log"] = _addr(self.gov_logs[i], np.dtype("f8"))
         r["elliptic"] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
         r["chassis"] = p.index.chassis if p.index.has_platform else 0
@@ -129,7 +129,7 @@ class NativeSteps:
         r["km"], r["inv_h"] = p.dynamic.Km, f.inv_h
 
     def govern_into(self, i: int, log: np.ndarray) -> None:
-        """Robot i's logged rows of (λ, s) go to ``log`` (rows, 2) (kept alive here)."""
+        """Robot i's logged rows of (λ, s, λ̇) go to ``log`` (rows, 3) (kept alive here)."""
         self.gov_logs[i] = log
         self.robots[i]["gov_log"] = _addr(log, np.dtype("f8"))
 
