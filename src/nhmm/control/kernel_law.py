@@ -51,9 +51,11 @@ class KernelLaw(ChainedLaw):
 
     def kernel_time_to_jump(self, p: np.ndarray, t: float, x: np.ndarray) -> float:
         """:meth:`~nhmm.control.protocol.LawHooks.time_to_jump` of the law whose numbers
-        and state are ``p`` (default inf).
+        and state are ``p``: the table's :func:`~nhmm.control.law_kernels.law_time_to_jump`
+        (inf for a law without a branch there). A subclass that overrides it predicts its
+        jumps in Python (then :attr:`KernelChained.kernel_time_to_jump` is False).
         """
-        return float("inf")
+        return float(table().law_time_to_jump(self.kernel_kind, p, float(t), x))
 
     def time_to_jump(self, t: float, x: Vec) -> float:
         """Clock time [s] to the law's next jump (:meth:`kernel_time_to_jump` on :attr:`p`)."""
@@ -103,6 +105,9 @@ class KernelChained(KernelPart):
         self.kernel_kind = law.kernel_kind  # type: ignore[misc]
         self.kernel_replans = law.kernel_replans  # type: ignore[misc]
         self.time_invariant = law.time_invariant  # type: ignore[misc]
+        self.kernel_time_to_jump = type(law).kernel_time_to_jump is KernelLaw.kernel_time_to_jump
+        """Whether the law's jumps are the table's (:meth:`KernelLaw.kernel_time_to_jump`
+        not overridden): then the compiled paths predict them as :meth:`time_to_jump`."""
         self.set_params(chart, law.kernel_numbers())
 
     def __repr__(self) -> str:
@@ -127,4 +132,4 @@ class KernelChained(KernelPart):
 
     def time_to_jump(self, t: float, q: Vec) -> float:
         """The law's :meth:`~nhmm.control.protocol.LawHooks.time_to_jump` at q's x."""
-        return self.law.kernel_time_to_jump(self.p, t, self._x(q))
+        return float(self.law.kernel_time_to_jump(self.p, t, self._x(q)))

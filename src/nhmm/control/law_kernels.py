@@ -72,11 +72,21 @@ from nhmm.control.ncs_correcting import (
 )
 from nhmm.control.ncs_iterative import ncs_iterative_at_step, ncs_iterative_du, ncs_iterative_u
 from nhmm.control.pomet import pomet_du, pomet_u
-from nhmm.control.sampled_steering import sampled_at_step, sampled_du, sampled_u
+from nhmm.control.sampled_steering import (
+    sampled_at_step,
+    sampled_du,
+    sampled_time_to_jump,
+    sampled_u,
+)
 from nhmm.control.samson import samson_du, samson_u
-from nhmm.control.sinusoidal import sinusoidal_at_step, sinusoidal_du, sinusoidal_u
+from nhmm.control.sinusoidal import (
+    sinusoidal_at_step,
+    sinusoidal_du,
+    sinusoidal_time_to_jump,
+    sinusoidal_u,
+)
 from nhmm.control.tracking import circle_reference
-from nhmm.control.zhang_hirschorn import zh_reference
+from nhmm.control.zhang_hirschorn import zh_chained_time_to_jump, zh_reference, zh_time_to_jump
 from nhmm.kinematics.chart_kernels import (
     AT_CODE,
     AT_T,
@@ -165,11 +175,35 @@ def law_at_step(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> int:
 @jitable
 def law_time_to_jump(kind: int, p: np.ndarray, t: float, x: np.ndarray) -> float:
     """Clock time [s] from t to the next jump of ζr law ``kind`` predicts at chained state
-    x (its ``time_to_jump``, for the governor); inf for a law that predicts none.
+    x (its ``time_to_jump``, for the governor); inf for a law that predicts none. A law in
+    q on the platform (Zhang–Hirschorn) reads the pose back from x: :func:`part_time_to_jump`
+    at q gives its Python method's σ to the last bit.
     """
     if kind == ASTOLFI_RESTARTS:
         return restarting_time_to_jump(p, t, x)
+    if kind == ZHANG_HIRSCHORN:
+        return zh_chained_time_to_jump(p, t, x)
+    if kind == SINUSOIDAL:
+        return sinusoidal_time_to_jump(p, t, x)
+    if kind == SAMPLED_STEERING:
+        return sampled_time_to_jump(p, t, x)
     return math.inf
+
+
+@jitable
+def part_time_to_jump(kind: int, p: np.ndarray, t: float, q: np.ndarray) -> float:
+    """:func:`law_time_to_jump` of law ``kind`` at the part's q (a law in q at q itself, as
+    :func:`part_reference`); NaN off the arm's chart. What the laws' ``time_to_jump``
+    methods return, for the governor.
+    """
+    if kind < FIRST:  # hold, tracking, a plan in q: no jumps
+        return math.inf
+    if kind == ZHANG_HIRSCHORN:
+        return zh_time_to_jump(p, t, q)
+    x = np.empty(int(p[1]))
+    if not to_chained(p, q, x):
+        return math.nan
+    return law_time_to_jump(kind, p, t, x)
 
 
 @jitable

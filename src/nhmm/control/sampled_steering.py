@@ -57,6 +57,7 @@ from nhmm.control.sinusoidal import (
     SinusoidalConfig,
     SinusoidalSteering,
     plan_du,
+    plan_time_to_jump,
     plan_u,
 )
 from nhmm.errors import ControllerSetupError
@@ -128,10 +129,22 @@ def sampled_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
     return 0
 
 
+@jitable
+def sampled_time_to_jump(p: np.ndarray, t: float, x: np.ndarray) -> float:
+    """Time [s] from t to the next jump of u: a stage edge of the current plan
+    (:func:`~nhmm.control.sinusoidal.plan_time_to_jump`) or the next update t0 + kT,
+    whichever is first (0 once an update is due).
+    """
+    o = int(p[2])
+    to_update = p[o + T_START] + p[o + UPDATES] * p[o] - t
+    inner = plan_time_to_jump(p, o + PLAN_AT, t)
+    return max(min(inner, to_update), 0.0)
+
+
 class SampledSteering(KernelLaw):
     """Sinusoidal steering to δ_c(x_k), re-planned at t_k = t0 + kT (module doc); its step
     is :func:`sampled_u`, :func:`sampled_du`, :func:`sampled_at_step`, its plans made in
-    Python (:meth:`kernel_plan`) into ``p``.
+    Python (:meth:`kernel_plan`) into ``p``; its jumps :func:`sampled_time_to_jump`.
 
     Args:
         n: Number of chained states, >= 3.
@@ -208,13 +221,6 @@ class SampledSteering(KernelLaw):
             return False
         self.kernel_plan(self.p, float(t), xa)
         return True
-
-    def kernel_time_to_jump(self, p: np.ndarray, t: float, x: np.ndarray) -> float:
-        """Time [s] to the next jump of u: a stage edge of the plan or the next update."""
-        o = int(p[2])
-        to_update = p[o + T_START] + p[o + UPDATES] * self.config.period - t
-        inner = self._plan_law(1.0).jump_in(p, o + PLAN_AT, t)
-        return float(max(min(inner, to_update), 0.0))
 
 
 @law("sampled_steering", part="both", config=SampledSteeringConfig)

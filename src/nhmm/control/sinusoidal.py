@@ -177,10 +177,35 @@ def sinusoidal_at_step(p: np.ndarray, t: float, x: np.ndarray) -> int:
     return 2 if p[int(p[2]) + PLANNED] == 0.0 else 0
 
 
+@jitable
+def plan_time_to_jump(p: np.ndarray, o: int, t: float) -> float:
+    """Time [s] from t to the next jump of u of the plan at ``p[o:]``: the start or end of
+    a sinusoid stage k with b_k ≠ 0 (u2 = ±b_k there); inf when none is left or unplanned.
+    """
+    if p[o + PLANNED] == 0.0:
+        return math.inf
+    tau, ts = t - p[o + T0], p[o + 1]
+    for k in range(3, int(p[1]) + 1):
+        st0 = (k - 2) * ts
+        if p[o + STAGES + k - 1] != 0.0:
+            if st0 > tau:
+                return st0 - tau
+            if st0 + ts > tau:
+                return st0 + ts - tau
+    return math.inf
+
+
+@jitable
+def sinusoidal_time_to_jump(p: np.ndarray, t: float, x: np.ndarray) -> float:
+    """Time [s] to the next jump of u (:func:`plan_time_to_jump`; x is not used)."""
+    return plan_time_to_jump(p, int(p[2]), t)
+
+
 class SinusoidalSteering(KernelLaw):
     """Murray–Sastry steering from the state at :meth:`reset` to x = 0 in ``duration``; its
     step is :func:`sinusoidal_u`, :func:`sinusoidal_du`, its plan made in Python at the
-    first :func:`sinusoidal_at_step` (:meth:`kernel_plan`), into ``p``.
+    first :func:`sinusoidal_at_step` (:meth:`kernel_plan`), into ``p``; its jumps
+    :func:`sinusoidal_time_to_jump` (the table's ``law_time_to_jump``).
 
     Args:
         n: Number of chained states, >= 3.
@@ -262,24 +287,6 @@ class SinusoidalSteering(KernelLaw):
         """Raise unless :meth:`reset` has made a plan (the law is evaluated directly)."""
         if not self.planned:
             raise ControllerSetupError("sinusoidal steering: call reset(t0, x0) before u(t, x)")
-
-    def kernel_time_to_jump(self, p: np.ndarray, t: float, x: np.ndarray) -> float:
-        """Time [s] to the next jump of u: the start or end of a sinusoid stage (u2 = ±b_k
-        there); inf when none is left.
-        """
-        return self.jump_in(p, int(p[2]), t)
-
-    def jump_in(self, p: np.ndarray, o: int, t: float) -> float:
-        """:meth:`kernel_time_to_jump` of the plan at ``p[o:]`` (inf unplanned)."""
-        if p[o + PLANNED] == 0.0:
-            return math.inf
-        tau = t - p[o + T0]
-        for k in range(3, self.n + 1):
-            st0 = (k - 2) * self.stage_time
-            for edge in (st0, st0 + self.stage_time):
-                if edge > tau and p[o + STAGES + k - 1] != 0.0:
-                    return float(edge - tau)
-        return math.inf
 
 
 @law("sinusoidal", part="both", config=SinusoidalConfig)

@@ -69,7 +69,7 @@ from nhmm.control.registry import PartSetup, law
 from nhmm.errors import ControllerSetupError, NhmmWarning
 from nhmm.geometry import PoseFrame, wrap_angle
 from nhmm.kinematics.chart import Vec
-from nhmm.kinematics.chart_kernels import HEAD
+from nhmm.kinematics.chart_kernels import platform_from_chained, platform_relative
 from nhmm.kinematics.unicycle import PlatformChart
 
 jitable(wrap_angle)  # compiled into the step too (geometry itself imports nothing of nhmm)
@@ -120,10 +120,8 @@ def zh_reference(
     1 − k_h/K). ζ̇r along ``zeta`` if ``has_zeta``, else along ζr; 0 outside the band
     (ζr is piecewise constant there). Returns 0.
     """
-    h, o = HEAD, int(p[2])
-    ct, st = p[h + 3], p[h + 4]
-    dx, dy = q[0] - p[h], q[1] - p[h + 1]
-    x, y, th = ct * dx + st * dy, -st * dx + ct * dy, q[2] - p[h + 2]
+    o = int(p[2])
+    x, y, th = platform_relative(p, q)
     k1, k2, eps, kh, ff = p[o], p[o + 1], p[o + 2], p[o + 3], p[o + 4]
     e = wrap_angle(th - tangent_angle(x, y))
     if abs(e) > eps:
@@ -149,6 +147,34 @@ def zh_reference(
     return 0
 
 
+@jitable
+def zh_sigma(p: np.ndarray, x: float, y: float, th: float) -> float:
+    """Clock time [s] until ζr jumps at the band edge, at the pose (x, y, θ) in the target's
+    frame: (|e| − ε) / k1 outside the band, inf inside (module doc).
+    """
+    o = int(p[2])
+    k1, eps = p[o], p[o + 2]
+    e = wrap_angle(th - tangent_angle(x, y))
+    return max(abs(e) - eps, 0.0) / k1 if abs(e) > eps else math.inf
+
+
+@jitable
+def zh_time_to_jump(p: np.ndarray, t: float, q: np.ndarray) -> float:
+    """:func:`zh_sigma` at the platform pose q (3,) (the law is in q, as :func:`zh_reference`)."""
+    x, y, th = platform_relative(p, q)
+    return zh_sigma(p, x, y, th)
+
+
+@jitable
+def zh_chained_time_to_jump(p: np.ndarray, t: float, x: np.ndarray) -> float:
+    """:func:`zh_sigma` at the chained state x (3,) of the pose in the target's frame
+    (:func:`~nhmm.kinematics.chart_kernels.platform_from_chained`: a few ulp of the
+    distance off :func:`zh_time_to_jump` at the pose itself), for a caller that has x only.
+    """
+    xr, yr, th = platform_from_chained(x)
+    return zh_sigma(p, xr, yr, th)
+
+
 @dataclass(frozen=True)
 class ZhangHirschorn(KernelPart):
     """Zhang–Hirschorn stabilizer of the platform at a target pose; its step is
@@ -169,6 +195,8 @@ class ZhangHirschorn(KernelPart):
     """ζr depends on q only (∂ζr/∂t = 0; the governor skips computing it)."""
     kernel_kind: ClassVar[int] = law_numbers.ZHANG_HIRSCHORN
     """The law's number (:mod:`nhmm.control.law_numbers`)."""
+    kernel_time_to_jump: ClassVar[bool] = True
+    """Its :meth:`time_to_jump` is :func:`zh_time_to_jump`, in the law table."""
 
     k1: float
     k2: float
@@ -216,11 +244,9 @@ class ZhangHirschorn(KernelPart):
 
     def time_to_jump(self, t: float, q: Vec) -> float:
         """Clock time [s] until ζr jumps at the band edge: (|e| − ε) / k1 outside the band,
-        inf inside (module doc).
+        inf inside (module doc): :func:`zh_time_to_jump`.
         """
-        x, y, th = self.relative_pose(q)
-        e = wrap_angle(th - tangent_angle(x, y))
-        return max(abs(e) - self.epsilon, 0.0) / self.k1 if abs(e) > self.epsilon else math.inf
+        return float(zh_time_to_jump(self.p, float(t), np.asarray(q, dtype=float)))
 
     def max_step(self) -> float:
         """Largest fixed step [s] that resolves the band: ε / k1 (module doc)."""

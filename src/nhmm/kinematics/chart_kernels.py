@@ -65,12 +65,30 @@ def in_arm_chart(t1: float, t2: float) -> bool:
 
 
 @jitable
+def platform_relative(p: np.ndarray, q: np.ndarray) -> tuple:
+    """The platform pose q (3,) in the target's frame of ``p``'s head: (x_r, y_r, θ_r)
+    [m, m, rad], θ not wrapped (:meth:`nhmm.geometry.PoseFrame.relative`).
+    """
+    ct, st = p[HEAD + 3], p[HEAD + 4]
+    dx, dy = q[0] - p[HEAD], q[1] - p[HEAD + 1]
+    return ct * dx + st * dy, -st * dx + ct * dy, q[2] - p[HEAD + 2]
+
+
+@jitable
+def platform_from_chained(x: np.ndarray) -> tuple:
+    """The inverse of :func:`to_chained` on the platform: (x_r, y_r, θ_r) of chained x (3,),
+    the pose in the target's frame (equal to :func:`platform_relative` up to rounding: a
+    rotation by θ_r and back, a few ulp of the distance).
+    """
+    c, s = math.cos(x[0]), math.sin(x[0])
+    return -(x[1] * c + x[2] * s), -x[1] * s + x[2] * c, x[0]
+
+
+@jitable
 def to_chained(p: np.ndarray, q: np.ndarray, x: np.ndarray) -> bool:
     """The part's chained state at q into ``x`` (n,); False off the arm's chart."""
     if p[0] == PLATFORM_CHART:
-        ct, st = p[HEAD + 3], p[HEAD + 4]
-        dx, dy = q[0] - p[HEAD], q[1] - p[HEAD + 1]
-        xr, yr, thr = ct * dx + st * dy, -st * dx + ct * dy, q[2] - p[HEAD + 2]
+        xr, yr, thr = platform_relative(p, q)
         c, s = math.cos(thr), math.sin(thr)
         x[0], x[1], x[2] = thr, -xr * c - yr * s, -xr * s + yr * c
         return True
