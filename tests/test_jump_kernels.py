@@ -32,8 +32,10 @@ from nhmm.control.sampled_steering import SampledSteering
 from nhmm.control.samson import SamsonLaw
 from nhmm.control.sinusoidal import SinusoidalConfig, SinusoidalSteering
 from nhmm.control.zhang_hirschorn import ZhangHirschorn, tangent_angle
+from nhmm.controllers import build_controller
 from nhmm.geometry import wrap_angle
 from nhmm.kinematics.unicycle import PlatformChart
+from nhmm.plants import make_plant
 from nhmm.run import simulate
 from nhmm.scenario import load_scenario
 
@@ -228,3 +230,24 @@ def test_open_loop_laws_jump_when_sigma_says(name):
     assert res.completed
     points = [0.3, 2.9, 4.5, 5.2, 6.1, 7.3, 9.5, 10.0]
     assert _check_sigma(res, part.sigma_at, points, h) == len(points)
+
+
+def test_zhang_hirschorn_cruises_natively_to_the_bit(monkeypatch):
+    """The governed ZH run on mujoco cruises in compiled code now (its σ in the table): the
+    native loop and the per-step path give the same bits, across the band entry (σ finite
+    before it, the brake's steps handed to the Python governor)."""
+    from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.steps import NativeSteps
+
+    if capi.layout() is None:
+        pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    sc = load_scenario(SCENARIOS / "paper_7_2_platform_zhang_hirschorn.toml")
+    assert make_plant("mujoco", sc).why_not_native(build_controller(sc, "mujoco")) is None
+    native = simulate(sc, plant="mujoco", duration=0.3, progress=False)
+    monkeypatch.setattr(NativeSteps, "of", classmethod(lambda cls, plants: None))
+    per_step = simulate(sc, plant="mujoco", duration=0.3, progress=False)
+    assert native.completed and native.steps == per_step.steps
+    assert np.any(native.zeta_ref[:, 0] != 0.0)  # v_r ≠ 0: the band was entered
+    assert native.governor is not None and native.governor[:, 0].min() < 1.0  # braked
+    for field in ("q", "zeta", "zeta_ref", "zeta_ref_dot", "torque", "governor"):
+        np.testing.assert_array_equal(getattr(native, field), getattr(per_step, field), field)
