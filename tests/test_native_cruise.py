@@ -107,15 +107,15 @@ def test_astolfi_with_restarts_cruises_natively():
     assert plant.why_not_native(build_controller(sc, "mujoco")) is None
 
 
-
 CLOCKED = {
     # the arm alone on the clock (its correcting plans depend on s), the platform's circle
     # tracking on the run's time t
     "hybrid_7_1_arm": 0.6,
     # a time-varying law on the clock (∂_sζr taken apart)
     "lit_7_2_platform_samson": 0.6,
-    # a law in q whose jumps the table predicts (the band edge)
-    "paper_7_2_platform_zhang_hirschorn": 0.3,
+    # a law in q whose jumps the table predicts (the band edge; the governor brakes for it
+    # over the first 1.9 s, every step in Python, and cruises after)
+    "paper_7_2_platform_zhang_hirschorn": 2.2,
 }
 
 
@@ -134,7 +134,7 @@ def test_the_native_command_is_the_governors_own(name):
     from nhmm.plants.mujoco.governor import cruising
     from nhmm.plants.mujoco.native import cruise
 
-    sc, gov, plant = _governed(name)
+    _, gov, plant = _governed(name)
     g = np.zeros(cruise.GOV_LEN + plant.model.nu)
     assert cruising.cruise_laws(plant, gov, g) is not None
     (kp, pp), (ka, pa) = RobotController(gov.platform, gov.arm).compiled_laws()

@@ -27,8 +27,8 @@ import numpy as np
 
 from nhmm.compiled import register_jitables
 from nhmm.control.kernels import robot_reference
-from nhmm.control.law_kernels import FIRST, SAME, law_time_to_jump
-from nhmm.kinematics.chart_kernels import AT_CODE, AT_T, to_chained
+from nhmm.control.law_kernels import FIRST, SAME, part_time_to_jump
+from nhmm.kinematics.chart_kernels import AT_CODE, AT_T
 from nhmm.plants.mujoco.compiled.arguments import SLIP_FIELDS
 
 register_jitables()  # the laws' arithmetic, before this module's kernels compile
@@ -93,7 +93,7 @@ def cruise_clear(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
     """No law's check at this step (each part at its own clock, :func:`part_times`)
     changed ζr or asks for a plan (its memo, :func:`.law_kernels.part_at_step`), the
     governor's ``jump_due`` is not set, and braking does not matter: σ, the least
-    :func:`.law_kernels.law_time_to_jump` of the laws on the clock, at s and the measured
+    :func:`.law_kernels.part_time_to_jump` of the laws on the clock, at s and the measured
     q (8,), is inf or 2 brake σ >= 1 (:meth:`.GovernedController.brake_matters` in
     :meth:`.Governing._cruising`). False off a chart (the Python governor says why).
     """
@@ -111,10 +111,9 @@ def cruise_clear(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
             return False
         if not on & (ON_PLATFORM if j == 0 else ON_ARM):
             continue  # a part off the clock is not braked for
-        x = np.empty(int(p[1]))
-        if not to_chained(p, q[0:3] if j == 0 else q[3:8], x):
+        v = part_time_to_jump(kind, p, times[j], q[0:3] if j == 0 else q[3:8])
+        if math.isnan(v):  # off the chart
             return False
-        v = law_time_to_jump(kind, p, times[j], x)
         sigma = min(sigma, v)  # Python's min(out, v): out unless v < out
     return not (math.isfinite(sigma) and 2.0 * g[BRAKE] * sigma < 1.0)
 
