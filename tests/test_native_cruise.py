@@ -113,8 +113,8 @@ CLOCKED = {
     "hybrid_7_1_arm": 0.6,
     # a time-varying law on the clock (∂_sζr taken apart)
     "lit_7_2_platform_samson": 0.6,
-    # a law in q whose jumps the table predicts (the band edge; the governor brakes for it
-    # over the first 1.9 s, every step in Python, and cruises after)
+    # a law in q whose jumps the table predicts (the band edge); with the paper's gains
+    # λ(0) = 0.024 and λ reaches 1 at 1.925 s (every step before in the Python governor)
     "paper_7_2_platform_zhang_hirschorn": 2.2,
 }
 
