@@ -164,6 +164,30 @@ def test_coupling_effects():
     assert "4 of 4 pairs" in coupling.markdown(t)
 
 
+def test_coupling_effects_are_over_a_law_that_completed():
+    """A first platform law whose every run failed (the coupling's Astolfi tips over) is
+    not the reference: the ratios are over the first law with the most completed pairs,
+    and the table says which."""
+    failed = dict(_row("p0+a0", 0), failed=True)
+
+    def r(law, arm, plat):
+        return _row(
+            law, 0, **{"window.arm_max_joint_rad.max": arm, "window.platform_position_m.max": plat}
+        )
+
+    laws = ["p0+a0", "p0+a1", "p1+a0", "p1+a1", "p2+a0", "p2+a1"]
+    rows = [failed, dict(_row("p0+a1", 0), failed=True), r("p1+a0", 4e-3, 1e-5),
+            r("p1+a1", 1e-3, 5e-5), r("p2+a0", 2e-3, 2e-5), r("p2+a1", 3e-3, 1e-4)]  # fmt: skip
+    t = coupling.coupling_table(rows, laws, "kinematic")
+    assert (t["platform_reference"], t["arm_reference"]) == ("p1", "a0")
+    p = t["pairs"]
+    assert p["p1+a1"]["arm_effect"] == 1.0
+    assert p["p2+a0"]["arm_effect"] == pytest.approx(0.5)
+    assert p["p2+a1"]["arm_effect"] == pytest.approx(3.0)
+    assert p["p0+a1"]["arm_effect"] is None
+    assert "over its value with `p1`" in coupling.markdown(t)
+
+
 def _short(plan, seconds):
     """The plan's kinematic runs of sample 0, every law, ``seconds`` long (window: the last
     half): each law's code path, cheaply."""
@@ -221,3 +245,29 @@ def test_median_start_is_the_median_task():
     d = {r.sample: math.hypot(*r.params["platform.start"][:2]) for r in plan.runs}
     assert sum(v < d[s] for v in d.values()) == 49
     assert sum(v > d[s] for v in d.values()) == 50
+
+
+@pytest.mark.filterwarnings("ignore::nhmm.errors.NhmmWarning")
+def test_arm_paths_of_a_study_that_keeps_its_scenarios_target(tmp_path):
+    """The coupling study does not vary the arm's target: the paths figure takes it from
+    the run's scenario, so the drawn error starts at max |θ(0) − θ*| of that scenario."""
+    import numpy as np
+
+    from nhmm.plots import figure_style
+    from nhmm.study.paths import paths_figure, record_paths
+
+    plan = load_study(STUDIES / "controllers_coupling.toml")
+    over = {"duration": 0.05, "window.start_s": 0.0}
+    scenarios = {k: sc.with_overrides(over) for k, sc in plan.scenarios.items()}
+    study = plan.study.model_copy(update={"duration": None})
+    plan = dataclasses.replace(plan, study=study, scenarios=scenarios, runs=plan.runs[:1])
+    out = tmp_path / "out"
+    execute(plan, out, workers=1, progress=False)
+    assert len(record_paths(out)) == 1
+    fig = paths_figure(out, "arm", figure_style("screen"))
+    (line,) = fig.axes[0].get_lines()
+    arm = plan.scenario_of(plan.runs[0]).arm
+    start = np.radians(arm.start_deg)
+    want = np.max(np.abs(start - np.radians(arm.target_deg)))
+    assert want > 0.1  # a start away from the target, so a wrong target would show
+    assert line.get_ydata()[0] == pytest.approx(want, rel=1e-12)

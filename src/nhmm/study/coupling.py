@@ -5,9 +5,13 @@ changes how the other part does.
 For each pair (p, a) and plant:
 
 - the arm's cross-effect: the arm's window max with the platform law changed, over its
-  window max with the first platform law p0 (the arm law a held):
+  window max with the reference platform law p0 (the arm law a held):
   ``E_arm(p, a) / E_arm(p0, a)``; 1 is no effect;
-- the platform's cross-effect: ``E_plat(p, a) / E_plat(p, a0)``, a0 the first arm law.
+- the platform's cross-effect: ``E_plat(p, a) / E_plat(p, a0)``, a0 the reference arm law.
+
+The reference law of an axis is the first, in the study's order, of those with the most
+completed pairs: a law whose every run failed (the coupling's Astolfi platform tips
+over) would leave every ratio empty.
 
 ``E`` is ``window.<key>.max`` of the summary (``arm_max_joint_rad``,
 ``platform_position_m``). Each axis's spread, the largest over the smallest of a part's
@@ -49,7 +53,8 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
     Returns:
         ``platform_laws``, ``arm_laws`` (in order), ``pairs``: ``"p+a"`` -> ``arm``,
         ``platform`` (window max), ``arm_effect``, ``platform_effect`` (the ratios of the
-        module docstring; None where a run is missing or failed), ``spread``, and
+        module docstring; None where a run is missing or failed), ``platform_reference``
+        and ``arm_reference`` (the laws the ratios are over), ``spread``, and
         ``failed``: label -> the message of each run that did not complete.
     """
     p_laws = list(dict.fromkeys(law.split(SEPARATOR)[0] for law in laws))
@@ -58,13 +63,19 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
     for r in sorted(rows, key=lambda r: r["index"]):
         if r["plant"] == plant:
             by.setdefault(r["law"], r)
+
+    def completed(p: str, a: str) -> bool:
+        return _window(by.get(f"{p}+{a}"), "arm") is not None
+
+    p0 = max(p_laws, key=lambda p: (sum(completed(p, a) for a in a_laws), -p_laws.index(p)))
+    a0 = max(a_laws, key=lambda a: (sum(completed(p, a) for p in p_laws), -a_laws.index(a)))
     pairs: dict[str, Any] = {}
     for p in p_laws:
         for a in a_laws:
             arm = _window(by.get(f"{p}+{a}"), "arm")
             plat = _window(by.get(f"{p}+{a}"), "platform")
-            arm0 = _window(by.get(f"{p_laws[0]}+{a}"), "arm")
-            plat0 = _window(by.get(f"{p}+{a_laws[0]}"), "platform")
+            arm0 = _window(by.get(f"{p0}+{a}"), "arm")
+            plat0 = _window(by.get(f"{p}+{a0}"), "platform")
             pairs[f"{p}+{a}"] = {
                 "arm": arm,
                 "platform": plat,
@@ -85,6 +96,8 @@ def coupling_table(rows: list[dict[str, Any]], laws: list[str], plant: str) -> d
         },
         "platform_laws": p_laws,
         "arm_laws": a_laws,
+        "platform_reference": p0,
+        "arm_reference": a0,
         "pairs": pairs,
         "spread": {
             "arm_over_platform_laws": {
@@ -104,6 +117,7 @@ def _g(v: float | None) -> str:
 def markdown(table: dict[str, Any]) -> str:
     """The coupling tables of one plant: rows platform laws, columns arm laws."""
     p_laws, a_laws, pairs = table["platform_laws"], table["arm_laws"], table["pairs"]
+    p0, a0 = table["platform_reference"], table["arm_reference"]
     done = sum(v["arm"] is not None or v["platform"] is not None for v in pairs.values())
     lines = [
         "",
@@ -112,9 +126,9 @@ def markdown(table: dict[str, Any]) -> str:
     ]
     sections = (
         ("arm", "the arm's window max [rad]"),
-        ("arm_effect", f"the arm's cross-effect: over its value with `{p_laws[0]}`"),
+        ("arm_effect", f"the arm's cross-effect: over its value with `{p0}`"),
         ("platform", "the platform's window max [m]"),
-        ("platform_effect", f"the platform's cross-effect: over its value with `{a_laws[0]}`"),
+        ("platform_effect", f"the platform's cross-effect: over its value with `{a0}`"),
     )
     for key, title in sections:
         lines += [

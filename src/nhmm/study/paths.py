@@ -63,6 +63,21 @@ def record_paths(out: Path) -> list[Path]:
     return written
 
 
+def _arm_target_deg(out: Path, run: dict[str, Any]) -> Any:
+    """The arm's target [deg] of a run of plan.json: its varied ``arm.target_deg``, else
+    its scenario's (a study that does not vary it, as the coupling study).
+    """
+    if "arm.target_deg" in run["params"]:
+        return run["params"]["arm.target_deg"]
+    from nhmm.study.spec import load_study
+
+    study = load_study(out / "study.toml")
+    planned = next(x for x in study.runs if x.run_id == run["run_id"])
+    arm = study.scenario_of(planned).arm
+    assert arm is not None  # an arm path is drawn for a study of the arm
+    return arm.target_deg
+
+
 def paths_figure(out: Path, part: str, style: Any) -> Any | None:
     """The median start's paths, one panel per plant (platform: x–y; arm: the largest joint
     error |θ_i − θ*_i| against time, log scale); None when no path is saved.
@@ -94,7 +109,7 @@ def paths_figure(out: Path, part: str, style: Any) -> Any | None:
                 if part == "platform":
                     ax.plot(q[:, Q.X], q[:, Q.Y], lw=1, label=r["law"])
                 else:
-                    tgt = np.radians(np.asarray(r["params"]["arm.target_deg"], dtype=float))
+                    tgt = np.radians(np.asarray(_arm_target_deg(out, r), dtype=float))
                     err = np.max(np.abs(q[:, Q.THETA1 : Q.THETA3 + 1] - tgt), axis=1)
                     ax.semilogy(t, np.maximum(err, 1e-12), lw=1, label=r["law"])
             if part == "platform":
