@@ -30,24 +30,37 @@ of the two parts' laws on the full robot (`studies/controllers_coupling.toml`). 
 file's comment says why each law runs as long as it does and which window its errors are
 quoted over.
 
-Run and regenerate (one worker, as measured here; `--limit N` runs the first N of the
-study's run order, a second call resumes):
+Run and regenerate (`--limit N` runs the first N of the study's run order, a second call
+resumes):
 
 ```sh
-nice -n 10 nhmm study run controllers_platform --workers 1   # then controllers_arm, ...
+nhmm study run controllers_platform    # then controllers_arm, controllers_coupling
 nhmm study report recordings/study_controllers_platform recordings/study_controllers_arm \\
     recordings/study_controllers_coupling --record-paths --docs docs/leaderboards.md
 ```
 
-A study under way is reported on the runs it has: every table says "n of N". **None of
-the three studies has completed on this machine**; the tables below are partial, and each
-study's cost table projects the rest at the load it was measured under (five agents on 2
-cores: the wall times are several times an idle machine's).
+How long each took on this machine (2 cores shared with other work, load 2–5; each
+study's section gives its cost per run): `controllers_platform`, 1400 runs, 11 min for
+the kinematic half on one worker (its laws and Zhang–Hirschorn's 3·10⁶ RK4 steps a run
+on the kinematic plant's native path) and 35 min for the mujoco half on two (2026-12-17,
+22:43–23:31 UTC); `controllers_arm`, 480 runs, 56 min on one worker (2026-12-17, session
+10, before the governed hybrid ran native); `controllers_coupling`, 70 runs of 60 s on
+the full robot, 42 min on one worker beside the platform study and a CI run (its section's
+cost table: the sum of its runs' wall). A study under way is reported on the runs it has:
+every table says "n of N".
 
 Known limits of these tables:
 
 * A run that does not complete (tipped over, left its chart, diverged) is counted in
   "failed" and has no figures; the coupling section lists each one's message.
+* **The literature's platform laws tip the platform over on mujoco from many ring
+  starts** (`controllers_platform`, mujoco: homogeneous 40, sampled steering 31, Pomet
+  26, Samson 11 of 100; Astolfi 1, sinusoidal and Zhang–Hirschorn 0). The governor keeps
+  the motors' torque and the wheels' and gears' friction within their margins, but not
+  the chassis' tilt: those runs end with the chassis tilted past 30° (Samson from one
+  start at 1.17 s, the same step on the NumPy reference
+  path, `NHMM_COMPILED=0`: not an artifact of the compiled paths). A tilt limit in the
+  governor's step constraints is the fix it points to; not made.
 * **The coupling's Astolfi platform tips over** (pair `astolfi+ncs_polynomial`, logged
   per step on mujoco): the arm at rest on its target holds 0.32 N m on joint 1 and
   loads the wheels 51.3 / 52.9 N (47.7 / 47.7 without the arm), and the wheels creep
@@ -148,8 +161,8 @@ def study_section(out: Path, img: Path, page: Path) -> str:
         f"**{len(rows)} of {len(plan['runs'])} runs finished** (folder `{out}`; the study "
         f"file as run is its `study.toml`). Load while it ran: {_load(out)}.",
         "",
-        "Cost per run on this machine (one worker, `nice -n 10`, the load above) and the "
-        "projected wall time of the runs not yet made:",
+        "Cost per run on this machine (each run's wall in its worker, at the load above) "
+        "and the projected wall time of the runs not yet made:",
         "",
         "| law | plant | finished | planned | wall per run [s] (median, from) | rest [h] |",
         "|---|---|---|---|---|---|",
