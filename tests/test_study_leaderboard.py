@@ -217,6 +217,24 @@ def test_same_table_with_one_and_two_workers(tmp_path, name):
 
 
 @pytest.mark.filterwarnings("ignore::nhmm.errors.NhmmWarning")
+def test_the_coupling_table_is_the_same_with_one_and_two_workers(tmp_path):
+    """The coupling study on mujoco (the full robot, governed): its first four pairs,
+    0.05 s each, give the same table but its wall columns on 1 and 2 workers."""
+    plan = load_study(STUDIES / "controllers_coupling.toml")
+    over = {"duration": 0.05, "window.start_s": 0.0}
+    scenarios = {k: sc.with_overrides(over) for k, sc in plan.scenarios.items()}
+    study = plan.study.model_copy(update={"duration": None})
+    plan = dataclasses.replace(plan, study=study, scenarios=scenarios, runs=plan.runs[:4])
+    tables = []
+    for w in (1, 2):
+        execute(plan, tmp_path / f"w{w}", workers=w, progress=False)
+        t = pq.read_table(tmp_path / f"w{w}" / "results.parquet")
+        tables.append(t.drop([c for c in WALL_COLUMNS if c in t.column_names]).to_pylist())
+    assert len(tables[0]) == 4 and not [r for r in tables[0] if r["failed"]]
+    assert json.dumps(tables[0], sort_keys=True) == json.dumps(tables[1], sort_keys=True)
+
+
+@pytest.mark.filterwarnings("ignore::nhmm.errors.NhmmWarning")
 def test_report_and_page_of_a_partial_study(tmp_path):
     """A study under way: the report and the docs page say n of N, and draw the median
     start's paths once they are recorded."""
