@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from math import cos, sin
 
 from nhmm.compiled import jitable
@@ -35,3 +36,18 @@ def qdot(q: Vec, zeta: Vec, ratios: GearRatios) -> list[float]:
     """q̇ = G(q) ζ without building G (the hot path of the kinematic plant): :func:`robot_qdot`."""
     v, w, e1, e2 = zeta
     return list(robot_qdot(q, v, w, e1, e2, ratios.a2, ratios.a3))
+
+
+@jitable
+def state_ok(q: Vec, zeta: Vec, has_arm: bool) -> bool:
+    """:func:`nhmm.run_plan.check_state`'s test as a flag, for the compiled loops: q (8,)
+    and ζ (4,) finite, and (with an arm) θ1, θ2 inside the arm's chart (−π/2, π/2).
+    """
+    for v in q:
+        if not math.isfinite(v):
+            return False
+    for v in zeta:
+        if not math.isfinite(v):
+            return False
+    h = 0.5 * math.pi
+    return not has_arm or (-h < q[3] < h and -h < q[4] < h)

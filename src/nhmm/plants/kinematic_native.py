@@ -28,9 +28,9 @@ import numpy as np
 from nhmm.compiled import register_jitables
 from nhmm.control.kernels import robot_at_step, robot_reference
 from nhmm.control.law_numbers import PLAN
-from nhmm.kinematics.robot import robot_qdot
+from nhmm.kinematics.robot import robot_qdot, state_ok
 
-register_jitables()  # robot_qdot, before the kernels below compile
+register_jitables()  # robot_qdot, state_ok, before the kernels below compile
 
 OK, STEP, ROW = 0, 1, 2
 """What :func:`run_stretch` stopped at: its last step; before a step Python must take; at
@@ -52,19 +52,6 @@ def _rate(kp, pp, ka, pa, a2, a3, t, q, zeta, zr, zrd, out):  # pragma: no cover
     for i in range(8):
         out[i] = d[i]
     return True
-
-
-@_jit
-def _row_ok(q, zr, has_arm):  # pragma: no cover - compiled
-    """:func:`nhmm.run_plan.check_state` of a row (q (8,), ζ = ζr (4,)), as a flag."""
-    for v in q:
-        if not math.isfinite(v):
-            return False
-    for v in zr:
-        if not math.isfinite(v):
-            return False
-    half = math.pi / 2
-    return not has_arm or (-half < q[3] < half and -half < q[4] < half)
 
 
 @_jit
@@ -129,7 +116,7 @@ def run_stretch(
         t = k_plant * dt
         if robot_reference(kp, pp, ka, pa, t, t, q, zeta, False, zr, zrd) != 0:
             return ROW, i + 1
-        if not _row_ok(q, zr, has_arm):
+        if not state_ok(q, zr, has_arm):
             return ROW, i + 1
         r = rows[0]
         t_log[r] = t

@@ -6,12 +6,12 @@ the native path loads (:mod:`.steps`): it re-exports the step kernel and its sta
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
+from nhmm.compiled import register_jitables
 from nhmm.control.kernels import robot_reference
+from nhmm.kinematics.robot import state_ok
 from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN as ACC_LEN
 from nhmm.plants.mujoco.compiled.kernels import read_qz
 from nhmm.plants.mujoco.native.cruise import GOV_LEN, LAM_DOT, clock_at, governed_reference
@@ -31,6 +31,8 @@ from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: stat
 )
 from nhmm.plants.mujoco.native.layout import LAYOUT, ROBOT, SIZES
 from nhmm.plants.mujoco.native.memory import _f64, _field, laws, params
+
+register_jitables()  # state_ok, before the kernels below compile
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
@@ -61,19 +63,6 @@ def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
         robot_reference(kinds[0], law.platform, kinds[1], law.arm, tt, tt, qfb, z, True, zr, zrd)
         == 0
     )
-
-
-@_jit
-def _state_ok(q, z, arm):  # pragma: no cover - compiled
-    """nhmm.run_plan.check_state's test: finite, and the arm inside its chart."""
-    for v in q:
-        if not math.isfinite(v):
-            return False
-    for v in z:
-        if not math.isfinite(v):
-            return False
-    h = 0.5 * math.pi
-    return not arm or (-h < q[3] < h and -h < q[4] < h)
 
 
 @_jit
@@ -145,7 +134,7 @@ def _log(o, row, nd, qfb, zfb, r, b, logs, rec, logged, arm):  # pragma: no cove
         rec_qpos[j, b, :] = _field(row.d, o.qpos, nd.nq)
         acc = _f64(row.acc, ACC_LEN)
         rec_slip[j, b, :] = acc[ACC_LEN - rec_slip.shape[2] :]
-    if not _state_ok(lq[r, b], lz[r, b], arm):
+    if not state_ok(lq[r, b], lz[r, b], arm):
         return LOG_STATE
     return OK
 
