@@ -63,19 +63,25 @@ def record_paths(out: Path) -> list[Path]:
     return written
 
 
-def _arm_target_deg(out: Path, run: dict[str, Any]) -> Any:
-    """The arm's target [deg] of a run of plan.json: its varied ``arm.target_deg``, else
-    its scenario's (a study that does not vary it, as the coupling study).
+def _arm_targets_deg(out: Path, runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """The arm's target [deg] of each run of plan.json, by run id: its varied
+    ``arm.target_deg``, else its scenario's (a study that does not vary it, as the
+    coupling study; the study file is then loaded once).
     """
-    if "arm.target_deg" in run["params"]:
-        return run["params"]["arm.target_deg"]
-    from nhmm.study.spec import load_study
+    targets = {
+        r["run_id"]: r["params"]["arm.target_deg"] for r in runs if "arm.target_deg" in r["params"]
+    }
+    rest = {r["run_id"] for r in runs} - set(targets)
+    if rest:
+        from nhmm.study.spec import load_study
 
-    study = load_study(out / "study.toml")
-    planned = next(x for x in study.runs if x.run_id == run["run_id"])
-    arm = study.scenario_of(planned).arm
-    assert arm is not None  # an arm path is drawn for a study of the arm
-    return arm.target_deg
+        study = load_study(out / "study.toml")
+        for planned in study.runs:
+            if planned.run_id in rest:
+                arm = study.scenario_of(planned).arm
+                assert arm is not None  # an arm path is drawn for a study of the arm
+                targets[planned.run_id] = arm.target_deg
+    return targets
 
 
 def paths_figure(out: Path, part: str, style: Any) -> Any | None:
@@ -95,6 +101,7 @@ def paths_figure(out: Path, part: str, style: Any) -> Any | None:
     import matplotlib.pyplot as plt
 
     plants = list(dict.fromkeys(r["plant"] for r, _ in saved))
+    targets = _arm_targets_deg(out, [r for r, _ in saved]) if part != "platform" else {}
     with drawing(style):
         w = style.width_in
         fig, axes = plt.subplots(
@@ -109,7 +116,7 @@ def paths_figure(out: Path, part: str, style: Any) -> Any | None:
                 if part == "platform":
                     ax.plot(q[:, Q.X], q[:, Q.Y], lw=1, label=r["law"])
                 else:
-                    tgt = np.radians(np.asarray(_arm_target_deg(out, r), dtype=float))
+                    tgt = np.radians(np.asarray(targets[r["run_id"]], dtype=float))
                     err = np.max(np.abs(q[:, Q.THETA1 : Q.THETA3 + 1] - tgt), axis=1)
                     ax.semilogy(t, np.maximum(err, 1e-12), lw=1, label=r["law"])
             if part == "platform":
