@@ -295,6 +295,5 @@ class GovernedController(RobotController):
         self.forget()
 
     def signals(self, t: float) -> dict[str, float]:
-        """λ, λ̇ and s at t (for logs and recordings)."""
-        s, lam = self.clock.at(t)
-        return {"lambda": lam, "lambda_dot": self.clock.lam_dot, "clock_s": s}
+        """λ, λ̇ and s at t (for logs and recordings: :meth:`Clock.signals`)."""
+        return self.clock.signals(t)

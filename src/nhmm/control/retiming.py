@@ -24,6 +24,11 @@ SEARCH_ITERATIONS = 40
 """Bisection and golden-section steps of :func:`choose_rate` (interval / 1e8)."""
 
 
+SIGNALS = ("lambda", "lambda_dot", "clock_s")
+"""The names of a governor's logged signals (λ, λ̇, s), in order: :meth:`Clock.signals`, a
+recorded frame's governor signals (:attr:`nhmm.recording.frames.Frame.governor`)."""
+
+
 @dataclass
 class Clock:
     """s(t) and λ(t): λ linear over each control step from ``t0`` (module doc)."""
@@ -42,6 +47,11 @@ class Clock:
         """Begin a control step at t with rate λ̇ (λ and s continuous at t)."""
         s, lam = self.at(t)
         self.t0, self.s0, self.lam0, self.lam_dot = t, s, lam, lam_dot
+
+    def signals(self, t: float) -> dict[str, float]:
+        """λ, λ̇ and s at t, by the names of :data:`SIGNALS` (for logs and recordings)."""
+        s, lam = self.at(t)
+        return dict(zip(SIGNALS, (lam, self.lam_dot, s), strict=True))
 
 
 def choose_rate(

@@ -86,11 +86,6 @@ def scene_geometry(m: mujoco.MjModel, *, max_group: int = 3) -> SceneGeometry:
     )
 
 
-GOVERNOR_SIGNALS = ("lambda", "lambda_dot", "clock_s")
-"""A governed run's :attr:`Frame.governor` keys, in the order of
-:meth:`nhmm.control.governor.GovernedController.signals`."""
-
-
 @dataclass
 class Frame:
     """The state of a run at one record instant (SI units)."""

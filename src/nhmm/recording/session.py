@@ -14,10 +14,11 @@ import numpy as np
 
 from nhmm import __version__
 from nhmm.control.base import RobotController
+from nhmm.control.retiming import SIGNALS
 from nhmm.errors import ScenarioError
 from nhmm.model import Parts
 from nhmm.plants.base import Plant
-from nhmm.recording.frames import GOVERNOR_SIGNALS, Frame, scene_geometry
+from nhmm.recording.frames import Frame, scene_geometry
 from nhmm.recording.writer_thread import Recorder, WriterThread
 from nhmm.scenario import Scenario
 from nhmm.targets import errors as target_errors
@@ -266,4 +267,4 @@ class RecordingSession:
 
 def _signals(row: np.ndarray) -> dict[str, float]:
     """A frame's governor signals from a logged (λ, λ̇, s), shape (3,)."""
-    return dict(zip(GOVERNOR_SIGNALS, row.tolist(), strict=True))
+    return dict(zip(SIGNALS, row.tolist(), strict=True))
