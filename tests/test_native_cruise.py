@@ -1,5 +1,7 @@
 """The governor's cruise on the native path (:mod:`nhmm.plants.mujoco.native.cruise`): the
-same bits as the per-step governed path, hand-backs to the Python governor included."""
+same bits as the per-step governed path, hand-backs to the Python governor included (with
+the compiled rate choice off, ``NativeGroup.rate_choice``; ``tests/test_native_govern.py``
+compares it with the Python governor)."""
 
 import numpy as np
 import pytest
@@ -45,6 +47,7 @@ def test_the_native_cruise_is_bit_identical_to_the_per_step_governor(name, law, 
     sc = load_scenario(bundled_scenario_dir() / f"{name}.toml").with_overrides(LAWS[law])
     plant = make_plant("mujoco", sc)
     assert plant.why_not_native(build_controller(sc, "mujoco")) is None
+    monkeypatch.setattr(NativeGroup, "rate_choice", False)  # hand-backs to Python
     handed = []
     govern = NativeGroup.govern
     monkeypatch.setattr(NativeGroup, "govern", lambda self, j: handed.append(1) or govern(self, j))
@@ -84,6 +87,7 @@ def test_a_restart_is_the_same_on_both_paths(monkeypatch):
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
     sc = load_scenario(bundled_scenario_dir() / "traction_7_2_platform_astolfi.toml")
+    monkeypatch.setattr(NativeGroup, "rate_choice", False)  # hand-backs to Python
     sc = sc.with_overrides(JUMP)
     plans = []
     plan_due = KernelPart.plan_due
@@ -135,7 +139,7 @@ def test_the_native_command_is_the_governors_own(name):
     from nhmm.plants.mujoco.native import cruise
 
     _, gov, plant = _governed(name)
-    g = np.zeros(cruise.GOV_LEN + plant.model.nu)
+    g = np.zeros(cruise.GOV_LEN + 2 * plant.model.nu)
     assert cruising.cruise_laws(plant, gov, g) is not None
     (kp, pp), (ka, pa) = RobotController(gov.platform, gov.arm).compiled_laws()
     kinds = np.array([kp, ka], dtype=np.int64)
@@ -152,7 +156,12 @@ def test_the_native_command_is_the_governors_own(name):
         z = rng.normal(0.0, 0.3, 4)
         for rate in (True, False):
             zr, zrd = np.empty(4), np.empty(4)
-            assert cruise.governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd) == 0
+            assert (
+                cruise.governed_reference(
+                    g, kinds, pp, pa, t, q, z, rate, zr, zrd, np.empty(4), np.empty(4)
+                )
+                == 0
+            )
             if rate:
                 want = gov.reference(t, q, z)
             else:
@@ -173,6 +182,7 @@ def test_a_clocked_governed_run_cruises_natively(name, monkeypatch):
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
     sc, ctrl, plant = _governed(name)
     assert plant.why_not_native(ctrl) is None
+    monkeypatch.setattr(NativeGroup, "rate_choice", False)  # hand-backs to Python
     handed = []
     govern = NativeGroup.govern
     monkeypatch.setattr(NativeGroup, "govern", lambda self, j: handed.append(1) or govern(self, j))

@@ -61,9 +61,11 @@ AT_FLUSH = ("/world/path", "/world/target")
 def test_a_governed_native_run_records_what_the_python_loop_records(
     name, log_dt, tmp_path, monkeypatch, compiled_path
 ):
+    from nhmm.plants.mujoco.native.group import NativeGroup
     from nhmm.plants.mujoco.native.steps import NativeSteps
     from nhmm.recording.session import RecordingSession
 
+    monkeypatch.setattr(NativeGroup, "rate_choice", False)  # the same Python governor: bits
     calls = []
     drawn = RecordingSession.write_logged
     monkeypatch.setattr(

@@ -66,9 +66,12 @@ from nhmm.control.retiming import (
     SEARCH_ITERATIONS,
     Clock,
     GovernorLimits,
+    adapted_brake,
     choose_rate,
     clock_mask,
     part_references,
+    rate_limits,
+    reprojected,
 )
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
@@ -248,16 +251,14 @@ class GovernedController(RobotController):
         """
         lim = self.limits
         assert lim is not None
-        _, lam = self.clock.at(t)
-        lo = (lim.lam_min - lam) / dt
-        hi = max(lo, min(lim.rate, (1.0 - lam) / dt))
+        lam = self.clock.at(t)[1]
         sigma = self.time_to_jump(t, q)
-        if math.isinf(sigma):
-            return lo, hi, math.inf
-        self.jump_due[0] = sigma <= lam * dt
-        beta = 0.5 * min(self.brake_estimate[0], lim.brake)
-        cap = math.sqrt(2 * beta * sigma) + lim.lam_min
-        return lo, hi, (cap - lam) / dt
+        lo, hi, brake, due = rate_limits(
+            lam, lim.lam_min, lim.rate, dt, sigma, self.brake_estimate[0], lim.brake
+        )
+        if due >= 0.0:
+            self.jump_due[0] = due > 0.0
+        return lo, hi, brake
 
     def reproject(self, t: float, zr: np.ndarray, zeta: np.ndarray, Q: np.ndarray) -> None:
         """After a jump of ζr: lower λ to the λ whose command is nearest the actual motion
@@ -265,13 +266,9 @@ class GovernedController(RobotController):
         """
         assert self.limits is not None
         self.jump_due[0] = False
-        qz = Q @ zr
-        den = float(zr @ qz)
-        if den <= 0.0:
-            return
-        lam_p = max(float(zeta @ qz) / den, self.limits.lam_min)
+        lam_p = reprojected(Q, zr, zeta, self.limits.lam_min)
         s, lam = self.clock.at(t)
-        if lam_p < lam:
+        if lam_p < lam:  # False for NaN: ζr·Q*ζr <= 0
             self.clock.t0, self.clock.s0, self.clock.lam0, self.clock.lam_dot = t, s, lam_p, 0.0
             self.forget()
 
@@ -284,10 +281,8 @@ class GovernedController(RobotController):
     def adapt_brake(self, fits: Callable[[float], bool]) -> None:
         """Try braking at λ̇ = −β̂ (``fits(λ̇)``: the plant's limits hold) and adapt β̂."""
         assert self.limits is not None
-        top = self.limits.brake
-        beta = min(self.brake_estimate[0], top)
-        beta = beta * 1.05 if fits(-beta) else beta * 0.8
-        self.brake_estimate[0] = min(max(beta, 0.01 * top), top)
+        b, top = self.brake_estimate[0], self.limits.brake
+        self.brake_estimate[0] = adapted_brake(b, top, fits(-min(b, top)))
 
     def start_step(self, t: float, lam_dot: float) -> None:
         """Begin the control step at t with λ̇ = ``lam_dot`` (the plant's choice)."""

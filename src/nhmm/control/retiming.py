@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from nhmm.compiled import jitable
 from nhmm.errors import ControllerSetupError
 from nhmm.kinematics.chart import Vec
 from nhmm.state import ARM_Q, ARM_ZETA, NZETA, PLATFORM_Q, PLATFORM_ZETA
@@ -54,6 +55,15 @@ class Clock:
         return dict(zip(SIGNALS, (lam, self.lam_dot, s), strict=True))
 
 
+def evaluate(excess: Any, lam_dot: float) -> float:
+    """``excess(λ̇)``: the search's one call of its problem. On the reference path a Python
+    callable; compiled code gives a problem of its own type its own evaluation (a numba
+    overload: :mod:`nhmm.plants.mujoco.native.govern`, the exact solves as C calls), so the
+    searches below are written once for both.
+    """
+    return float(excess(lam_dot))
+
+
 def choose_rate(
     lo: float,
     hi: float,
@@ -63,41 +73,96 @@ def choose_rate(
 ) -> float:
     """The λ̇ in [lo, hi] with ``excess(λ̇) <= 0`` nearest to ``target`` (default hi), for a
     convex ``excess``; if there is none, the λ̇ that minimizes it (module doc). At most
-    ``iterations`` golden-section and as many bisection steps.
+    ``iterations`` golden-section and as many bisection steps (:func:`nearest_rate`).
 
     ``excess`` is the largest constraint value minus its limit over all limits.
     """
     goal = hi if target is None else min(max(target, lo), hi)
-    if excess(goal) <= 0.0:
+    return nearest_rate(lo, hi, excess, goal, iterations)
+
+
+@jitable
+def nearest_rate(lo: float, hi: float, excess: Any, goal: float, iterations: int) -> float:
+    """:func:`choose_rate` with its target ``goal`` in [lo, hi] (compiled code calls this)."""
+    if evaluate(excess, goal) <= 0.0:
         return goal
     # the minimizer of a convex function: golden-section search on [lo, hi]
     g = (math.sqrt(5.0) - 1.0) / 2.0
     a, b = lo, hi
     c, d = b - g * (b - a), a + g * (b - a)
-    fc, fd = excess(c), excess(d)
+    fc, fd = evaluate(excess, c), evaluate(excess, d)
     for _ in range(iterations):
         if min(fc, fd) <= 0.0:
             break
         if fc < fd:
             b, d, fd = d, c, fc
             c = b - g * (b - a)
-            fc = excess(c)
+            fc = evaluate(excess, c)
         else:
             a, c, fc = c, d, fd
             d = a + g * (b - a)
-            fd = excess(d)
+            fd = evaluate(excess, d)
     best = c if fc <= fd else d
-    if excess(best) > 0.0:
+    if evaluate(excess, best) > 0.0:
         return best  # nothing fits: violate least
     # excess(best) <= 0 < excess(goal): the boundary in between, by bisection
     a, b = best, goal
     for _ in range(iterations):
         mid = 0.5 * (a + b)
-        if excess(mid) <= 0.0:
+        if evaluate(excess, mid) <= 0.0:
             a = mid
         else:
             b = mid
     return a
+
+
+@jitable
+def rate_limits(
+    lam: float, lam_min: float, rate: float, dt: float, sigma: float, beta_hat: float,
+    brake: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    """(lo, hi, braking target, jump flag) of :meth:`.GovernedController.rate_bounds`:
+    λ̇ within [lo, hi] keeps λ in [λ_min, 1] and grows at most at ρ (``rate``); the
+    braking target keeps λ at or below sqrt(2 β σ) + λ_min, β = min(β̂, ``brake``) / 2
+    (inf when σ is); the flag is 1.0 when the jump falls within this step (σ <= λ dt),
+    0.0 when not, −1.0 when σ is inf (the flag is left as it was).
+    """
+    lo = (lam_min - lam) / dt
+    hi = max(lo, min(rate, (1.0 - lam) / dt))
+    if math.isinf(sigma):
+        return lo, hi, math.inf, -1.0
+    beta = 0.5 * min(beta_hat, brake)
+    cap = math.sqrt(2 * beta * sigma) + lam_min
+    return lo, hi, (cap - lam) / dt, 1.0 if sigma <= lam * dt else 0.0
+
+
+@jitable
+def adapted_brake(beta_hat: float, brake: float, fits: bool) -> float:
+    """β̂ after trying λ̇ = −β̂ (``fits``: the limits held): ×1.05 if it fit, ×0.8 if not,
+    within [``brake``/100, ``brake``] (:meth:`.GovernedController.adapt_brake`).
+    """
+    beta = min(beta_hat, brake)
+    beta = beta * 1.05 if fits else beta * 0.8
+    return min(max(beta, 0.01 * brake), brake)
+
+
+@jitable
+def reprojected(Q: np.ndarray, zr: np.ndarray, moving: np.ndarray, lam_min: float) -> float:
+    """The λ whose command λ ζr is nearest the motion ``moving`` in the metric Q (k, k):
+    (ζr·Qζ)/(ζr·Qζr), at least λ_min; NaN when ζr·Qζr <= 0
+    (:meth:`.GovernedController.reproject`).
+    """
+    n = zr.shape[0]
+    den, num = 0.0, 0.0
+    for i in range(n):
+        qz = 0.0
+        for j in range(n):
+            qz += Q[i, j] * zr[j]
+        den += zr[i] * qz
+        num += moving[i] * qz
+    if den <= 0.0:
+        return math.nan
+    return max(num / den, lam_min)
 
 
 @dataclass(frozen=True)

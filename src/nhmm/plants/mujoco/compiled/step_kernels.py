@@ -102,7 +102,7 @@ class StepKernels:
         """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
         self.governed = False
         """The controller is governed and cruises in compiled code (:mod:`.governor.cruising`)."""
-        self.gov_state = np.zeros(GOV_LEN + ka)
+        self.gov_state = np.zeros(GOV_LEN + 2 * ka)
         """The governor's clock and cruise limits (:mod:`.native.cruise`)."""
         self.reset()
 

@@ -65,18 +65,28 @@ def cruise_laws(
         varying = any(o and not part_time_invariant(p) for o, p in zip(on, parts, strict=True))
         g[cruise.VARYING] = 1.0 if varying else 0.0
         room, friction = plant.governing.cruise_limits()
-        g[cruise.ROOM :] = room
+        motors = room.shape[0]
+        g[cruise.ROOM : cruise.ROOM + motors] = room
+        g[cruise.ROOM + motors : cruise.ROOM + 2 * motors] = plant.governing.ranges()
         g[cruise.FRICTION] = friction
-        assert controller.limits is not None
-        g[cruise.BRAKE] = controller.limits.brake
+        lim, mg = controller.limits, plant.governing.margins
+        assert lim is not None
+        g[cruise.BRAKE], g[cruise.LAM_MIN], g[cruise.RATE] = lim.brake, lim.lam_min, lim.rate
+        g[cruise.TORQUE_M], g[cruise.FRICTION_M] = mg.torque, mg.friction
+        g[cruise.CRUISE_M] = mg.cruise
     return laws
 
 
-def clock_in(gov: GovernedController, g: np.ndarray) -> None:
-    """The governor's clock and its ``jump_due`` flag into ``g``."""
+def clock_in(gov: GovernedController, g: np.ndarray, dt: float | None = None) -> None:
+    """The governor's clock, its ``jump_due`` flag and β̂ into ``g``; with ``dt`` (the control
+    step [s]) its rate choice runs in compiled code too (:mod:`..native.govern`).
+    """
     c = gov.clock
     g[cruise.T0], g[cruise.S0], g[cruise.LAM0], g[cruise.LAM_DOT] = c.t0, c.s0, c.lam0, c.lam_dot
     g[cruise.JUMP] = 1.0 if gov.jump_due[0] else 0.0
+    g[cruise.BETA] = gov.brake_estimate[0]
+    if dt is not None:
+        g[cruise.DT], g[cruise.NATIVE] = dt, 1.0
 
 
 def clock_out(g: np.ndarray, gov: GovernedController) -> None:
@@ -84,6 +94,8 @@ def clock_out(g: np.ndarray, gov: GovernedController) -> None:
     c = gov.clock
     c.t0, c.s0 = float(g[cruise.T0]), float(g[cruise.S0])
     c.lam0, c.lam_dot = float(g[cruise.LAM0]), float(g[cruise.LAM_DOT])
+    gov.jump_due[0] = bool(g[cruise.JUMP] != 0.0)
+    gov.brake_estimate[0] = float(g[cruise.BETA])
     gov.forget()
 
 

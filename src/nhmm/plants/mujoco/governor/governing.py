@@ -11,9 +11,11 @@ import mujoco
 import numpy as np
 
 from nhmm.control.dynamic import ExactLinearization, Starred
-from nhmm.control.governor import GovernedController, choose_rate
+from nhmm.control.governor import GovernedController
+from nhmm.control.retiming import SEARCH_ITERATIONS
 from nhmm.kinematics.ncs_arm import GearRatios
 from nhmm.kinematics.robot import qdot
+from nhmm.plants.mujoco.governor.search import decide
 from nhmm.plants.mujoco.governor.traction import Margins, TractionLimits
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts
@@ -23,16 +25,6 @@ from nhmm.state import Z
 
 if TYPE_CHECKING:  # it imports nothing of this package's governor
     from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
-
-REFINE = 12
-"""Most exact solves of the contact forces when the governor looks for its limit."""
-SEARCH_SPAN = 5.0
-"""How far below holding and the target [1/s of λ̇] the exact search looks when holding
-does not keep the margins (a feasible λ̇ is near them: λ̇ ζr is the feed-forward a
-braking or speeding up of the re-timing asks)."""
-REFINE_TOL = 1e-3
-"""The governor stops looking once its feasible choice is within this (scaled) excess of
-the limit."""
 
 
 class GovernedPlant(Protocol):
@@ -112,7 +104,7 @@ class Governing:
         The target is checked by an exact solve of the contact forces; when it does not fit
         and holding does, the limit between them is found by regula falsi on exact solves
         (the forces are far from affine in τ); when holding does not fit either, by a
-        golden-section search of the exact excess within :data:`SEARCH_SPAN` of them. With
+        golden-section search of the exact excess within :data:`.search.SEARCH_SPAN` of them. With
         λ = 1 and the last step well inside the limits (:meth:`_cruising`) nothing is
         solved: λ̇ = 0, the ungoverned law.
         """
@@ -136,36 +128,9 @@ class Governing:
         if gov.brake_matters(self.p.t, q):  # learn how hard λ can brake
             gov.adapt_brake(lambda ld: exact(ld) <= 0.0)
         lo, hi, hold, brake = self._bounds(gov, q, z, zr, dt, tr)
-        target = hi if tr.excess(self.margins.cruise)(hold) <= 0.0 else hold
-        target = min(target, max(brake, lo))
-
-        if not tr.active:  # torques only: exact along the line
-            lam_dot = choose_rate(lo, hi, tr.excess(), target)
-        elif (g_target := exact(target)) <= 0.0:
-            lam_dot = target
-        elif (g_hold := exact(hold)) <= 0.0:
-            # the feasible end nearest the target, by regula falsi (Illinois) on exact solves
-            a, ga, b, gb = hold, g_hold, target, g_target
-            side = 0
-            for _ in range(REFINE):
-                c = b - gb * (b - a) / (gb - ga)
-                gc = exact(c)
-                if gc <= 0.0:
-                    a, ga = c, gc
-                    if side == -1:
-                        gb *= 0.5
-                    side = -1
-                    if gc > -REFINE_TOL:
-                        break
-                else:
-                    b, gb = c, gc
-                    if side == 1:
-                        ga *= 0.5
-                    side = 1
-            lam_dot = a
-        else:  # holding does not fit either: search the exact excess near hold and target
-            low = max(lo, min(hold, target) - SEARCH_SPAN)
-            lam_dot = choose_rate(low, hi, exact, target, REFINE)
+        grow = tr.excess(self.margins.cruise)(hold) <= 0.0
+        problem = exact if tr.active else tr.excess()
+        lam_dot = decide(problem, tr.active, lo, hi, hold, brake, grow, SEARCH_ITERATIONS)
         gov.start_step(self.p.t, lam_dot)
         return tau0 + lam_dot * tau1
 
@@ -198,6 +163,10 @@ class Governing:
         """
         m = self.margins
         return m.cruise * m.torque * self._limits().range, m.cruise * m.friction
+
+    def ranges(self) -> np.ndarray:
+        """Each motor's torque range [N m] (the smaller |ctrlrange| end), shape (motors,)."""
+        return self._limits().range
 
     def _ahead(
         self, gov: GovernedController, q: np.ndarray, z: np.ndarray, zr: np.ndarray

@@ -32,6 +32,7 @@ import mujoco
 import numpy as np
 
 from nhmm.plants.mujoco.compiled.slip import CompiledSlipMeter
+from nhmm.plants.mujoco.governor.search import chord_slope, line_excess
 from nhmm.plants.mujoco.rolling import Contacts
 from nhmm.plants.mujoco.slip import SlipMeter
 
@@ -120,8 +121,7 @@ class TractionLimits:
         if not self._active:
             return np.zeros((0, 3))
         f = self._forces(tau0 + lam_dot * tau1)
-        if lam_dot != 0.0:
-            self._slope = (f - self._f0) / lam_dot
+        chord_slope(f, self._f0, lam_dot, self._slope)
         return f
 
     def forces_line(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -135,19 +135,10 @@ class TractionLimits:
         tau0, tau1 = self._tau
         lim_t = scale * self.margins.torque * self.range
         mf = scale * self.margins.friction
-        if not self._active:
-
-            def torque_only(lam_dot: float) -> float:
-                return float(np.max(np.abs(tau0 + lam_dot * tau1) / lim_t)) - 1.0
-
-            return torque_only
-        fa, fb, mu = self._f0, self._slope, self._mu
+        fa, fb, mu, active = self._f0, self._slope, self._mu, self._active
         norm = mu * np.maximum(np.abs(fa[:, 0]), 1e-9)
 
         def excess(lam_dot: float) -> float:
-            tau_x = float(np.max(np.abs(tau0 + lam_dot * tau1) / lim_t)) - 1.0
-            f = fa + lam_dot * fb
-            cone = (np.hypot(f[:, 1], f[:, 2]) - mf * mu * f[:, 0]) / norm
-            return max(tau_x, float(cone.max()))
+            return line_excess(tau0, tau1, lim_t, fa, fb, mu, norm, mf, active, lam_dot)
 
         return excess

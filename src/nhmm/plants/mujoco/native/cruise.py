@@ -38,12 +38,18 @@ T0, S0, LAM0, LAM_DOT, FRICTION, RESUME, BRAKE, JUMP, CLOCK, VARYING = range(10)
 governor's braking limit [1/s²] (``GovernorLimits.brake``), its ``jump_due`` flag, which
 parts run on the clock s (:data:`ON_PLATFORM` | :data:`ON_ARM`) and whether a law on it
 depends on s (1.0: ∂_sζr is taken apart, as :meth:`.GovernedController.terms` does)."""
+BETA, LAM_MIN, RATE, TORQUE_M, FRICTION_M, CRUISE_M, DT, NATIVE = range(10, 18)
+"""More entries of ``g``, for the rate choice in compiled code (:mod:`.govern`): β̂
+(``GovernedController.brake_estimate``), λ_min and ρ (``GovernorLimits``), the torque,
+friction and cruise margins (``Margins``), the control step [s] and whether the rate
+choice runs in compiled code (1.0) or is handed to the Python governor (0.0)."""
 ON_PLATFORM, ON_ARM = 1, 2
 """The bits of ``g[CLOCK]``: the platform's, the arm's law on the clock s."""
-ROOM = 10
-"""Where the motors' cruise torque room [N m] begins in ``g``."""
+ROOM = 18
+"""Where the motors' cruise torque room [N m] begins in ``g``; their ranges [N m] (the
+smallest |ctrlrange| end, ``TractionLimits.range``) follow it."""
 GOV_LEN = ROOM
-"""Entries of ``g`` before the room (``g`` holds GOV_LEN + motors)."""
+"""Entries of ``g`` before the room (``g`` holds GOV_LEN + 2 × motors)."""
 NO_GOV = np.zeros(0)
 """The governor array of an ungoverned robot (:func:`.compiled.kernels.control`)."""
 
@@ -100,22 +106,37 @@ def cruise_clear(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
     if g[JUMP] != 0.0:
         return False
     times = part_times(g, t)
+    for j in range(2):
+        p = pp if j == 0 else pa
+        if kinds[j] >= FIRST and p[AT_T] == times[j] and p[AT_CODE] != SAME:
+            return False
+    sigma = clock_sigma(g, kinds, pp, pa, t, q)
+    if math.isnan(sigma):  # off the chart
+        return False
+    return not (math.isfinite(sigma) and 2.0 * g[BRAKE] * sigma < 1.0)
+
+
+@_jit
+def clock_sigma(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
+    """σ: the least :func:`.law_kernels.part_time_to_jump` of the laws on the clock, each at
+    its own clock and q (8,)'s rows (:meth:`.GovernedController.time_to_jump`); inf when
+    none predicts a jump, NaN off a chart.
+    """
+    times = part_times(g, t)
     on = int(g[CLOCK])
     sigma = math.inf
     for j in range(2):
         kind = kinds[j]
         if kind < FIRST:  # hold, tracking, a plan in q: no jumps
             continue
-        p = pp if j == 0 else pa
-        if p[AT_T] == times[j] and p[AT_CODE] != SAME:
-            return False
         if not on & (ON_PLATFORM if j == 0 else ON_ARM):
             continue  # a part off the clock is not braked for
+        p = pp if j == 0 else pa
         v = part_time_to_jump(kind, p, times[j], q[0:3] if j == 0 else q[3:8])
-        if math.isnan(v):  # off the chart
-            return False
+        if math.isnan(v):
+            return v
         sigma = min(sigma, v)  # Python's min(out, v): out unless v < out
-    return not (math.isfinite(sigma) and 2.0 * g[BRAKE] * sigma < 1.0)
+    return sigma
 
 
 @_jit
@@ -138,13 +159,15 @@ def start_cruise(g, t):  # pragma: no cover - compiled
 
 
 @_jit
-def governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd):  # pragma: no cover
+def governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd, mzr, zfix):  # pragma: no cover
     """The governed command at t along ζ (4,), at q (8,), into ``zr``, ``zrd``: the
     operations of :meth:`nhmm.control.governor.GovernedController.reference` (``rate``)
     or of its :meth:`~.GovernedController.line` (λ̇ = 0, the torque line's τ₀): each law
     at its own clock (:func:`part_times`), then ζf + λ ζr and ζ̇f + λ(λ ∂_sζr + (∂_sζr +
     ∂_qζr G ζ − ∂_sζr)) (+ λ̇ ζr), ζr, ∂_sζr zero on the rows off the clock, ∂_sζr the
-    laws' ζ̇r at ζ = 0 when a law on the clock depends on s (``g[VARYING]``), else 0.
+    laws' ζ̇r at ζ = 0 when a law on the clock depends on s (``g[VARYING]``), else 0;
+    ``mzr`` and ``zfix`` (4,) get ζr on the clock's rows and ζf
+    (:meth:`~.GovernedController.terms`' first, :meth:`~.GovernedController.fixed`'s).
     Returns the laws' status (0, or CHART: nothing written).
     """
     lam = clock_at(g, t)[1]
@@ -169,4 +192,5 @@ def governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd):  # pragma: no 
         cmd_dot = zfd + lam * (lam * mds + (mfull - mds))
         zrd[i] = cmd_dot + g[LAM_DOT] * mz if rate else cmd_dot
         zr[i] = zf + lam * mz
+        mzr[i], zfix[i] = mz, zf
     return 0

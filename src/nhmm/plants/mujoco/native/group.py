@@ -38,6 +38,10 @@ Logs = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndar
 class NativeGroup:
     """Robots run together on the native path (module doc).
 
+    A governed robot's steps that its governor does not cruise through run in compiled
+    code too (:mod:`.govern`) while :attr:`rate_choice` is True; False hands each to the
+    Python governor (:meth:`govern`), as before that kernel existed (tests compare them).
+
     Args:
         runs: Each robot's started plant and its controller; each plant must run its
             controller natively (:meth:`~nhmm.plants.base.Plant.why_not_native` is None).
@@ -53,6 +57,9 @@ class NativeGroup:
         gov_rates: Where each governed robot's logged λ̇ [1/s] go, shape (rows,); None:
             new arrays of NaN (:attr:`gov_rates`).
     """
+
+    rate_choice: bool = True
+    """Governed robots choose λ̇ in compiled code (class doc)."""
 
     def __init__(
         self,
@@ -144,8 +151,9 @@ class NativeGroup:
         while ids.size:
             first = {g: int(self.logged[g]) for g in self.governed}
             for g in self.governed:
+                gov = cast("GovernedController", self.controllers[g])
                 clock_in(
-                    cast("GovernedController", self.controllers[g]), _fast(self.plants[g]).gov_state
+                    gov, _fast(self.plants[g]).gov_state, self.dt if self.rate_choice else None
                 )
             chunks = [c for c in np.array_split(ids, threads) if c.size]
             try:

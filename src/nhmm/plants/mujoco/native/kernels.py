@@ -23,9 +23,11 @@ contacts than the workspace holds); the Python side raises the matching error. A
 step whose law says a plan is due in Python (:data:`nhmm.control.law_kernels.PLAN`)
 ends before it starts with :data:`REPLAN`: the Python side makes the plan and runs on
 (:meth:`.group.NativeGroup.advance`). A governed robot (``r.governed``) runs its
-control step natively while its governor cruises (:mod:`.cruise`); at the first step that
-does not, it stops after ``mj_step1`` and the J̇q̇ compensation with :data:`GOVERN`: the
-Python governor sets ``ctrl``, and the next call resumes the step at ``mj_step2``.
+control step natively while its governor cruises (:mod:`.cruise`), and chooses λ̇ in
+compiled code at the steps it does not (:mod:`.govern`). A step that needs Python (a
+plan due, a law off its chart, or every such step with ``NativeGroup.rate_choice``
+off) stops after ``mj_step1`` and the J̇q̇ compensation with :data:`GOVERN`: the Python
+governor sets ``ctrl``, and the next call resumes the step at ``mj_step2``.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ from nhmm.plants.mujoco.compiled.kernels import control, read_qz
 from nhmm.plants.mujoco.divergence import COS_TIP
 from nhmm.plants.mujoco.native.cruise import (
     GOV_LEN,
+    NATIVE,
     RESUME,
     cruise_before,
     cruise_clear,
@@ -55,6 +58,7 @@ from nhmm.plants.mujoco.native.cruise import (
     part_times,
     start_cruise,
 )
+from nhmm.plants.mujoco.native.govern import govern
 from nhmm.plants.mujoco.native.memory import (
     _call2,
     _call3,
@@ -118,14 +122,14 @@ def _control(o, r, nd, m, d, law, g, t, q):  # pragma: no cover - compiled
         cruise_before(g, acc, r.has_platform, t)
         and cruise_clear(g, law.kinds, law.platform, law.arm, t, q)
     ):
-        return GOVERN
+        return OK if g[NATIVE] != 0.0 and govern(o, r, nd, m, d, law, g, t) else GOVERN
     _call3(o.mj_fullM, m, d, r.M)
     ws = workspace(r, nd)
     gov = g if r.governed else g[:0]
     status = control(mj_views(d, o, nd), params(r), ws, motors(r, nd), law, r.km, t, gov)
     if r.governed:
-        if status != 0 or not cruise_room(g, ws.tau):
-            return GOVERN  # the Python governor chooses, or raises the reference's error
+        if status != 0 or not cruise_room(g, ws.tau):  # the search, or the reference's error
+            return OK if g[NATIVE] != 0.0 and govern(o, r, nd, m, d, law, g, t) else GOVERN
         start_cruise(g, t)
         return OK
     if status == 1:
@@ -149,7 +153,7 @@ def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
     friction = np.empty((cap, 1))
     time = _f64(d + o.time, 1)
     law = laws(r)
-    g = _f64(r.gov, GOV_LEN + nd.ka)
+    g = _f64(r.gov, GOV_LEN + 2 * nd.ka)
     resume = r.governed and g[RESUME] != 0.0  # the Python governor set this step's ctrl
     replans = law.kinds[0] >= FIRST or law.kinds[1] >= FIRST
     q, z = np.empty(8), np.empty(4)

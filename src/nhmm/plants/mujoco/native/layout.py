@@ -30,7 +30,9 @@ DATA_FIELDS = (
 """The ``mjData`` fields the kernels read (their byte offsets)."""
 CONTACT_FIELDS = ("geom", "efc_address", "dim", "frame", "friction")
 """The ``mjContact`` fields the kernels read (offsets ``c_*`` in a contact)."""
-FUNCTIONS = ("mj_step1", "mj_step2", "mj_fullM")
+FUNCTIONS = (
+    "mj_step1", "mj_step2", "mj_fullM", "mj_fwdActuation", "mj_fwdAcceleration", "mj_fwdConstraint",
+)  # fmt: skip
 """The C functions the kernels call (their addresses)."""
 
 _U64 = np.uint64
