@@ -237,10 +237,12 @@ def test_zhang_hirschorn_cruises_natively_to_the_bit(monkeypatch):
     native loop and the per-step path give the same bits, across the band entry (σ finite
     before it, the brake's steps handed to the Python governor)."""
     from nhmm.plants.mujoco.native import capi
+    from nhmm.plants.mujoco.native.group import NativeGroup
     from nhmm.plants.mujoco.native.steps import NativeSteps
 
     if capi.layout() is None:
         pytest.skip(f"no native path here: {capi.WHY_NOT}")
+    monkeypatch.setattr(NativeGroup, "rate_choice", False)  # hand-backs: the same Python
     sc = load_scenario(SCENARIOS / "paper_7_2_platform_zhang_hirschorn.toml")
     assert make_plant("mujoco", sc).why_not_native(build_controller(sc, "mujoco")) is None
     native = simulate(sc, plant="mujoco", duration=0.3, progress=False)
