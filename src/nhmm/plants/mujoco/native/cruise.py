@@ -6,10 +6,12 @@ early return): λ = 1, the last measured step's friction use within the cruise m
 
 Both the per-step compiled path (:meth:`.compiled.step_kernels.StepKernels.cruise`) and
 the native loop (:func:`.kernels.robot_step`) call these functions on one float64 array
-``g`` per robot (:data:`GOV_LEN` + motors entries): the clock (t₀, s₀, λ₀, λ̇) of
+``g`` per robot (:data:`GOV_LEN` + 2 × motors entries): the clock (t₀, s₀, λ₀, λ̇) of
 :class:`nhmm.control.retiming.Clock`, the friction limit, the resume flag of a step the
-native loop handed to Python, the governor's braking limit and jump flag, and the torque
-room of each motor, which parts are on the clock and whether a law on it depends on s. It
+native loop handed to Python, the governor's braking limit and jump flag, which parts are
+on the clock and whether a law on it depends on s, what the rate choice of :mod:`.govern`
+reads (β̂, λ_min, ρ, the margins, the control step), and each motor's cruise torque room
+and range. It
 serves laws whose ``time_to_jump`` is inf or in the law table
 (:func:`nhmm.control.law_kernels.law_time_to_jump`):
 :func:`.governor.cruising.why_not_cruising` says which. A step whose laws' check (each at
