@@ -46,7 +46,7 @@ from nhmm.control.astolfi_restarts import (
     restarting_time_to_jump,
     restarting_u,
 )
-from nhmm.control.homogeneous import homogeneous_du, homogeneous_u
+from nhmm.control.homogeneous import homogeneous_du, homogeneous_eval, homogeneous_u
 from nhmm.control.law_numbers import (  # noqa: F401 (FIRST: for the kernels)
     ASTOLFI,
     ASTOLFI_CORRECTING,
@@ -78,7 +78,7 @@ from nhmm.control.sampled_steering import (
     sampled_time_to_jump,
     sampled_u,
 )
-from nhmm.control.samson import samson_du, samson_u
+from nhmm.control.samson import samson_du, samson_eval, samson_u
 from nhmm.control.sinusoidal import (
     sinusoidal_at_step,
     sinusoidal_du,
@@ -152,6 +152,22 @@ def law_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) ->
     if kind == SAMPLED_STEERING:
         return sampled_du(p, t, x, xd)
     return 0.0, 0.0
+
+
+@jitable
+def law_u_du(kind: int, p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
+    """(u1, u2, u̇1, u̇2) of chained law ``kind`` along ẋ = ``xd``, when ẋ is known before u
+    (the measured ζ's): a law whose inputs and rates share their arithmetic (a norm, its
+    rate) evaluates it once; the others are :func:`law_u` then :func:`law_du`, the same
+    numbers either way.
+    """
+    if kind == SAMSON:
+        return samson_eval(p, t, x, xd)
+    if kind == HOMOGENEOUS:
+        return homogeneous_eval(p, t, x, xd)
+    u1, u2 = law_u(kind, p, t, x)
+    d1, d2 = law_du(kind, p, t, x, xd)
+    return u1, u2, d1, d2
 
 
 @jitable
@@ -230,23 +246,25 @@ def part_reference(
     if kind == ZHANG_HIRSCHORN:
         return zh_reference(p, t, q, zeta, has_zeta, zr, zrd)
     n = int(p[1])
-    x = np.empty(n)
+    buf = np.empty(2 * n + q.shape[0])  # x, ẋ, q̇: one allocation
+    x, xd, qd = buf[:n], buf[n : 2 * n], buf[2 * n :]
     if not to_chained(p, q, x):
         return CHART
-    u1, u2 = law_u(kind, p, t, x)
-    z1, z2 = zeta_from_inputs(p, q, x, u1, u2)
-    zr[0], zr[1] = z1, z2
-    if has_zeta:
+    if has_zeta:  # ẋ of the measured ζ, known before u: u and u̇ in one evaluation
+        a1, a2 = inputs_from_zeta(p, q, x, zeta)
+        chained_rhs(x, a1, a2, xd)
+        u1, u2, w1, w2 = law_u_du(kind, p, t, x, xd)
+        zr[0], zr[1] = zeta_from_inputs(p, q, x, u1, u2)
         z1, z2 = zeta[0], zeta[1]
-    za = np.empty(2)
-    za[0], za[1] = z1, z2
-    a1, a2 = inputs_from_zeta(p, q, x, za)
-    xd = np.empty(n)
-    chained_rhs(x, a1, a2, xd)
-    wd = law_du(kind, p, t, x, xd)
-    qd = np.empty(q.shape[0])
+    else:  # ẋ along ζr itself
+        u1, u2 = law_u(kind, p, t, x)
+        z1, z2 = zeta_from_inputs(p, q, x, u1, u2)
+        zr[0], zr[1] = z1, z2
+        a1, a2 = inputs_from_zeta(p, q, x, zr)
+        chained_rhs(x, a1, a2, xd)
+        w1, w2 = law_du(kind, p, t, x, xd)
     qdot(p, q, z1, z2, qd)
-    d1, d2 = zeta_from_inputs_dot(p, q, x, qd, (u1, u2), wd)
+    d1, d2 = zeta_from_inputs_dot(p, q, x, qd, (u1, u2), (w1, w2))
     zrd[0], zrd[1] = d1, d2
     return OK
 
