@@ -21,6 +21,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from physics_in_motion import SPEC, at_rest, record, replay
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_10K = ROOT / "studies" / "arm_targets_7_1.toml"
@@ -83,15 +84,23 @@ def native_coverage() -> dict[str, Any]:
 
 
 def closed_loop_ratios(seconds: float = 1.0, repeats: int = 3) -> dict[str, Any]:
-    """Every bundled scenario's closed loop on mujoco over raw ``mj_step`` of its own model,
-    per physics step (:func:`closed_loop_ratio`); which path ran is said beside it."""
+    """Every bundled scenario's closed loop on mujoco over raw ``mj_step`` on its own
+    trajectory, per physics step (:func:`closed_loop_ratio`); which path ran is said beside it."""
     return {p.stem: closed_loop_ratio(p, seconds, repeats) for p in bundled()}
 
 
 def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any]:
     """One scenario's loop wall time of runs of 2D and D simulated seconds, differenced
-    (setup cancels), over D seconds of raw steps of its model from its start state:
-    ``repeats`` interleaved pairs."""
+    (setup cancels), over raw MuJoCo doing the same physics: ``mj_step`` over the closed
+    loop's own physics steps of [D, 2D], from each control step's state with its ``ctrl``
+    (:func:`physics_in_motion.replay`); ``repeats`` interleaved triples.
+
+    Beside it, ``at_rest``: the same loop time over D seconds of raw steps from the start
+    state, the robot at rest (the definition until session 12), and ``motion_over_rest``:
+    the replay's cost over that. They differ by what MuJoCo itself does more in motion:
+    this model's NoSlip solver runs to its cap in up to a third of a moving robot's steps
+    and converges in about 17 sweeps at rest (``benchmarks/physics_in_motion.py``).
+    """
     from nhmm.run import simulate
     from nhmm.scenario import load_scenario
 
@@ -99,16 +108,9 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
     ctrl, plant, _ = _started(sc)
     m, d = plant.model, plant.data
     n_phys = round(seconds / m.opt.timestep)
-    spec = mujoco.mjtState.mjSTATE_INTEGRATION
-    s0 = np.zeros(mujoco.mj_stateSize(m, spec))
-    mujoco.mj_getState(m, d, s0, spec)
-
-    def raw() -> float:
-        mujoco.mj_setState(m, d, s0, spec)
-        t0 = time.perf_counter()
-        for _ in range(n_phys):
-            mujoco.mj_step(m, d)
-        return time.perf_counter() - t0
+    s0 = np.zeros(mujoco.mj_stateSize(m, SPEC))
+    mujoco.mj_getState(m, d, s0, SPEC)
+    trajectory = record(sc, seconds, 2 * seconds)
 
     def closed() -> float:
         long = simulate(sc, plant="mujoco", duration=2 * seconds, progress=False)
@@ -117,11 +119,20 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
             raise RuntimeError(f"{path.stem}: {long.status} / {short.status}")
         return long.wall_s - short.wall_s
 
-    ratios = []
+    ratios, rest, motion = [], [], []
     for _ in range(repeats):
-        cost = raw()
-        ratios.append(closed() / cost)
-    return {**ratio_stats(ratios), "native": plant.why_not_native(ctrl) is None}
+        same = replay(trajectory)
+        still = at_rest(plant, s0, n_phys)
+        loop = closed()
+        ratios.append(loop / same)
+        rest.append(loop / still)
+        motion.append(same / still)
+    return {
+        **ratio_stats(ratios),
+        "native": plant.why_not_native(ctrl) is None,
+        "at_rest": ratio_stats(rest),
+        "motion_over_rest": ratio_stats(motion),
+    }
 
 
 def study_10k(
