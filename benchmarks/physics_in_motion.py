@@ -4,11 +4,14 @@ A scenario's closed loop moves the robot; the raw ``mj_step`` loop from its star
 leaves it at rest (ctrl = 0). MuJoCo's cost depends on the state: this model's NoSlip
 solver (``noslip_iterations`` 100, ``noslip_tolerance`` 1e-15) converges in about 17
 sweeps at rest and runs to its cap of 100 in a quarter to a third of the steps of the
-7.1 arm under Astolfi or the homogeneous law. :func:`record` takes a closed loop's state
-and ``ctrl`` at each control step of a window; :func:`replay` times raw ``mj_step`` from
-each recorded state with its ``ctrl`` (the same physics on the same trajectory, without
-nhmm: no control, no J̇q̇ compensation, no slip meter, no logging). That is the raw cost a
-closed loop is measured against (``scale.closed_loop_ratio``).
+7.1 arm under Astolfi. :func:`record` takes a closed loop's state and ``ctrl`` at each
+control step of a window (and the rolling compensator's memory at its start);
+:func:`replay` runs the window again with MuJoCo's own calls, ``mj_step1`` and
+``mj_step2``, from each recorded state with its ``ctrl``, the plant's J̇q̇ compensation
+between them as the closed loop has it, and times only the two MuJoCo calls: the same
+physics on the same trajectory, bit for bit (``tests/test_physics_in_motion.py``),
+without nhmm's control, slip meter, checks and logging. That is the raw cost a closed
+loop is measured against (``scale.closed_loop_ratio``).
 
 ``python benchmarks/physics_in_motion.py SCENARIO [REPEATS]`` prints, per physics step,
 for interleaved repeats: the raw loop at rest, the replay, and the closed loop (native),
@@ -34,17 +37,24 @@ PIPELINE = ("POSITION", "VELOCITY", "ACTUATION", "CONSTRAINT", "ADVANCE")
 """MuJoCo's stage timers (``mjtTimer``) that together make up ``mj_step1`` + ``mj_step2``."""
 
 
+COMPENSATOR = ("state_i", "prev_key", "prevJ")
+"""The rolling compensator's memory between physics steps (``StepKernels`` arrays)."""
+
+
 @dataclass
 class Trajectory:
     """A closed loop's window: the plant, and per control step its state and ``ctrl``."""
 
     plant: Any
     states: np.ndarray
-    """(steps, mj_stateSize(mjSTATE_INTEGRATION)): the state at each control step's start."""
+    """(steps + 1, mj_stateSize(mjSTATE_INTEGRATION)): the state at each control step's
+    start, and at the window's end."""
     ctrls: np.ndarray
     """(steps, nu): the ``ctrl`` the closed loop set in that control step."""
     substeps: int
     """Physics steps per control step."""
+    memory: tuple[np.ndarray, ...]
+    """The compensator's memory (:data:`COMPENSATOR`) at the window's start."""
 
 
 def started_run(sc: Any, until: float) -> tuple[Any, Any, Any, float, int]:
@@ -78,28 +88,47 @@ def record(sc: Any, t1: float, t2: float) -> Trajectory:
     ctrl, plant, log, dt, steps = started_run(sc, t2)
     run_to(plant, ctrl, log, dt, round(t1 / dt))
     m, d = plant.model, plant.data
-    states = np.zeros((steps - log.k, mujoco.mj_stateSize(m, SPEC)))
+    memory = tuple(getattr(plant.step_kernels, a).copy() for a in COMPENSATOR)
+    states = np.zeros((steps - log.k + 1, mujoco.mj_stateSize(m, SPEC)))
     ctrls = np.zeros((steps - log.k, m.nu))
-    for i in range(len(states)):
+    for i in range(len(ctrls)):
         mujoco.mj_getState(m, d, states[i], SPEC)
         run_to(plant, ctrl, log, dt, log.k + 1)
         ctrls[i] = d.ctrl
-    return Trajectory(plant, states, ctrls, plant.substeps(dt))
+    mujoco.mj_getState(m, d, states[-1], SPEC)
+    return Trajectory(plant, states, ctrls, plant.substeps(dt), memory)
 
 
-def replay(tr: Trajectory) -> float:
-    """Wall time [s] of raw ``mj_step`` over the trajectory's physics steps: from each
-    control step's recorded state with its ``ctrl``, ``substeps`` steps (only the steps
-    timed, not the state's reset)."""
-    m, d = tr.plant.model, tr.plant.data
+def replay(tr: Trajectory, check: bool = False) -> float:
+    """Wall time [s] of MuJoCo's ``mj_step1`` and ``mj_step2`` over the trajectory's
+    physics steps: each control step from its recorded state (the state's reset untimed)
+    with its ``ctrl``, the plant's rolling compensation between the two calls (untimed)
+    as in the closed loop. ``check``: raise unless each control step ends at the next
+    recorded state, bit for bit.
+    """
+    plant = tr.plant
+    m, d, fast = plant.model, plant.data, plant.step_kernels
+    for name, saved in zip(COMPENSATOR, tr.memory, strict=True):
+        getattr(fast, name)[...] = saved
+    step1, step2, clock = mujoco.mj_step1, mujoco.mj_step2, time.perf_counter
+    end = np.zeros(tr.states.shape[1])
     total = 0.0
-    for s, c in zip(tr.states, tr.ctrls, strict=True):
-        mujoco.mj_setState(m, d, s, SPEC)
+    for i, c in enumerate(tr.ctrls):
+        mujoco.mj_setState(m, d, tr.states[i], SPEC)
         d.ctrl[:] = c
-        t0 = time.perf_counter()
         for _ in range(tr.substeps):
-            mujoco.mj_step(m, d)
-        total += time.perf_counter() - t0
+            t0 = clock()
+            step1(m, d)
+            t1 = clock()
+            if plant.compensate:
+                fast.compensate(d)
+            t2 = clock()
+            step2(m, d)
+            total += clock() - t2 + t1 - t0
+        if check:
+            mujoco.mj_getState(m, d, end, SPEC)
+            if not np.array_equal(end, tr.states[i + 1]):
+                raise AssertionError(f"the replay left the trajectory in control step {i}")
     return total
 
 
@@ -169,7 +198,7 @@ def decompose(path: Path, seconds: float = 2.0, repeats: int = 3) -> dict[str, A
     clock, tps = _cycle_clock()
     tr = record(sc, seconds, 2 * seconds)
     m, d = tr.plant.model, tr.plant.data
-    n = len(tr.states) * tr.substeps
+    n = len(tr.ctrls) * tr.substeps
     s0 = np.zeros(mujoco.mj_stateSize(m, SPEC))
     rest_plant = started_run(sc, seconds)[1]  # the raw loop's start (scale.py's)
     mujoco.mj_getState(rest_plant.model, rest_plant.data, s0, SPEC)
@@ -221,11 +250,17 @@ def _sweeps(plant: Any, states: np.ndarray, n: int, tr: Trajectory | None) -> di
             mujoco.mj_step(m, d)
             got.append(noslip_sweeps(d))
     else:
-        for s, c in zip(tr.states, tr.ctrls, strict=True):
-            mujoco.mj_setState(m, d, s, SPEC)
+        fast = plant.step_kernels
+        for name, saved in zip(COMPENSATOR, tr.memory, strict=True):
+            getattr(fast, name)[...] = saved
+        for i, c in enumerate(tr.ctrls):
+            mujoco.mj_setState(m, d, tr.states[i], SPEC)
             d.ctrl[:] = c
             for _ in range(tr.substeps):
-                mujoco.mj_step(m, d)
+                mujoco.mj_step1(m, d)
+                if plant.compensate:
+                    fast.compensate(d)
+                mujoco.mj_step2(m, d)
                 got.append(noslip_sweeps(d))
     a = np.array(got)
     cap = m.opt.noslip_iterations
