@@ -44,7 +44,7 @@ from pydantic import Field
 from nhmm.compiled import jitable
 from nhmm.control import law_numbers
 from nhmm.control.registry import PartSetup, law
-from nhmm.control.samson import ChainLaw, Gain, Poles, SamsonConfig, chain_feedback
+from nhmm.control.samson import ChainLaw, Gain, Poles, SamsonConfig, chain_feedback, chain_inputs
 from nhmm.kinematics.chart import Vec
 
 
@@ -74,6 +74,21 @@ def norm_rate(x: np.ndarray, start: int, r: np.ndarray, two_p: float, xd: np.nda
         si = x[i] / m ** r[i]
         rate += big_r ** (1 - two_p) * si ** (two_p / r[i] - 1) * m ** (1.0 - r[i]) / r[i] * xd[i]
     return m * big_r, rate
+
+
+@jitable
+def norm(x: np.ndarray, start: int, r: np.ndarray, two_p: float) -> float:
+    """ρ of x[start:] for weights r, as :func:`norm_rate` computes it (without its rate)."""
+    n = x.shape[0]
+    m = 0.0
+    for i in range(start, n):
+        m = max(m, abs(x[i]) ** (1.0 / r[i]))
+    if m == 0.0:
+        return 0.0
+    acc = 0.0
+    for i in range(start, n):
+        acc += (x[i] / m ** r[i]) ** (two_p / r[i])
+    return m * acc ** (1.0 / two_p)
 
 
 def homogeneous_norm(x: Vec, r: Vec, *, grad: bool = True) -> tuple[float, np.ndarray]:
@@ -109,9 +124,19 @@ def homogeneous_eval(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> 
 
 @jitable
 def homogeneous_u(p: np.ndarray, t: float, x: np.ndarray) -> tuple:
-    """The homogeneous law's (u1, u2) at time t [s] and chained state x."""
-    u1, u2, _, _ = homogeneous_eval(p, t, x, x)
-    return u1, u2
+    """The homogeneous law's (u1, u2) at time t [s] and chained state x: the lines of
+    :func:`homogeneous_eval` that u takes, without the rates (the same numbers, at about
+    half the powers).
+    """
+    o = int(p[2])
+    n = x.shape[0]
+    k1, kh, om, two_p = p[o], p[o + 1], p[o + 2], p[o + 3]
+    r = p[o + 4 : o + 4 + n]
+    rho = norm(x, 0, r, two_p)
+    if rho == 0.0:
+        return 0.0, 0.0
+    u1 = -k1 * x[0] + kh * norm(x, 1, r, two_p) * math.sin(om * t)
+    return u1, chain_inputs(p, o + 4 + n, x, u1, rho)
 
 
 @jitable

@@ -119,6 +119,16 @@ def chain_feedback(
 
 
 @jitable
+def chain_inputs(p: np.ndarray, o: int, x: np.ndarray, u1: float, rho: float) -> float:
+    """u2 of :func:`chain_feedback` alone (its lines for u2: the same number)."""
+    u2 = 0.0
+    for j in range(1, x.shape[0]):
+        a = abs(u1) if j % 2 == 1 else u1
+        u2 -= p[o + j - 1] * a * x[j] * rho ** -float(j)
+    return u2
+
+
+@jitable
 def samson_eval(p: np.ndarray, t: float, x: np.ndarray, xd: np.ndarray) -> tuple:
     """(u1, u2, u̇1, u̇2) of Samson's law (module doc) along ẋ = ``xd``;
     ``p[p[2]:]`` = (k1, kh, ω, k_2..k_n).
