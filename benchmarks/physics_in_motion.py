@@ -132,6 +132,76 @@ def replay(tr: Trajectory, check: bool = False) -> float:
     return total
 
 
+def replay_native(tr: Trajectory, cpu: bool = False) -> float:
+    """Time [s] inside ``mj_step1`` and ``mj_step2`` over the trajectory's physics steps,
+    called from compiled code as the native loop calls them (no Python between steps),
+    from the window's first state with each control step's ``ctrl`` and the plant's rolling
+    compensation between the calls (untimed): the closed loop's physics, without nhmm's
+    control, slip meter, checks and logging (:func:`_replay_kernel`; its last state is
+    checked to be the closed loop's, bit for bit). Wall time on the cycle counter; with
+    ``cpu``, the replay's thread CPU time times the share of its cycles inside the two calls
+    (for a loaded machine, where wall time counts the time the thread waits).
+
+    Raises:
+        AssertionError: The replay left the trajectory (it needs a plant that ran natively).
+    """
+    plant = tr.plant
+    m, d, fast = plant.model, plant.data, plant.step_kernels
+    native = plant.native_run[1].native
+    for name, saved in zip(COMPENSATOR, tr.memory, strict=True):
+        getattr(fast, name)[...] = saved
+    mujoco.mj_setState(m, d, tr.states[0], SPEC)
+    kernel, tps = _replay_kernel()
+    cpu0 = time.thread_time()
+    ticks, total = kernel(native.layout, native.robots, native.sizes, tr.ctrls, tr.substeps)
+    cpu_s = time.thread_time() - cpu0
+    end = np.zeros(tr.states.shape[1])
+    mujoco.mj_getState(m, d, end, SPEC)
+    if not np.array_equal(end, tr.states[-1]):
+        raise AssertionError("the compiled replay left the closed loop's trajectory")
+    return cpu_s * ticks / total if cpu else ticks / tps
+
+
+_KERNEL: list[Any] = []
+
+
+def _replay_kernel() -> tuple[Any, float]:
+    """The compiled replay (built once) and the cycle counter's ticks per second."""
+    if _KERNEL:
+        return _KERNEL[0], _KERNEL[1]
+    import numba
+
+    from nhmm.plants.mujoco.native.kernels import _compensate
+    from nhmm.plants.mujoco.native.memory import _call2, _field
+
+    cycles = _cycles()
+
+    @numba.njit(nogil=True, error_model="numpy")
+    def kernel(layout, robots, sizes, ctrls, k):  # pragma: no cover - compiled
+        o, nd, r = layout[0], sizes[0], robots[0]
+        m, d, cap = r.m, r.d, nd.cap
+        geom, adr = np.empty((cap, 2), dtype=np.int32), np.empty(cap, dtype=np.int32)
+        dim, frame, friction = np.empty(cap, dtype=np.int32), np.empty((cap, 9)), np.empty((cap, 1))
+        ticks, start = 0, cycles()
+        for i in range(ctrls.shape[0]):
+            ctrl = _field(d, o.ctrl, nd.nu)
+            for j in range(nd.nu):
+                ctrl[j] = ctrls[i, j]
+            for _ in range(k):
+                t0 = cycles()
+                _call2(o.mj_step1, m, d)
+                ticks += cycles() - t0
+                if r.compensate:
+                    _compensate(d, o, r, nd, geom, adr, dim, frame, friction)
+                t0 = cycles()
+                _call2(o.mj_step2, m, d)
+                ticks += cycles() - t0
+        return ticks, cycles() - start
+
+    _KERNEL[:] = [kernel, _ticks_per_s(cycles)]
+    return _KERNEL[0], _KERNEL[1]
+
+
 def at_rest(plant: Any, s0: np.ndarray, n: int) -> float:
     """Wall time [s] of n raw ``mj_step`` from state ``s0`` (``ctrl`` as in ``s0``)."""
     m, d = plant.model, plant.data
@@ -152,16 +222,15 @@ def noslip_sweeps(d: Any) -> int:
 # ---- the decomposition (main): MuJoCo's own stage timers on a cycle counter ----
 
 
-def _cycle_clock() -> tuple[Any, float]:
-    """A ``mjcb_time`` callback that reads the CPU's cycle counter (a numba cfunc: no
-    Python, no GIL, inside the native loop too) and its ticks per second."""
+def _cycles() -> Any:
+    """A compiled function that reads the CPU's cycle counter (``llvm.readcyclecounter``)."""
     import numba
     from llvmlite import ir
     from numba import types
     from numba.extending import intrinsic
 
     @intrinsic
-    def cycles(typingctx):
+    def read(typingctx):
         def codegen(context, builder, sig, args):
             fnty = ir.FunctionType(ir.IntType(64), [])
             fn = builder.module.declare_intrinsic("llvm.readcyclecounter", fnty=fnty)
@@ -169,14 +238,36 @@ def _cycle_clock() -> tuple[Any, float]:
 
         return types.int64(), codegen
 
+    @numba.njit(nogil=True)
+    def cycles():  # pragma: no cover - compiled
+        return read()
+
+    return cycles
+
+
+def _ticks_per_s(cycles: Any) -> float:
+    """The cycle counter's ticks per second (against ``perf_counter`` over 0.2 s)."""
+    a, t0 = cycles(), time.perf_counter()
+    time.sleep(0.2)
+    b, t1 = cycles(), time.perf_counter()
+    if b <= a:
+        raise RuntimeError("no cycle counter on this CPU (llvm.readcyclecounter reads 0)")
+    return (b - a) / (t1 - t0)
+
+
+def _cycle_clock() -> tuple[Any, float]:
+    """A ``mjcb_time`` callback that reads the cycle counter (a numba cfunc: no Python, no
+    GIL, inside the native loop too) and its ticks per second."""
+    import numba
+    from numba import types
+
+    cycles = _cycles()
+
     @numba.cfunc(types.float64())
     def clock():  # pragma: no cover - compiled
         return float(cycles())
 
-    a, t0 = clock.ctypes(), time.perf_counter()
-    time.sleep(0.2)
-    b, t1 = clock.ctypes(), time.perf_counter()
-    return clock, (b - a) / (t1 - t0)
+    return clock, _ticks_per_s(cycles)
 
 
 def _reset_timers(d: Any) -> None:

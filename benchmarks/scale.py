@@ -21,7 +21,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
-from physics_in_motion import SPEC, at_rest, record, replay
+from physics_in_motion import SPEC, at_rest, record, replay, replay_native
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY_10K = ROOT / "studies" / "arm_targets_7_1.toml"
@@ -91,9 +91,11 @@ def closed_loop_ratios(seconds: float = 1.0, repeats: int = 3) -> dict[str, Any]
 
 def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any]:
     """One scenario's loop wall time of runs of 2D and D simulated seconds, differenced
-    (setup cancels), over raw MuJoCo doing the same physics: ``mj_step`` over the closed
-    loop's own physics steps of [D, 2D], from each control step's state with its ``ctrl``
-    (:func:`physics_in_motion.replay`); ``repeats`` interleaved triples.
+    (setup cancels), over raw MuJoCo doing the same physics: the time inside ``mj_step1``
+    and ``mj_step2`` over the closed loop's own physics steps of [D, 2D], called from
+    compiled code with its ``ctrl`` and its rolling compensation between them, bit for bit
+    its trajectory (:func:`physics_in_motion.replay_native`); ``repeats`` interleaved
+    triples.
 
     Beside it, ``at_rest``: the same loop time over D seconds of raw steps from the start
     state, the robot at rest (the definition until session 12), and ``motion_over_rest``:
@@ -119,9 +121,11 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
             raise RuntimeError(f"{path.stem}: {long.status} / {short.status}")
         return long.wall_s - short.wall_s
 
+    # a run on the per-step path (no native table): MuJoCo's calls from Python
+    raw_on = replay_native if trajectory.plant.native_run is not None else replay
     ratios, rest, motion = [], [], []
     for _ in range(repeats):
-        same = replay(trajectory)
+        same = raw_on(trajectory)
         still = at_rest(plant, s0, n_phys)
         loop = closed()
         ratios.append(loop / same)

@@ -14,7 +14,7 @@ from nhmm.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
-from physics_in_motion import record, replay  # noqa: E402
+from physics_in_motion import record, replay, replay_native  # noqa: E402
 
 
 @pytest.mark.parametrize(
@@ -35,3 +35,12 @@ def test_the_replay_is_the_closed_loop_bit_for_bit(name, compensate):
     assert len(tr.ctrls) == 30 and tr.states.shape[0] == 31
     assert np.any(tr.ctrls != 0.0)  # the closed loop drives the robot
     assert replay(tr, check=True) > 0.0
+
+
+@pytest.mark.parametrize(
+    "name", ["paper_7_1_arm_astolfi", "lit_7_1_arm_homogeneous", "paper_7_2_platform_astolfi"]
+)
+def test_the_compiled_replay_is_the_closed_loop_bit_for_bit(name):
+    sc = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+    tr = record(sc, 0.05, 0.08)
+    assert replay_native(tr) > 0.0  # it checks the last state, bit for bit
