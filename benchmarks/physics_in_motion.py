@@ -281,8 +281,11 @@ def _pipeline_s(d: Any, tps: float) -> dict[str, float]:
 
 def decompose(path: Path, seconds: float = 2.0, repeats: int = 3) -> dict[str, Any]:
     """Per physics step [µs], interleaved: raw at rest (the start state, D = ``seconds``),
-    the replay of the closed loop's window [D, 2D], and the closed loop over that window;
-    each with MuJoCo's pipeline time (its stage timers), and the NoSlip sweeps."""
+    the replay of the closed loop's window [D, 2D] from compiled code (``replay_native``:
+    ``wall_us`` is the time inside MuJoCo's two calls) and from Python (``replay``), and
+    the closed loop over that window; each with MuJoCo's pipeline time (its stage timers),
+    and the NoSlip sweeps. The ratios: closed over the compiled replay, over at rest, and
+    the compiled replay over at rest."""
     from nhmm.scenario import load_scenario
 
     sc = load_scenario(path)
@@ -294,9 +297,17 @@ def decompose(path: Path, seconds: float = 2.0, repeats: int = 3) -> dict[str, A
     rest_plant = started_run(sc, seconds)[1]  # the raw loop's start (scale.py's)
     mujoco.mj_getState(rest_plant.model, rest_plant.data, s0, SPEC)
     mujoco.set_mjcb_time(clock.ctypes)
-    rows: dict[str, list[dict[str, float]]] = {"at_rest": [], "replay": [], "closed": []}
+    rows: dict[str, list[dict[str, float]]] = {
+        "at_rest": [],
+        "replay": [],
+        "replay_native": [],
+        "closed": [],
+    }
     try:
         for _ in range(repeats):
+            _reset_timers(d)
+            wall = replay_native(tr)
+            rows["replay_native"].append(_row(wall, _pipeline_s(d, tps), n))
             _reset_timers(rest_plant.data)
             wall = at_rest(rest_plant, s0, n)
             rows["at_rest"].append(_row(wall, _pipeline_s(rest_plant.data, tps), n))
@@ -317,9 +328,9 @@ def decompose(path: Path, seconds: float = 2.0, repeats: int = 3) -> dict[str, A
     }
     out["noslip_at_rest"] = _sweeps(rest_plant, s0, n, None)
     out["noslip_replay"] = _sweeps(tr.plant, tr.states, n, tr)
-    out["closed_over_replay"] = out["closed"]["wall_us"] / out["replay"]["wall_us"]
+    out["closed_over_replay"] = out["closed"]["wall_us"] / out["replay_native"]["wall_us"]
     out["closed_over_at_rest"] = out["closed"]["wall_us"] / out["at_rest"]["wall_us"]
-    out["replay_over_at_rest"] = out["replay"]["wall_us"] / out["at_rest"]["wall_us"]
+    out["replay_over_at_rest"] = out["replay_native"]["wall_us"] / out["at_rest"]["wall_us"]
     return out
 
 
