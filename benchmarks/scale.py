@@ -95,13 +95,16 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
     and ``mj_step2`` over the closed loop's own physics steps of [D, 2D], called from
     compiled code with its ``ctrl`` and its rolling compensation between them, bit for bit
     its trajectory (:func:`physics_in_motion.replay_native`); ``repeats`` interleaved
-    triples.
+    quadruples.
 
-    Beside it, ``at_rest``: the same loop time over D seconds of raw steps from the start
-    state, the robot at rest (the definition until session 12), and ``motion_over_rest``:
-    the replay's cost over that. They differ by what MuJoCo itself does more in motion:
-    this model's NoSlip solver runs to its cap in up to a third of a moving robot's steps
-    and converges in about 17 sweeps at rest (``benchmarks/physics_in_motion.py``).
+    Beside it, ``from_python``: the same over the replay's two calls made from Python
+    (:func:`physics_in_motion.replay`: the binding's and the interpreter's cost per call
+    in, as in a raw loop from Python, about 1 µs a step); ``at_rest``: the same loop time
+    over D seconds of raw steps from the start state, the robot at rest (the definition
+    until session 12); and ``motion_over_rest``: the compiled replay's cost over that,
+    what MuJoCo itself does more in motion (this model's NoSlip solver runs to its cap in
+    a third of the moving Astolfi arm's steps and converges in about 17 sweeps at rest:
+    ``benchmarks/physics_in_motion.py``), less the Python loop's own cost.
     """
     from nhmm.run import simulate
     from nhmm.scenario import load_scenario
@@ -123,17 +126,20 @@ def closed_loop_ratio(path: Path, seconds: float, repeats: int) -> dict[str, Any
 
     # a run on the per-step path (no native table): MuJoCo's calls from Python
     raw_on = replay_native if trajectory.plant.native_run is not None else replay
-    ratios, rest, motion = [], [], []
+    ratios, python, rest, motion = [], [], [], []
     for _ in range(repeats):
         same = raw_on(trajectory)
+        from_python = replay(trajectory)
         still = at_rest(plant, s0, n_phys)
         loop = closed()
         ratios.append(loop / same)
+        python.append(loop / from_python)
         rest.append(loop / still)
         motion.append(same / still)
     return {
         **ratio_stats(ratios),
         "native": plant.why_not_native(ctrl) is None,
+        "from_python": ratio_stats(python),
         "at_rest": ratio_stats(rest),
         "motion_over_rest": ratio_stats(motion),
     }

@@ -70,9 +70,10 @@ def check_scale_keys(got: dict) -> None:
     by_scenario = got["closed_loop_ratio_to_raw_by_scenario"]
     assert set(by_scenario) == scenarios
     for name, stats in by_scenario.items():
-        assert set(stats) == {"median", "min", "max", "n", "native", "at_rest", "motion_over_rest"}
+        beside = ("from_python", "at_rest", "motion_over_rest")
+        assert set(stats) == {"median", "min", "max", "n", "native", *beside}, name
         assert stats["native"] == (name in native)
-        for spread in (stats, stats["at_rest"], stats["motion_over_rest"]):
+        for spread in (stats, *(stats[k] for k in beside)):
             assert spread["min"] <= spread["median"] <= spread["max"], name
     sample = got["study_10k_sample"]
     assert sample["runs"] >= 1 and sample["physics_steps"] > 0
