@@ -102,6 +102,8 @@ class StepKernels:
         """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
         self.governed = False
         """The controller is governed and cruises in compiled code (:mod:`.governor.cruising`)."""
+        self.replans = False
+        """A law of the controller re-plans from measurements (its ``at_step`` each step)."""
         self.gov_state = np.zeros(GOV_LEN + 2 * ka)
         """The governor's clock and cruise limits (:mod:`.native.cruise`)."""
         self.reset()
@@ -255,6 +257,7 @@ class StepKernels:
             self._fused_for = controller
             laws = controller.compiled_laws()
             self.governed = False
+            self.replans = controller.replans
             if laws is None and isinstance(controller, GovernedController):
                 laws = cruising.cruise_laws(plant, controller, self.gov_state)
                 self.governed = laws is not None

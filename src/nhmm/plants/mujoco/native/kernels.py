@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from nhmm.control.kernels import robot_at_step
-from nhmm.control.law_kernels import FIRST, PLAN
+from nhmm.control.law_kernels import PLAN
 from nhmm.plants.mujoco.compiled.arguments import (
     SLIP,
     SLIP_LEN,
@@ -140,23 +140,36 @@ def _control(o, r, nd, m, d, law, g, t, q):  # pragma: no cover - compiled
 
 
 @_jit
-def robot_step(o, r, nd, k, t0s, b):  # pragma: no cover - compiled
+def scratch(nd):  # pragma: no cover - compiled
+    """The arrays a control step fills (contacts' geoms, efc addresses, dimensions, frames,
+    μ; q, ζ), made once per call of the loop rather than once per step.
+    """
+    cap = nd.cap
+    return (
+        np.empty((cap, 2), dtype=np.int32),
+        np.empty(cap, dtype=np.int32),
+        np.empty(cap, dtype=np.int32),
+        np.empty((cap, 9)),
+        np.empty((cap, 1)),
+        np.empty(8),
+        np.empty(4),
+    )
+
+
+@_jit
+def robot_step(o, r, nd, k, t0s, b, work):  # pragma: no cover - compiled
     """One control step of k physics steps of robot b, record ``r`` of the table
-    (:data:`.layout.ROBOT`), with MuJoCo's layout ``o`` (:data:`.layout.LAYOUT`) and the
-    model's sizes ``nd`` (:data:`.layout.SIZES`); returns its status (this module's doc).
+    (:data:`.layout.ROBOT`), with MuJoCo's layout ``o`` (:data:`.layout.LAYOUT`), the
+    model's sizes ``nd`` (:data:`.layout.SIZES`) and the scratch ``work`` of
+    :func:`scratch`; returns its status (this module's doc).
     """
     m, d, cap = r.m, r.d, nd.cap
-    geom = np.empty((cap, 2), dtype=np.int32)
-    adr = np.empty(cap, dtype=np.int32)
-    dim = np.empty(cap, dtype=np.int32)
-    frame = np.empty((cap, 9))
-    friction = np.empty((cap, 1))
+    geom, adr, dim, frame, friction, q, z = work
     time = _f64(d + o.time, 1)
     law = laws(r)
     g = _f64(r.gov, GOV_LEN + 2 * nd.ka)
     resume = r.governed and g[RESUME] != 0.0  # the Python governor set this step's ctrl
-    replans = law.kinds[0] >= FIRST or law.kinds[1] >= FIRST
-    q, z = np.empty(8), np.empty(4)
+    replans = r.replans  # a law that re-plans from measurements: its check each step
     if (replans or r.governed) and not resume:  # the q the laws' re-planning and σ read
         par = params(r)
         read_qz(_field(d, o.qpos, nd.nq), _field(d, o.qvel, nd.nv), par, par[0].gear_wheels, q, z)
@@ -227,5 +240,6 @@ def control_steps(ids, layout, robots, sizes, k, status, t0s):  # pragma: no cov
     status into ``status[b]``, the start of its last physics step into ``t0s[b]``.
     """
     o, nd = layout[0], sizes[0]
+    work = scratch(nd)
     for b in ids:
-        status[b] = robot_step(o, robots[b], nd, k, t0s, b)
+        status[b] = robot_step(o, robots[b], nd, k, t0s, b, work)

@@ -64,6 +64,7 @@ ROBOT = np.dtype(
         ("compensate", np.bool_),  # restore the J̇q̇ term of the rolling contacts
         ("has_platform", np.bool_),
         ("governed", np.bool_),  # its governor cruises natively (.cruise; gov, gov_log)
+        ("replans", np.bool_),  # a law re-plans from measurements (its check each step)
         ("elliptic", np.bool_),  # elliptic friction cones
         ("chassis", np.int64),  # the chassis body (0 without a platform)
         ("unstable0", np.int64),  # MuJoCo's diverged-state warnings at the last reset

@@ -28,6 +28,7 @@ from nhmm.plants.mujoco.native.kernels import (  # noqa: F401 (re-exported: stat
     TIPPED,
     control_steps,
     robot_step,
+    scratch,
 )
 from nhmm.plants.mujoco.native.layout import LAYOUT, ROBOT, SIZES
 from nhmm.plants.mujoco.native.memory import _f64, _field, laws, params
@@ -110,6 +111,7 @@ def run_robots(
     qfb = np.empty(8)
     zfb = np.empty(4)
     o, nd = layout[0], sizes[0]
+    work = scratch(nd)
     for b in ids:
         if status[b] != OK:
             continue
@@ -117,7 +119,7 @@ def run_robots(
         if k == 0 and logged[b] == 0:
             status[b] = _log(o, robots[b], nd, qfb, zfb, 0, b, logs, rec, logged, arm[b])
         while status[b] == OK and k < until[b]:
-            status[b] = robot_step(o, robots[b], nd, k_sub, t0s, b)
+            status[b] = robot_step(o, robots[b], nd, k_sub, t0s, b, work)
             if status[b] != OK:
                 break
             k += 1

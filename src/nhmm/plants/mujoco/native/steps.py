@@ -119,7 +119,7 @@ class NativeSteps:
             for name in names:
                 r[name] = _addr(arrays[name], np.dtype(dtype))
         r["compensate"], r["has_platform"] = p.compensate, p.index.has_platform
-        r["governed"] = f.governed
+        r["governed"], r["replans"] = f.governed, f.replans
         self.gov_logs[i] = np.zeros((1, 3))  # a governed robot's run sets its log
         r["gov_log"] = _addr(self.gov_logs[i], np.dtype("f8"))
         r["elliptic"] = p.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
