@@ -44,6 +44,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         overrides=parse_sets(args.set),
         progress=progress_mode(args),
         laws=laws_from_options(args.platform_law, args.arm_law),
+        isolate=args.view is None,  # a viewer started by the run is waited for here
     )
     if not args.quiet:
         print_table(run.summary, run.out_dir)
@@ -82,9 +83,7 @@ def parse_sets(items: list[str] | None) -> dict[str, Any]:
 
 def progress_mode(args: argparse.Namespace) -> bool | str:
     """--quiet: none; a terminal: the bar; otherwise a line every few seconds."""
-    if args.quiet:
-        return False
-    return True if sys.stderr.isatty() else "lines"
+    return False if args.quiet else (True if sys.stderr.isatty() else "lines")
 
 
 def cmd_list(args: argparse.Namespace) -> int:

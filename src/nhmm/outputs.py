@@ -186,6 +186,7 @@ def run_to_folder(
     overrides: dict[str, Any] | None = None,
     progress: bool | str | None = False,
     laws: dict[str, Any] | None = None,
+    isolate: bool = False,
 ) -> FolderRun:
     """Run a scenario and write its folder: summary.json, arrays.npz, PNG plots, recordings.
 
@@ -202,14 +203,17 @@ def run_to_folder(
         progress: As for :func:`nhmm.run.simulate`.
         laws: ``platform_law`` / ``arm_law`` for :func:`nhmm.run.simulate` (a law given in
             Python; summary.json names it under ``laws``).
+        isolate: Run the simulations in a child process where :mod:`nhmm.isolation` can
+            (not with ``laws``): the plots are drawn after the child's memory is returned
+            (``nhmm run`` does; the result is the same).
 
     Raises:
         ScenarioError: Bad input (a key, a value, a step the plant cannot take), naming
             the file.
     """
+    from nhmm.isolation import in_child
     from nhmm.metrics import drift, finite_or_none, summarize
     from nhmm.plots import plot_run
-    from nhmm.run import simulate
 
     if isinstance(scenario, Scenario):
         sc, path = scenario, None
@@ -222,28 +226,18 @@ def run_to_folder(
     plant = sc.plant if plant is None else plant
     out = Path(out_dir) if out_dir is not None else Path("recordings") / f"{sc.name}_{plant}"
     make_out_dir(out)
-    try:
-        res = simulate(
-            sc,
-            plant=plant,
-            duration=duration,
-            record_dir=out,
-            record=record,
-            progress=progress,
-            **(laws or {}),
-        )
-    except ScenarioError as err:  # checks that need the plant: name the file too
-        raise ScenarioError(f"{where}: {err}" if path is not None else str(err)) from None
+
+    def both() -> tuple[RunResult, RunResult | str | None]:
+        return _run_and_twin(sc, plant, duration, out, record, progress, laws or {}, path)
+
+    res, kin = in_child(both) if isolate and not laws else both()
     summary = summarize(res)
-    if res.plant != "kinematic":
-        try:
-            kin = simulate(sc, plant="kinematic", duration=duration, progress=False, **(laws or {}))
-        except ScenarioError as err:  # e.g. a step the continuous law cannot be resolved with
-            summary["drift_skipped"] = f"no kinematic twin: {err}"
-        else:
-            starts = {k: w["start_s"] for k, w in summary["window"].items()}
-            # a twin that turned non-finite has non-finite drift: JSON's null, not inf
-            summary["drift"] = finite_or_none(drift(res, kin, starts))
+    if isinstance(kin, str):
+        summary["drift_skipped"] = kin
+    elif kin is not None:
+        starts = {k: w["start_s"] for k, w in summary["window"].items()}
+        # a twin that turned non-finite has non-finite drift: JSON's null, not inf
+        summary["drift"] = finite_or_none(drift(res, kin, starts))
     save_arrays(out / "arrays.npz", res)
     if path is not None:
         summary["scenario_file"] = str(path)
@@ -257,3 +251,44 @@ def run_to_folder(
     summary["plots"] = [p.name for p in plots]
     write_json_atomic(out / "summary.json", summary)
     return FolderRun(summary, out, res)
+
+
+def _run_and_twin(
+    sc: Scenario,
+    plant: str,
+    duration: float | None,
+    out: Path,
+    record: RecordOptions | None,
+    progress: bool | str | None,
+    laws: dict[str, Any],
+    path: Path | None,
+) -> tuple[RunResult, RunResult | str | None]:
+    """The run (recorded into ``out``) and, on a dynamic plant, its kinematic twin (None on
+    the kinematic plant; why not, when the twin cannot run): :func:`run_to_folder`'s
+    simulations, the part that loads numba, MuJoCo and Rerun.
+    """
+    from nhmm import compiled
+    from nhmm.lean_numba import install
+    from nhmm.run import simulate
+
+    if compiled.wanted():
+        install()  # cached kernels load without numba's compiler registries
+    try:
+        res = simulate(
+            sc,
+            plant=plant,
+            duration=duration,
+            record_dir=out,
+            record=record,
+            progress=progress,
+            **laws,
+        )
+    except ScenarioError as err:  # checks that need the plant: name the file too
+        raise ScenarioError(f"{path}: {err}" if path is not None else str(err)) from None
+    if res.plant == "kinematic":
+        return res, None
+    try:
+        kin = simulate(sc, plant="kinematic", duration=duration, progress=False, **laws)
+    except ScenarioError as err:  # e.g. a step the continuous law cannot be resolved with
+        return res, f"no kinematic twin: {err}"
+    return res, kin
