@@ -123,6 +123,10 @@ try:
     in_child(fails)
 except ScenarioError as err:
     out["raised"] = str(err)
+try:
+    in_child(lambda: lambda: 0)  # a result that does not pickle
+except RuntimeError as err:
+    out["unpicklable"] = str(err)
 if len(sys.argv) > 1:
     out["waited"] = in_child(waits)
 print(json.dumps(out), flush=True)
@@ -131,12 +135,14 @@ print(json.dumps(out), flush=True)
 
 def test_in_child_hands_back_results_and_errors_from_another_process():
     """The result comes from another process, what it imported is not imported here, an
-    nhmm error arrives with its type and text."""
+    nhmm error arrives with its type and text, a result that does not pickle is an error
+    (not a hang)."""
     got = _fresh(CHILD)
     assert got["available"]
     assert got["child"] != got["parent"]
     assert not got["minidom_here"]
     assert got["raised"] == "scenario.toml: key 'x' = 3 (allowed: 1..2)"
+    assert "without handing back its result" in got["unpicklable"]
 
 
 def _start_waiting(tmp_path: Path) -> tuple[subprocess.Popen, int]:

@@ -21,6 +21,7 @@ else the same work runs in the calling process.
 
 from __future__ import annotations
 
+import gc
 import os
 import pickle
 import select
@@ -29,7 +30,7 @@ import sys
 import threading
 import traceback
 from collections.abc import Callable
-from typing import TypeVar
+from typing import BinaryIO, TypeVar
 
 T = TypeVar("T")
 
@@ -48,34 +49,37 @@ def available() -> bool:
     )
 
 
-def _payload(fn: Callable[[], T]) -> bytes:
-    """``fn``'s result, or what it raised (with the child's traceback as a note), pickled."""
+def _send(fn: Callable[[], T], pipe: BinaryIO) -> None:
+    """Pickle ``fn``'s result into ``pipe`` as it is written (no copy of it in memory), or
+    what it raised, with the child's traceback as a note.
+    """
     try:
-        return pickle.dumps(("ok", fn()))
+        result = fn()
     except BaseException as err:  # everything goes back to the parent
         err.add_note("in nhmm's run process:\n" + "".join(traceback.format_exc()))
         try:
-            data = pickle.dumps(("raised", err))
-            pickle.loads(data)  # an exception class whose arguments do not round-trip
-            return data
-        except Exception:  # an exception that does not pickle: its text does
+            pickle.loads(pickle.dumps(err))  # an exception whose arguments do not round-trip
+        except Exception:  # one that does not pickle: its text does
             text = f"{type(err).__name__}: {err}\n" + "".join(traceback.format_exc())
-            return pickle.dumps(("raised", RuntimeError(text)))
+            err = RuntimeError(text)
+        pickle.dump(("raised", err), pipe)
+        return
+    pickle.dump(("ok", result), pipe)
 
 
 def _child(fn: Callable[[], T], fd: int, parent: int) -> None:
-    """The forked child: run ``fn``, write its payload to ``fd``, end (never returns)."""
+    """The forked child: run ``fn``, send its result through ``fd``, end (never returns)."""
     status = 0
     try:
         _die_with(parent)
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-        data = _payload(fn)
         with os.fdopen(fd, "wb") as pipe:
-            pipe.write(data)
+            _send(fn, pipe)
         rerun = sys.modules.get("rerun")
         if rerun is not None:  # what the normal end (atexit) would flush
             rerun.rerun_shutdown()
-    except BaseException:  # the parent reports the missing result
+    except BaseException:  # a result that does not pickle: the parent reports it missing
+        traceback.print_exc()
         status = FAILED
     finally:
         for stream in (sys.stdout, sys.stderr):
@@ -122,32 +126,33 @@ def in_child(fn: Callable[[], T]) -> T:
     for stream in (sys.stdout, sys.stderr):  # printed so far: once, by the parent
         stream.flush()
     signal.pthread_sigmask(signal.SIG_BLOCK, sigint)
+    gc.freeze()  # the child's collections leave the parent's objects (and pages) alone
     try:
         pid = os.fork()
         if pid == 0:  # pragma: no cover - the child ends in _child
             os.close(read)
             _child(fn, write, parent)
         os.close(write)
-        chunks: list[bytes] = []
-        with os.fdopen(read, "rb", buffering=0) as pipe:
-            while True:
-                if select.select([pipe], [], [], 0.1)[0]:
-                    chunk = pipe.read(1 << 20)
-                    if not chunk:
-                        break
-                    chunks.append(chunk)
+        with os.fdopen(read, "rb") as pipe:
+            while not select.select([pipe], [], [], 0.1)[0]:  # the child runs
                 info = signal.sigtimedwait(sigint, 0)
                 if info is not None and forward and info.si_code != SI_KERNEL:
                     os.kill(pid, signal.SIGINT)
+            try:
+                kind, value = pickle.load(pipe)
+            except Exception as err:  # EOF: it ended without a result
+                kind, value = "", err
         _, status = os.waitpid(pid, 0)
     finally:
+        gc.unfreeze()
         while signal.sigtimedwait(sigint, 0) is not None:  # the child's Ctrl-C, handled
             pass
         signal.pthread_sigmask(signal.SIG_UNBLOCK, sigint)
-    if not chunks:
-        code = os.waitstatus_to_exitcode(status)
-        raise RuntimeError(f"nhmm's run process ended ({code}) without handing back its result")
-    kind, value = pickle.loads(b"".join(chunks))
+    if kind == "ok":
+        return value
     if kind == "raised":
         raise value
-    return value
+    code = os.waitstatus_to_exitcode(status)
+    raise RuntimeError(
+        f"nhmm's run process ended ({code}) without handing back its result"
+    ) from value
