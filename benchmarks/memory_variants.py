@@ -74,8 +74,9 @@ def _rollup(pid: int) -> tuple[float, float]:
         with open(f"/proc/{pid}/smaps_rollup") as f:
             for line in f:
                 part = line.split()
-                got[part[0]] = int(part[1]) / 1024
-    except (OSError, IndexError, ValueError):
+                if part[0] in ("Rss:", "Private_Clean:", "Private_Dirty:"):
+                    got[part[0]] = int(part[1]) / 1024
+    except OSError:
         return 0.0, 0.0
     return got.get("Rss:", 0.0), got.get("Private_Clean:", 0.0) + got.get("Private_Dirty:", 0.0)
 

@@ -1,4 +1,4 @@
-"""Load nhmm's cached kernels without numba's compiler registries: 28 MiB a run never uses.
+"""Load nhmm's cached kernels without numba's compiler registries: 26 MiB a run never uses.
 
 Before numba loads a function from its cache (``numba.core.caching.Cache.load_overload``)
 it refreshes the CPU target: ``refresh()`` imports every implementation numba can lower
@@ -8,13 +8,13 @@ what *compiling* needs. Loading needs only numba's runtime (NRT), which the load
 code calls: the cache holds the code, linked, and the types it was compiled for.
 
 :func:`install` makes a cache load of one of nhmm's functions initialise the runtime and
-load, nothing else (docs/performance.md, "Memory of a recorded run (session 12)": a
-trivial cached function 64 -> 36 MiB after ``import numba``, ``scipy.linalg`` not
-imported). A function the cache does not hold is compiled exactly as before: numba's
-compiler refreshes the registries itself before it compiles
-(``numba.core.compiler.CompilerBase``). Functions of other packages load as numba loads
-them. The loaded code is the same machine code either way, so results are bit for bit
-the same. A numba without the internals this relies on is left as it is.
+load, nothing else (docs/performance.md, "Memory of a recorded run (session 12)": the
+mujoco run's kernels 199.7 -> 174.1 MiB loaded, a trivial cached function 64 -> 36 MiB
+after ``import numba``; ``scipy.linalg`` not imported). A function the cache does not
+hold is compiled exactly as before: numba's compiler refreshes the registries itself
+before it compiles (``numba.core.compiler.CompilerBase``). Functions of other packages
+load as numba loads them. The loaded code is the same machine code either way, so
+results are bit for bit the same. A numba without the internals this relies on is left as it is.
 """
 
 from __future__ import annotations
