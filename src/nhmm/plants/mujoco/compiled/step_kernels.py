@@ -100,10 +100,8 @@ class StepKernels:
         self._grow(CONTACT_CAP)
         self.native: NativeSteps | None = None
         """Whole control steps in compiled code (:mod:`.native.steps`), when it loads."""
-        self.governed = False
-        """The controller is governed and cruises in compiled code (:mod:`.governor.cruising`)."""
-        self.replans = False
-        """A law of the controller re-plans from measurements (its ``at_step`` each step)."""
+        self.governed = self.replans = False
+        """Governed, cruising in compiled code (:mod:`.governor.cruising`); a law re-plans."""
         self.gov_state = np.zeros(GOV_LEN + 2 * ka)
         """The governor's clock and cruise limits (:mod:`.native.cruise`)."""
         self.reset()

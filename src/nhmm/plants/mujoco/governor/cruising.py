@@ -85,8 +85,9 @@ def clock_in(gov: GovernedController, g: np.ndarray, dt: float | None = None) ->
     g[cruise.T0], g[cruise.S0], g[cruise.LAM0], g[cruise.LAM_DOT] = c.t0, c.s0, c.lam0, c.lam_dot
     g[cruise.JUMP] = 1.0 if gov.jump_due[0] else 0.0
     g[cruise.BETA] = gov.brake_estimate[0]
+    g[cruise.NATIVE] = 0.0 if dt is None else 1.0
     if dt is not None:
-        g[cruise.DT], g[cruise.NATIVE] = dt, 1.0
+        g[cruise.DT] = dt
 
 
 def clock_out(g: np.ndarray, gov: GovernedController) -> None:
