@@ -33,20 +33,32 @@ from nhmm.scenario import Scenario
 
 
 def simulate_batch(
-    scenarios: list[Scenario], *, duration: float | None = None, threads: int = 1
+    scenarios: list[Scenario],
+    *,
+    duration: float | None = None,
+    threads: int = 1,
+    labels: list[str] | None = None,
 ) -> list[RunResult]:
     """Run every scenario on the mujoco plant; the results in the scenarios' order.
+
+    A batched robot's ``wall_s`` is an equal share of its group's stepping wall time (one
+    compiled call runs the group); a run of the reference path has its own.
 
     Args:
         scenarios: The runs (validated scenarios; their ``plant`` key is ignored).
         duration: Simulated time [s] of every run, overriding the files'.
         threads: Threads that run the batched robots (each a share of them).
+        labels: One per scenario (e.g. a study's law): robots of different labels never
+            share a group, so each label's ``wall_s`` sums to its own runs' stepping time,
+            not a share of another's. None: one label for all.
 
     Raises:
         NhmmError: A scenario cannot start (as :func:`~nhmm.run.simulate` raises).
     """
     if not (isinstance(threads, int) and threads >= 1):
         raise NhmmError(f"threads = {threads!r}: must be a whole number >= 1")
+    if labels is not None and len(labels) != len(scenarios):
+        raise NhmmError(f"labels: {len(labels)} given for {len(scenarios)} scenarios")
     out: list[RunResult | None] = [None] * len(scenarios)
     robots: list[tuple[int, Robot]] = []
     for i, sc in enumerate(scenarios):
@@ -61,7 +73,7 @@ def simulate_batch(
             robots.append((i, Robot(sc, ctrl, plant, dt, log_every, steps, n_log)))
         else:  # the batch's reference: one by one
             out[i] = simulate(sc, plant=PLANT, duration=duration, progress=False)
-    for group in _groups(robots):
+    for group in _groups(robots, labels or [""] * len(scenarios)):
         run = NativeRun([r for _, r in group])
         wall0 = time.perf_counter()
         run.advance(threads=threads)
@@ -71,10 +83,12 @@ def simulate_batch(
     return [r for r in out if r is not None]
 
 
-def _groups(robots: list[tuple[int, Robot]]) -> list[list[tuple[int, Robot]]]:
-    """Robots that can share a table: one model structure, control step and log step."""
+def _groups(robots: list[tuple[int, Robot]], labels: list[str]) -> list[list[tuple[int, Robot]]]:
+    """Robots that can share a table (one model structure, control step and log step) and
+    share a label.
+    """
     groups: dict[tuple[Any, ...], list[tuple[int, Robot]]] = {}
     for i, r in robots:
-        key = (*NativeGroup.key(r.plant, r.dt), r.log_every)
+        key = (*NativeGroup.key(r.plant, r.dt), r.log_every, labels[i])
         groups.setdefault(key, []).append((i, r))
     return list(groups.values())

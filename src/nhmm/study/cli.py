@@ -148,8 +148,8 @@ def add_study_commands(command: Any) -> None:
         type=positive_int,
         default=None,
         help="runs a worker takes at once, stepped together as one batch of robots on the "
-        "mujoco plant (default: up to 8, at least four batches per worker; 1 for a small "
-        "study)",
+        "mujoco plant (default: batches of up to 8 that shrink to 1 at the end, so the "
+        "workers finish together)",
     )
     run.add_argument(
         "--scheduler", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://10.0.0.1:8786"

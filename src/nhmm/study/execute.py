@@ -25,6 +25,7 @@ parameter) is a row with its status and message; the study goes on.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import os
 import shutil
@@ -38,6 +39,7 @@ from typing import Any
 from nhmm.errors import NhmmError
 from nhmm.study.jobs import jobs_of, run_batch_jobs, run_job
 from nhmm.study.results import Results
+from nhmm.study.schedule import batch_sizes, longest_first
 from nhmm.study.spec import Run, StudyPlan
 
 WALL_COLUMNS = ("wall_s", "summary.wall_s")
@@ -124,7 +126,8 @@ def execute(
     return counts. ``scheduler``: a Dask scheduler address (``tcp://…``) or an existing
     ``distributed.Client``; default a local process pool of ``workers`` processes.
     ``batch``: runs each local worker (or Dask task) takes at once, as one batch of robots
-    (:func:`run_batch_jobs`; 1: one run at a time; None: :func:`auto_batch`).
+    (:func:`run_batch_jobs`; 1: one run at a time; None: shrinking batches,
+    :func:`batch_sizes`). The runs go out longest first (:func:`longest_first`).
     """
     out = Path(out)
     prepare(plan, out)
@@ -147,8 +150,8 @@ def execute(
     last = time.monotonic()
     failed = 0
     n_workers = workers or os.cpu_count() or 1
-    size = auto_batch(len(todo), n_workers) if batch is None else batch
-    rows = _engine(plan, todo, workers, scheduler, size)
+    sizes = batch_sizes(len(todo), n_workers, batch)
+    rows = _engine(plan, todo, workers, scheduler, sizes)
     try:
         for row in rows:
             if _interrupted_row(row):  # Ctrl-C reached the run before it reached us
@@ -185,18 +188,6 @@ def execute(
     }
 
 
-AUTO_BATCH_MAX = 8
-"""The largest batch :func:`auto_batch` gives: a Ctrl-C drops at most this many runs under
-way per worker, and a batch's rows reach the table together."""
-
-
-def auto_batch(runs: int, workers: int) -> int:
-    """The batch size of ``runs`` runs on ``workers`` workers when none is asked: at least
-    four batches per worker (the last ones balance), at most :data:`AUTO_BATCH_MAX` each.
-    """
-    return max(1, min(AUTO_BATCH_MAX, runs // (4 * max(1, workers))))
-
-
 class _sigint_ignored:
     """A block that SIGINT does not interrupt (the main thread's handler is restored)."""
 
@@ -208,16 +199,17 @@ class _sigint_ignored:
 
 
 def _engine(
-    plan: StudyPlan, todo: list[Run], workers: int | None, scheduler: Any, batch: int = 1
+    plan: StudyPlan, todo: list[Run], workers: int | None, scheduler: Any, sizes: list[int]
 ) -> Generator[dict[str, Any], None, None]:
-    """Rows as runs (or batches of ``batch`` runs) finish: on a Dask cluster, or in a
-    local process pool.
+    """Rows as runs (or batches of them, ``sizes`` runs each in turn: :func:`batch_sizes`)
+    finish: on a Dask cluster, or in a local process pool.
     """
     if not todo:
         return
-    jobs = list(jobs_of(plan, todo))
-    if batch > 1:
-        tasks: list[Any] = [jobs[i : i + batch] for i in range(0, len(jobs), batch)]
+    jobs = longest_first(list(jobs_of(plan, todo)))
+    if max(sizes) > 1:
+        ends = list(itertools.accumulate(sizes))
+        tasks: list[Any] = [jobs[e - n : e] for n, e in zip(sizes, ends, strict=True)]
         fn: Any = run_batch_jobs
     else:
         tasks, fn = jobs, run_job

@@ -127,7 +127,7 @@ def run_batch_jobs(jobs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     t0 = time.perf_counter()
     try:
         scs = [parse_scenario(j["scenario"], j["run_id"]) for j in jobs]
-        results = simulate_batch(scs)
+        results = simulate_batch(scs, labels=[j["law"] for j in jobs])  # each law's own wall
     except Exception:
         return [run_job(j) for j in jobs]
     wall = (time.perf_counter() - t0) / len(jobs)
