@@ -131,7 +131,11 @@ def study_10k(
     three laws in turn), ``seconds`` each, on ``workers`` local workers, projected to
     10,000 runs [h]; beside it the floor: the sample's physics steps at the raw
     ``mj_step`` cost measured before and after it (the median of both), spread over the
-    workers, projected likewise."""
+    workers, projected likewise. ``by_law_loop_wall_s``: each law's runs' stepping time
+    (``summary.wall_s``; a study batches each law's compiled runs in a group of their own,
+    ``simulate_batch(labels=...)``, so a batched run's figure is an equal share of its own
+    law's group); ``outside_loops_s``: the wall time the loops do not explain, the sample's
+    wall less its loops' sum over the workers."""
     import pyarrow.parquet as pq
 
     from nhmm.study.execute import execute
@@ -149,6 +153,7 @@ def study_10k(
         raw_after, _ = raw_step_s(plan.scenario_of(plan.runs[0]))
         rows = pq.read_table(Path(tmp) / "out" / "results.parquet").to_pylist()
     phys = sum(round(float(r["summary.duration_s"]) / h) for r in rows if not r["failed"])
+    loops = sum(float(r.get("summary.wall_s") or 0.0) for r in rows)
     raw = statistics.median([raw_before, raw_after])
     scale = 10_000 / len(rows) / 3600.0
     return {
@@ -160,12 +165,16 @@ def study_10k(
             "seconds_each": seconds,
             "workers": workers,
             "wall_s": wall,
-            "loop_wall_s": sum(float(r.get("summary.wall_s") or 0.0) for r in rows),
+            "loop_wall_s": loops,
+            "outside_loops_s": wall - loops / workers,
             "physics_steps": phys,
             "raw_mj_step_us": raw * 1e6,
             "by_law_loop_wall_s": {
                 law: sum(float(r.get("summary.wall_s") or 0.0) for r in rows if r["law"] == law)
                 for law in sorted({r["law"] for r in rows})
+            },
+            "by_law_runs": {
+                law: sum(r["law"] == law for r in rows) for law in sorted({r["law"] for r in rows})
             },
         },
     }
