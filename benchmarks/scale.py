@@ -128,20 +128,25 @@ def study_10k(
     runs: int = 200, seconds: float = STUDY_10K_RUN_S, workers: int = 2
 ) -> dict[str, Any]:
     """A timed sample of the first ``runs`` runs of ``studies/arm_targets_7_1.toml`` (its
-    three laws in turn), ``seconds`` each, on ``workers`` local workers, projected to
-    10,000 runs [h]; beside it the floor: the sample's physics steps at the raw
-    ``mj_step`` cost measured before and after it (the median of both), spread over the
-    workers, projected likewise. ``by_law_loop_wall_s``: each law's runs' stepping time
-    (``summary.wall_s``; a study batches each law's compiled runs in a group of their own,
-    ``simulate_batch(labels=...)``, so a batched run's figure is an equal share of its own
-    law's group); ``outside_loops_s``: the wall time the loops do not explain, the sample's
-    wall less its loops' sum over the workers."""
+    three laws in turn, as many draws as ``runs`` needs: the file has 24), ``seconds``
+    each, on ``workers`` local workers, projected to 10,000 runs [h]; beside it the floor:
+    the sample's physics steps at the raw ``mj_step`` cost measured before and after it
+    (the median of both), spread over the workers, projected likewise.
+    ``by_law_loop_wall_s``: each law's runs' stepping time (``summary.wall_s``; a study
+    batches each law's compiled runs in a group of their own, ``simulate_batch(labels=
+    ...)``, so a batched run's figure is an equal share of its own law's group);
+    ``outside_loops_s``: the wall the loops do not explain, the sample's wall less its
+    loops' sum over the workers."""
     import pyarrow.parquet as pq
 
     from nhmm.study.execute import execute
     from nhmm.study.spec import load_study
 
+    # the file plans 24 draws x 3 laws = 72 runs: draw enough for ``runs`` (draw s depends on
+    # the seed and s only, so the first 24 are the file's)
+    samples = max(24, -(-runs // 3))
     text = STUDY_10K.read_text().replace("duration = 60.0", f"duration = {seconds}")
+    text = text.replace("samples = 24\n", f"samples = {samples}\n")
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "study.toml"
         path.write_text(text)
