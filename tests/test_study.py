@@ -189,7 +189,7 @@ def test_resume_after_sigkill_loses_and_duplicates_no_row(tmp_path):
     """Kill -9 `nhmm study run` after its first parts are on disk; run it again: every
     planned run is there once, and the rows written before the kill are kept as they were
     (not run again: same wall_s)."""
-    study = write_study(tmp_path, duration=1.0)
+    study = write_study(tmp_path, duration=20.0)  # parts are on disk before its end
     out = tmp_path / "out"
     cmd = [
         sys.executable,

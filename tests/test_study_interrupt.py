@@ -37,9 +37,14 @@ rank_by = "errors.platform_position_m"
 ring = [0.5, 2.0]
 """
 
-N_RUNS = 12
-"""Runs of the interrupted study: 2 s each on the mujoco plant (about 1 s of wall on 2
-shared cores); the first part is on disk after 2 s (FLUSH_S) of rows."""
+N_RUNS = 60
+RUN_S = 8.0
+"""Runs of the interrupted study and their simulated time: the first part is on disk after
+2 s (FLUSH_S) of rows, and Ctrl-C must come while runs are left. A governed 7.2 run costs
+about 0.25 s of wall per 8 s here (16,000 physics steps, the governor compiled), so the
+study takes about 8 s on 2 workers: runs are left at the first part on a machine up to
+three times as fast. (With 12 runs of 2 s it ended within the first flush once the
+governor's rate choice was compiled.)"""
 
 EXIT_WITHIN_S = 2.0
 """The issue's bound on the time from SIGINT to the process's exit [s]."""
@@ -57,7 +62,7 @@ def rows_of(path: Path) -> list[dict]:
 
 @pytest.mark.parametrize("to_group", [False, True], ids=["pid", "process_group"])
 def test_sigint_stops_within_2_s_and_keeps_every_finished_run(tmp_path, to_group):
-    study = write(tmp_path, samples=N_RUNS, duration=2.0)
+    study = write(tmp_path, samples=N_RUNS, duration=RUN_S)
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "nhmm.cli", "study", "run", str(study), "--out", str(out)]
     cmd += ["--workers", "2", "--quiet"]
