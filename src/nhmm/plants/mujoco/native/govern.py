@@ -153,7 +153,9 @@ def _rows(r, nd, ncon, geom, adr, dim, friction, sel, mu):  # pragma: no cover -
 def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
     """The control of a governed step the cruise did not take, after ``mj_step1`` and the
     compensation (module doc): τ into ``ctrl`` and the clock's step started in ``g``
-    (True), or False with nothing changed (the Python governor's step: :data:`.kernels.GOVERN`).
+    (True), or False: the Python governor takes the step (:data:`.kernels.GOVERN`) and
+    makes the plan that is due, or raises the reference's error off a chart or at a
+    singular τ (a re-projection made here first is in ``g``'s clock, as it would be there).
     """
     kinds, pp, pa = law.kinds, law.platform, law.arm
     times = part_times(g, t)
