@@ -619,7 +619,9 @@ def main(argv: list[str]) -> None:
             "study_scaling_2_workers": ">= 1.8",
             "study_overhead_ratio": "<= 1.1",
             "native_coverage": "1.0 (the governor's exact solves aside)",
-            "closed_loop_ratio_to_raw_by_scenario": "each <= 1.3 (governed 7.2: <= 1.5)",
+            "closed_loop_ratio_to_raw_by_scenario": "each <= 1.3 (governed 7.2: <= 1.5); raw:"
+            " MuJoCo's calls on the run's own trajectory from compiled code (median),"
+            " from Python (from_python), at rest from the start (at_rest)",
             "peak_rss_mib_recorded_10s": "<= 300",
             "study_10k_projected_h": "<= 2.0",
         },
@@ -638,7 +640,12 @@ def main(argv: list[str]) -> None:
             for name, st in v.items():
                 path = "native" if st["native"] else "per step"
                 spread = f"({st['min']:.3g}-{st['max']:.3g}, n = {st['n']}, {path})"
-                print(f"  {name.ljust(width - 2)}  {st['median']:12.4g}  {spread}")
+                beside = "".join(
+                    f", {raw} {st[raw]['median']:.3g}"
+                    for raw in ("from_python", "at_rest")
+                    if isinstance(st.get(raw), dict)
+                )
+                print(f"  {name.ljust(width - 2)}  {st['median']:12.4g}  {spread}{beside}")
         elif isinstance(v, dict) and k.startswith("closed_loop_breakdown"):
             for kk, vv in v.items():
                 print(f"  {kk.ljust(width - 2)}  {vv:12.4g}")
