@@ -187,8 +187,9 @@ class NativeGroup:
         self.gov_rates[j][first:end] = rows[:, 2]
 
     def govern(self, j: int) -> None:
-        """Robot j stopped in a step its governor does not cruise through (status
-        ``GOVERN``, after mj_step1): the laws' check of the step in Python (the native
+        """Robot j stopped in a governed step that needs Python (status ``GOVERN``, after
+        mj_step1: a plan due, a law off its chart, or any step the governor does not cruise
+        through with :attr:`rate_choice` off): the laws' check of the step in Python (the native
         loop made it at the same clock s: its outcome is memoized, a plan it asked for is
         made here, :meth:`.GovernedController.at_step`), then the Python governor sets
         ``ctrl`` (:func:`.reference.step.reference_torque`), and the step resumes natively.
