@@ -67,6 +67,7 @@ from nhmm.control.retiming import (
     Clock,
     GovernorLimits,
     adapted_brake,
+    brake_binds,
     choose_rate,
     clock_mask,
     part_references,
@@ -275,8 +276,7 @@ class GovernedController(RobotController):
     def brake_matters(self, t: float, q: Vec) -> bool:
         """Whether a known jump is near enough for the braking cap to bind."""
         assert self.limits is not None
-        sigma = self.time_to_jump(t, q)
-        return math.isfinite(sigma) and 2 * self.limits.brake * sigma < 1.0
+        return brake_binds(self.time_to_jump(t, q), self.limits.brake)
 
     def adapt_brake(self, fits: Callable[[float], bool]) -> None:
         """Try braking at λ̇ = −β̂ (``fits(λ̇)``: the plant's limits hold) and adapt β̂."""

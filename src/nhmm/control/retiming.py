@@ -137,6 +137,14 @@ def rate_limits(
 
 
 @jitable
+def brake_binds(sigma: float, brake: float) -> bool:
+    """Whether a known jump σ [s] ahead is near enough for the braking cap to bind: σ finite
+    and 2 ``brake`` σ < 1 (the cap sqrt(2 β σ) + λ_min then stays below 1).
+    """
+    return math.isfinite(sigma) and 2.0 * brake * sigma < 1.0
+
+
+@jitable
 def adapted_brake(beta_hat: float, brake: float, fits: bool) -> float:
     """β̂ after trying λ̇ = −β̂ (``fits``: the limits held): ×1.05 if it fit, ×0.8 if not,
     within [``brake``/100, ``brake``] (:meth:`.GovernedController.adapt_brake`).

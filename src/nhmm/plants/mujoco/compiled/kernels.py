@@ -216,7 +216,7 @@ def control(mj, par, ws, motors, laws, Km, t, gov):  # pragma: no cover - compil
         r = robot_reference(kinds[0], laws.platform, kinds[1], laws.arm, t, t, q, z, True, zr, zrd)
     else:  # the governor's cruise: its line at λ = 1, λ̇ = 0 (τ₀ of Governing.torque)
         r = governed_reference(
-            gov, kinds, laws.platform, laws.arm, t, q, z, False, zr, zrd, np.empty(4), np.empty(4)
+            gov, kinds, laws.platform, laws.arm, t, q, z, False, zr, zrd, gov[:0], gov[:0]
         )
     if r != 0:
         return 1

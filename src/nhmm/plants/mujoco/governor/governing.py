@@ -14,8 +14,7 @@ from nhmm.control.dynamic import ExactLinearization, Starred
 from nhmm.control.governor import GovernedController
 from nhmm.control.retiming import SEARCH_ITERATIONS
 from nhmm.kinematics.ncs_arm import GearRatios
-from nhmm.kinematics.robot import qdot
-from nhmm.plants.mujoco.governor.search import decide
+from nhmm.plants.mujoco.governor.search import decide, lag_ahead
 from nhmm.plants.mujoco.governor.traction import Margins, TractionLimits
 from nhmm.plants.mujoco.index import ModelIndex
 from nhmm.plants.mujoco.rolling import Contacts
@@ -171,15 +170,13 @@ class Governing:
     def _ahead(
         self, gov: GovernedController, q: np.ndarray, z: np.ndarray, zr: np.ndarray
     ) -> np.ndarray:
-        """Where the robot will be once its lag behind the command has decayed: the
-        exact linearization's error e = ζ − ζ_g decays as e^{−Km t}, which moves q by
-        G(q) e / Km more. A jump ahead is timed from there.
+        """Where the robot will be once its lag behind the command ζf + λ ζr has decayed
+        (:func:`.search.lag_ahead`). A jump ahead is timed from there.
         """
         assert self.p.dynamic is not None
-        # the command ζf + λ ζr
         zg = gov.fixed(self.p.t, q, z)[0] + gov.clock.at(self.p.t)[1] * zr
-        dq = qdot(q, z - zg, self.p.ratios)
-        return q + np.asarray(dq) / self.p.dynamic.Km
+        r = self.p.ratios
+        return lag_ahead(np.asarray(q, dtype=float), z, zg, r.a2, r.a3, self.p.dynamic.Km)
 
     def _torque_line(
         self, gov: GovernedController, s: Starred, q: np.ndarray, z: np.ndarray

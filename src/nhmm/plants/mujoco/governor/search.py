@@ -18,6 +18,7 @@ import numpy as np
 
 from nhmm.compiled import jitable
 from nhmm.control.retiming import evaluate, nearest_rate
+from nhmm.kinematics.robot import robot_qdot
 
 REFINE = 12
 """Most exact solves of the contact forces when the governor looks for its limit."""
@@ -56,6 +57,21 @@ def line_excess(
         if c > cone:
             cone = c
     return tau_x if tau_x >= cone else cone
+
+
+@jitable
+def lag_ahead(
+    q: np.ndarray, z: np.ndarray, zg: np.ndarray, a2: float, a3: float, km: float
+) -> np.ndarray:
+    """Where the robot at q (8,) moving at ζ = ``z`` (4,) will be once its lag behind the
+    command ζ_g = ``zg`` has decayed: the exact linearization's error e = ζ − ζ_g decays as
+    e^{−Km t}, which moves q by G(q) e / Km more (gear ratios a2, a3); shape (8,).
+    """
+    v = robot_qdot(q, z[0] - zg[0], z[1] - zg[1], z[2] - zg[2], z[3] - zg[3], a2, a3)
+    out = np.empty(8)
+    for i in range(8):
+        out[i] = q[i] + v[i] / km
+    return out
 
 
 @jitable

@@ -30,6 +30,7 @@ import numpy as np
 from nhmm.compiled import register_jitables
 from nhmm.control.kernels import robot_reference
 from nhmm.control.law_kernels import FIRST, SAME, part_time_to_jump
+from nhmm.control.retiming import brake_binds
 from nhmm.kinematics.chart_kernels import AT_CODE, AT_T
 from nhmm.plants.mujoco.compiled.arguments import SLIP_FIELDS
 
@@ -115,7 +116,7 @@ def cruise_clear(g, kinds, pp, pa, t, q):  # pragma: no cover - compiled
     sigma = clock_sigma(g, kinds, pp, pa, t, q)
     if math.isnan(sigma):  # off the chart
         return False
-    return not (math.isfinite(sigma) and 2.0 * g[BRAKE] * sigma < 1.0)
+    return not brake_binds(sigma, g[BRAKE])
 
 
 @_jit
@@ -151,13 +152,15 @@ def cruise_room(g, tau):  # pragma: no cover - compiled
 
 
 @_jit
-def start_cruise(g, t):  # pragma: no cover - compiled
-    """Begin the control step at t with λ̇ = 0 (:meth:`.Clock.start_step`)."""
+def start_step(g, t, lam_dot):  # pragma: no cover - compiled
+    """Begin the control step at t with rate λ̇ (:meth:`.Clock.start_step`; the cruise's
+    λ̇ = 0).
+    """
     s, lam = clock_at(g, t)
     g[T0] = t
     g[S0] = s
     g[LAM0] = lam
-    g[LAM_DOT] = 0.0
+    g[LAM_DOT] = lam_dot
 
 
 @_jit
@@ -169,7 +172,8 @@ def governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd, mzr, zfix):  # 
     ∂_qζr G ζ − ∂_sζr)) (+ λ̇ ζr), ζr, ∂_sζr zero on the rows off the clock, ∂_sζr the
     laws' ζ̇r at ζ = 0 when a law on the clock depends on s (``g[VARYING]``), else 0;
     ``mzr`` and ``zfix`` (4,) get ζr on the clock's rows and ζf
-    (:meth:`~.GovernedController.terms`' first, :meth:`~.GovernedController.fixed`'s).
+    (:meth:`~.GovernedController.terms`' first, :meth:`~.GovernedController.fixed`'s);
+    empty arrays (a caller that needs neither: ``g[:0]``, no allocation) get nothing.
     Returns the laws' status (0, or CHART: nothing written).
     """
     lam = clock_at(g, t)[1]
@@ -194,5 +198,6 @@ def governed_reference(g, kinds, pp, pa, t, q, z, rate, zr, zrd, mzr, zfix):  # 
         cmd_dot = zfd + lam * (lam * mds + (mfull - mds))
         zrd[i] = cmd_dot + g[LAM_DOT] * mz if rate else cmd_dot
         zr[i] = zf + lam * mz
-        mzr[i], zfix[i] = mz, zf
+        if mzr.shape[0] != 0:
+            mzr[i], zfix[i] = mz, zf
     return 0

@@ -31,17 +31,17 @@ from nhmm.control.law_kernels import FIRST, PLAN
 from nhmm.control.retiming import (
     SEARCH_ITERATIONS,
     adapted_brake,
+    brake_binds,
     evaluate,
     rate_limits,
     reprojected,
 )
 from nhmm.kinematics.chart_kernels import AT_CODE, AT_T
-from nhmm.kinematics.robot import robot_qdot
 from nhmm.plants.mujoco.compiled.arguments import SLIP_LEN
 from nhmm.plants.mujoco.compiled.contact_kernels import GEAR, WHEEL
 from nhmm.plants.mujoco.compiled.dynamic_kernels import exact_torque, solve, starred
 from nhmm.plants.mujoco.compiled.kernels import admissible
-from nhmm.plants.mujoco.governor.search import chord_slope, decide, line_excess
+from nhmm.plants.mujoco.governor.search import chord_slope, decide, lag_ahead, line_excess
 from nhmm.plants.mujoco.native.cruise import (
     BETA,
     BRAKE,
@@ -63,6 +63,7 @@ from nhmm.plants.mujoco.native.cruise import (
     cruise_room,
     governed_reference,
     part_times,
+    start_step,
 )
 from nhmm.plants.mujoco.native.memory import (
     _call2,
@@ -150,9 +151,10 @@ def _rows(r, nd, ncon, geom, adr, dim, friction, sel, mu):  # pragma: no cover -
 
 
 @_jit
-def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
+def govern(o, r, nd, m, d, law, g, t, work):  # pragma: no cover - compiled
     """The control of a governed step the cruise did not take, after ``mj_step1`` and the
-    compensation (module doc): τ into ``ctrl`` and the clock's step started in ``g``
+    compensation (module doc), with the step's scratch ``work`` (:func:`.kernels.scratch`):
+    τ into ``ctrl`` and the clock's step started in ``g``
     (True), or False: the Python governor takes the step (:data:`.kernels.GOVERN`) and
     makes the plan that is due, or raises the reference's error off a chart or at a
     singular τ (a re-projection made here first is in ``g``'s clock, as it would be there).
@@ -193,7 +195,7 @@ def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
             acc += ws.Q[a, b] * mz[act[b]]
         rhs[a] = acc
     solve(ws.Bs, rhs, tau1)
-    brakes = math.isfinite(sigma_q) and 2 * g[BRAKE] * sigma_q < 1.0
+    brakes = brake_binds(sigma_q, g[BRAKE])
     ids, ctrl = mot.actuators, mj.ctrl
     if (
         cruise_before(g, _f64(r.acc, SLIP_LEN), r.has_platform, t)
@@ -201,18 +203,17 @@ def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
         and not brakes
         and cruise_room(g, tau0)
     ):
-        s, lam = clock_at(g, t)
-        g[T0], g[S0], g[LAM0], g[LAM_DOT] = t, s, lam, 0.0
+        start_step(g, t, 0.0)
         for a in range(ka):
             ctrl[ids[a]] = tau0[a]
         return True
     # the step's limits along the torque line (TractionLimits.begin)
-    cap = nd.cap
     ncon = _count(d, o.ncon)
-    geom, adr = np.empty((ncon, 2), dtype=np.int32), np.empty(ncon, dtype=np.int32)
-    dim, friction = np.empty(ncon, dtype=np.int32), np.empty((ncon, 1))
-    _contacts(d, o, ncon, geom, adr, dim, np.empty((ncon, 9)), friction)
-    sel, mu = np.empty(3 * max(ncon, cap), dtype=np.int64), np.empty(max(ncon, cap))
+    if ncon > nd.cap:
+        return False  # more contacts than the workspace holds: the step stops at CONTACTS
+    geom, adr, dim, frame, friction = work[0], work[1], work[2], work[3], work[4]
+    _contacts(d, o, ncon, geom, adr, dim, frame, friction)
+    sel, mu = np.empty(3 * ncon, dtype=np.int64), np.empty(ncon)
     k = _rows(r, nd, ncon, geom, adr, dim, friction, sel, mu)
     active = k > 0 and r.elliptic
     f0, slope, f = np.zeros((k, 3)), np.zeros((k, 3)), np.empty((k, 3))
@@ -234,12 +235,8 @@ def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
     if brakes:  # learn how hard λ can brake
         g[BETA] = adapted_brake(g[BETA], top, evaluate(exact, -min(g[BETA], top)) <= 0.0)
     # λ̇'s bounds from where the robot will be once its lag decays (Governing._ahead)
-    ra, s_lam = par[0], clock_at(g, t)[1]
-    v = robot_qdot(q, z[0] - cmd[0], z[1] - cmd[1], z[2] - cmd[2], z[3] - cmd[3], ra.a2, ra.a3)
-    ahead = np.empty(8)
-    for i in range(8):
-        ahead[i] = q[i] + v[i] / r.km
-    sigma_a = clock_sigma(g, kinds, pp, pa, t, ahead)
+    sigma_a = clock_sigma(g, kinds, pp, pa, t, lag_ahead(q, z, cmd, par[0].a2, par[0].a3, r.km))
+    s_lam = clock_at(g, t)[1]
     lo, hi, brake, due = rate_limits(s_lam, g[LAM_MIN], g[RATE], g[DT], sigma_a, g[BETA], top)
     if due >= 0.0:
         g[JUMP] = due
@@ -249,8 +246,7 @@ def govern(o, r, nd, m, d, law, g, t):  # pragma: no cover - compiled
     mfc = g[CRUISE_M] * g[FRICTION_M]
     grow = line_excess(tau0, tau1, limc, f0, slope, mu[:k], norm, mfc, active, hold) <= 0.0
     lam_dot = decide(exact, active, lo, hi, hold, brake, grow, SEARCH_ITERATIONS)
-    s, lam = clock_at(g, t)
-    g[T0], g[S0], g[LAM0], g[LAM_DOT] = t, s, lam, lam_dot
+    start_step(g, t, lam_dot)
     for a in range(ka):
         ctrl[ids[a]] = tau0[a] + lam_dot * tau1[a]
     return True

@@ -56,7 +56,7 @@ from nhmm.plants.mujoco.native.cruise import (
     cruise_clear,
     cruise_room,
     part_times,
-    start_cruise,
+    start_step,
 )
 from nhmm.plants.mujoco.native.govern import govern
 from nhmm.plants.mujoco.native.memory import (
@@ -111,26 +111,35 @@ def _compensate(d, o, r, nd, geom, adr, dim, frame, friction):  # pragma: no cov
 
 
 @_jit
-def _control(o, r, nd, m, d, law, g, t, q):  # pragma: no cover - compiled
+def _choose(o, r, nd, m, d, law, g, t, work):  # pragma: no cover - compiled
+    """A governed step the cruise did not take: λ̇ chosen in compiled code (:mod:`.govern`,
+    :data:`OK`), or :data:`GOVERN` (the Python governor's: the rate choice off, or a step
+    that needs Python, ``ctrl`` left to it as the per-step path's
+    :func:`.governor.cruising.cruise_or_govern` leaves it).
+    """
+    return OK if g[NATIVE] != 0.0 and govern(o, r, nd, m, d, law, g, t, work) else GOVERN
+
+
+@_jit
+def _control(o, r, nd, m, d, law, g, t, q, work):  # pragma: no cover - compiled
     """The control of robot record ``r``'s step at t (after mj_step1, q (8,) read before
-    it): τ into ``ctrl``; a governed robot's only while its governor cruises (else
-    :data:`GOVERN`, ``ctrl`` left to Python, as the per-step path's
-    :func:`.governor.cruising.cruise_or_govern`).
+    it): τ into ``ctrl``. A governed robot's cruises where it can (:mod:`.cruise`), else
+    chooses λ̇ (:func:`_choose`).
     """
     acc = _f64(r.acc, SLIP_LEN)
     if r.governed and not (
         cruise_before(g, acc, r.has_platform, t)
         and cruise_clear(g, law.kinds, law.platform, law.arm, t, q)
     ):
-        return OK if g[NATIVE] != 0.0 and govern(o, r, nd, m, d, law, g, t) else GOVERN
+        return _choose(o, r, nd, m, d, law, g, t, work)
     _call3(o.mj_fullM, m, d, r.M)
     ws = workspace(r, nd)
     gov = g if r.governed else g[:0]
     status = control(mj_views(d, o, nd), params(r), ws, motors(r, nd), law, r.km, t, gov)
     if r.governed:
         if status != 0 or not cruise_room(g, ws.tau):  # the search, or the reference's error
-            return OK if g[NATIVE] != 0.0 and govern(o, r, nd, m, d, law, g, t) else GOVERN
-        start_cruise(g, t)
+            return _choose(o, r, nd, m, d, law, g, t, work)
+        start_step(g, t, 0.0)
         return OK
     if status == 1:
         return CHART
@@ -193,7 +202,7 @@ def robot_step(o, r, nd, k, t0s, b, work):  # pragma: no cover - compiled
             if r.compensate and not _compensate(d, o, r, nd, geom, adr, dim, frame, friction):
                 return CONTACTS
         if i == 0 and not resume:
-            status = _control(o, r, nd, m, d, law, g, time[0], q)
+            status = _control(o, r, nd, m, d, law, g, time[0], q, work)
             if status != OK:
                 return status
         _call2(o.mj_step2, m, d)

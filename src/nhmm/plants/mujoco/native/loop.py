@@ -58,23 +58,10 @@ def observe_one(o, r, nd, qfb, zfb, t, q, z, zr, zrd, tau):  # pragma: no cover
     kinds = law.kinds
     if r.governed:  # the command λ ζr and its derivative, each law at its own clock
         g = _f64(r.gov, GOV_LEN)
-        return (
-            governed_reference(
-                g,
-                kinds,
-                law.platform,
-                law.arm,
-                t[0],
-                qfb,
-                z,
-                True,
-                zr,
-                zrd,
-                np.empty(4),
-                np.empty(4),
-            )
-            == 0
+        ref = governed_reference(
+            g, kinds, law.platform, law.arm, t[0], qfb, z, True, zr, zrd, g[:0], g[:0]
         )
+        return ref == 0
     tt = t[0]
     return (
         robot_reference(kinds[0], law.platform, kinds[1], law.arm, tt, tt, qfb, z, True, zr, zrd)
